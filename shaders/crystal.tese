@@ -1,0 +1,17 @@
+#version 450
+#include "push_constants.glsl"
+#include "voronoi.glsl"
+layout(triangles, equal_spacing, ccw) in;
+layout(location = 0) in vec3 in_position[];
+layout(location = 0) out vec3 out_object;  // displaced surface point
+layout(location = 1) out vec3 out_sphere;  // the undisplaced point on the unit sphere
+void main() {
+    // `precise` keeps the sum's rounding the same on both patches that share an edge.
+    precise vec3 flat_point = gl_TessCoord.x * in_position[0] + gl_TessCoord.y * in_position[1]
+        + gl_TessCoord.z * in_position[2];
+    vec3 sphere_point = normalize(flat_point);
+    vec3 object = crystal_surface(sphere_point, pc.cell_density, pc.displacement, pc.seed);
+    out_object = object;
+    out_sphere = sphere_point;
+    gl_Position = pc.view_proj * vec4(object, 1.0);
+}

@@ -1,0 +1,49 @@
+// The crystal's push-constant block: every property and the camera, 128 bytes.
+// Mirrored once in Rust by `src/push.rs` (`PushConstants`); a test compares the member offsets
+// of the compiled SPIR-V with the Rust struct. Colours are sRGB bytes as the user gave them
+// (unorm 4x8, alpha byte unused) and are decoded to linear light in `color.glsl`.
+#ifndef PUSH_CONSTANTS_GLSL
+#define PUSH_CONSTANTS_GLSL
+
+layout(push_constant, std430) uniform CrystalPush {
+    mat4 view_proj;          // object space (the unit sphere at the origin) to clip space
+    vec3 camera_pos;         // object space
+    float cell_density;      // Voronoi cells per unit of sphere radius
+    float displacement;      // radii per cell unit of edge distance
+    uint light_dir_oct;      // unit vector towards the light, octahedral snorm 2x16
+    uint seed;               // moves the noise lattice
+    uint flags;              // bits 0-7 tessellation level, 8-9 colour mode, 10-11 view
+    uint main_color;         // sRGB unorm 4x8
+    uint base_color;
+    uint specular_color;
+    uint light_color;
+    uint ambient_color;
+    uint blend_transparency; // unorm 2x16: colour blend, transparency
+    uint power_translucency; // half 2x16: specular power, translucency g
+    uint reserved;
+} pc;
+
+#define COLOR_MODE_BLEND 0u
+#define COLOR_MODE_NOISE 1u
+#define COLOR_MODE_CELLS 2u
+
+#define VIEW_SHADED 0u
+#define VIEW_NOISE 1u
+#define VIEW_NORMALS 2u
+#define VIEW_WIREFRAME 3u
+
+uint pc_tess_level() { return pc.flags & 0xffu; }
+uint pc_color_mode() { return (pc.flags >> 8) & 0x3u; }
+uint pc_view() { return (pc.flags >> 10) & 0x3u; }
+
+vec3 oct_decode(vec2 e) {
+    vec3 v = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    if (v.z < 0.0) {
+        v.xy = (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);
+    }
+    return normalize(v);
+}
+
+vec3 pc_light_dir() { return oct_decode(unpackSnorm2x16(pc.light_dir_oct)); }
+
+#endif

@@ -1,0 +1,571 @@
+//! Command pools, the command recorder, fences and query pools.
+
+use super::device::Device;
+use super::memory::{Buffer, Image};
+use super::pipeline::{Pipeline, PipelineLayout};
+use super::{Check, VkResult};
+use ash::vk;
+use std::sync::Arc;
+
+/// A command pool with one primary command buffer, for hosts that submit and wait.
+pub struct CommandPool {
+    device: Arc<Device>,
+    pool: vk::CommandPool,
+    buffer: vk::CommandBuffer,
+}
+
+impl CommandPool {
+    /// Creates a resettable pool on the graphics queue family and one primary buffer.
+    pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(device.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: a valid create info on a live device.
+        let pool =
+            unsafe { device.raw.create_command_pool(&info, None) }.check("vkCreateCommandPool")?;
+        let alloc = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: `pool` is live; one buffer is allocated from it.
+        let buffer = match unsafe { device.raw.allocate_command_buffers(&alloc) } {
+            Ok(b) => b[0],
+            Err(result) => {
+                // SAFETY: the pool has no buffers in use.
+                unsafe { device.raw.destroy_command_pool(pool, None) };
+                return Err(super::VkError::Call {
+                    what: "vkAllocateCommandBuffers",
+                    result,
+                });
+            }
+        };
+        device.name(pool, name);
+        device.name(buffer, &format!("{name} buffer"));
+        Ok(Self {
+            device: device.clone(),
+            pool,
+            buffer,
+        })
+    }
+
+    /// Resets the buffer and begins one-time recording.
+    pub fn begin(&mut self) -> VkResult<Recorder<'_>> {
+        let info = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the buffer is not pending (submit_and_wait waits for completion).
+        unsafe {
+            self.device
+                .raw
+                .reset_command_buffer(self.buffer, vk::CommandBufferResetFlags::empty())
+                .check("vkResetCommandBuffer")?;
+            self.device
+                .raw
+                .begin_command_buffer(self.buffer, &info)
+                .check("vkBeginCommandBuffer")?;
+        }
+        Ok(Recorder {
+            device: &self.device,
+            cmd: self.buffer,
+        })
+    }
+
+    /// Ends recording, submits to the graphics queue and waits on `fence`.
+    pub fn submit_and_wait(&mut self, fence: &Fence) -> VkResult<()> {
+        // SAFETY: the buffer is in the recording state (begin() was called).
+        unsafe { self.device.raw.end_command_buffer(self.buffer) }.check("vkEndCommandBuffer")?;
+        let buffers = [self.buffer];
+        let submit = vk::SubmitInfo::default().command_buffers(&buffers);
+        // SAFETY: the fence is unsignalled (reset below after each wait); the buffer is
+        // executable; the queue is used from this thread only.
+        unsafe {
+            self.device
+                .raw
+                .queue_submit(self.device.queue, &[submit], fence.raw)
+                .check("vkQueueSubmit")?;
+        }
+        fence.wait_and_reset()
+    }
+
+    /// The command buffer handle.
+    pub fn buffer(&self) -> vk::CommandBuffer {
+        self.buffer
+    }
+}
+
+impl Drop for CommandPool {
+    fn drop(&mut self) {
+        // SAFETY: submit_and_wait leaves nothing pending; the pool frees its buffer.
+        unsafe { self.device.raw.destroy_command_pool(self.pool, None) };
+    }
+}
+
+/// A fence.
+pub struct Fence {
+    device: Arc<Device>,
+    raw: vk::Fence,
+}
+
+impl Fence {
+    /// Creates an unsignalled fence.
+    pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
+        // SAFETY: a default create info on a live device.
+        let raw = unsafe {
+            device
+                .raw
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        }
+        .check("vkCreateFence")?;
+        device.name(raw, name);
+        Ok(Self {
+            device: device.clone(),
+            raw,
+        })
+    }
+
+    /// Waits until signalled, then resets.
+    pub fn wait_and_reset(&self) -> VkResult<()> {
+        // SAFETY: the fence belongs to this device.
+        unsafe {
+            self.device
+                .raw
+                .wait_for_fences(&[self.raw], true, u64::MAX)
+                .check("vkWaitForFences")?;
+            self.device
+                .raw
+                .reset_fences(&[self.raw])
+                .check("vkResetFences")
+        }
+    }
+
+    /// The handle.
+    pub fn raw(&self) -> vk::Fence {
+        self.raw
+    }
+}
+
+impl Drop for Fence {
+    fn drop(&mut self) {
+        // SAFETY: nothing waits on the fence any more.
+        unsafe { self.device.raw.destroy_fence(self.raw, None) };
+    }
+}
+
+/// A query pool (timestamps or pipeline statistics).
+pub struct QueryPool {
+    device: Arc<Device>,
+    raw: vk::QueryPool,
+    count: u32,
+    values_per_query: usize,
+}
+
+impl QueryPool {
+    /// Creates `count` timestamp queries.
+    pub fn timestamps(device: &Arc<Device>, name: &str, count: u32) -> VkResult<Self> {
+        Self::new(device, name, vk::QueryType::TIMESTAMP, count, vk::QueryPipelineStatisticFlags::empty(), 1)
+    }
+
+    /// Creates `count` pipeline-statistics queries for `flags`.
+    pub fn statistics(
+        device: &Arc<Device>,
+        name: &str,
+        count: u32,
+        flags: vk::QueryPipelineStatisticFlags,
+    ) -> VkResult<Self> {
+        let values = flags.as_raw().count_ones() as usize;
+        Self::new(device, name, vk::QueryType::PIPELINE_STATISTICS, count, flags, values)
+    }
+
+    fn new(
+        device: &Arc<Device>,
+        name: &str,
+        kind: vk::QueryType,
+        count: u32,
+        flags: vk::QueryPipelineStatisticFlags,
+        values_per_query: usize,
+    ) -> VkResult<Self> {
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(kind)
+            .query_count(count)
+            .pipeline_statistics(flags);
+        // SAFETY: a valid create info; statistics are only asked for where the feature is on.
+        let raw =
+            unsafe { device.raw.create_query_pool(&info, None) }.check("vkCreateQueryPool")?;
+        device.name(raw, name);
+        Ok(Self {
+            device: device.clone(),
+            raw,
+            count,
+            values_per_query,
+        })
+    }
+
+    /// Reads all queries' results (64-bit, waiting for availability).
+    pub fn results(&self) -> VkResult<Vec<u64>> {
+        let mut data = vec![0u64; self.count as usize * self.values_per_query];
+        // SAFETY: every query was reset and written by a completed submission.
+        unsafe {
+            self.device.raw.get_query_pool_results(
+                self.raw,
+                0,
+                &mut data,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .check("vkGetQueryPoolResults")?;
+        Ok(data)
+    }
+
+    /// Number of queries.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+}
+
+impl Drop for QueryPool {
+    fn drop(&mut self) {
+        // SAFETY: no submission using the pool is pending.
+        unsafe { self.device.raw.destroy_query_pool(self.raw, None) };
+    }
+}
+
+/// A colour or depth attachment for [`Recorder::begin_rendering`].
+#[derive(Clone, Copy)]
+pub struct Attachment {
+    /// The view rendered to (multisampled where MSAA is on).
+    pub view: vk::ImageView,
+    /// Single-sample view the colour is resolved into, if any.
+    pub resolve: Option<vk::ImageView>,
+    /// Clear value (None: load the current contents).
+    pub clear: Option<vk::ClearValue>,
+}
+
+/// Records commands into a command buffer in the recording state.
+///
+/// The crystal's core records through this, so a host can hand it any command buffer it owns.
+pub struct Recorder<'a> {
+    device: &'a Device,
+    cmd: vk::CommandBuffer,
+}
+
+impl<'a> Recorder<'a> {
+    /// Wraps a command buffer that another program allocated and began.
+    ///
+    /// # Safety
+    /// `cmd` must be a primary command buffer of `device` in the recording state, not used by
+    /// anything else while the recorder lives, and the host must keep the objects the recorded
+    /// commands use alive until the buffer has executed.
+    pub unsafe fn from_raw(device: &'a Device, cmd: vk::CommandBuffer) -> Self {
+        Self { device, cmd }
+    }
+
+    /// The command buffer handle.
+    pub fn raw(&self) -> vk::CommandBuffer {
+        self.cmd
+    }
+
+    /// The device.
+    pub fn device(&self) -> &Device {
+        self.device
+    }
+
+    /// Begins dynamic rendering over `extent` into one colour and an optional depth attachment.
+    pub fn begin_rendering(
+        &mut self,
+        extent: vk::Extent2D,
+        color: Attachment,
+        depth: Option<Attachment>,
+    ) {
+        let color_info = {
+            let mut info = vk::RenderingAttachmentInfo::default()
+                .image_view(color.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(if color.clear.is_some() {
+                    vk::AttachmentLoadOp::CLEAR
+                } else {
+                    vk::AttachmentLoadOp::LOAD
+                })
+                .store_op(if color.resolve.is_some() {
+                    vk::AttachmentStoreOp::DONT_CARE
+                } else {
+                    vk::AttachmentStoreOp::STORE
+                })
+                .clear_value(color.clear.unwrap_or_default());
+            if let Some(resolve) = color.resolve {
+                info = info
+                    .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                    .resolve_image_view(resolve)
+                    .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+            }
+            info
+        };
+        let depth_info = depth.map(|d| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(d.view)
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(if d.clear.is_some() {
+                    vk::AttachmentLoadOp::CLEAR
+                } else {
+                    vk::AttachmentLoadOp::LOAD
+                })
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .clear_value(d.clear.unwrap_or_default())
+        });
+        let colors = [color_info];
+        let mut info = vk::RenderingInfo::default()
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            })
+            .layer_count(1)
+            .color_attachments(&colors);
+        if let Some(d) = depth_info.as_ref() {
+            info = info.depth_attachment(d);
+        }
+        // SAFETY: the buffer is recording outside a render pass; the views are live and in the
+        // layouts named above (the host's barriers put them there).
+        unsafe { self.device.raw.cmd_begin_rendering(self.cmd, &info) };
+    }
+
+    /// Ends dynamic rendering.
+    pub fn end_rendering(&mut self) {
+        // SAFETY: matches a begin_rendering in this buffer.
+        unsafe { self.device.raw.cmd_end_rendering(self.cmd) };
+    }
+
+    /// Sets the viewport and scissor to the whole of `extent`.
+    pub fn set_viewport_scissor(&mut self, extent: vk::Extent2D) {
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        let scissor = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        };
+        // SAFETY: plain state commands on a recording buffer.
+        unsafe {
+            self.device.raw.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device.raw.cmd_set_scissor(self.cmd, 0, &[scissor]);
+        }
+    }
+
+    /// Binds a graphics pipeline.
+    pub fn bind_pipeline(&mut self, pipeline: &Pipeline) {
+        // SAFETY: the pipeline is live; the host keeps it alive until execution.
+        unsafe {
+            self.device.raw.cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.raw(),
+            )
+        };
+    }
+
+    /// Pushes `bytes` at offset 0 of the layout's push-constant range.
+    pub fn push_constants(&mut self, layout: &PipelineLayout, bytes: &[u8]) {
+        // SAFETY: the layout's single range starts at 0 and covers `bytes` (checked by callers'
+        // compile-time size assertions) for exactly the layout's stages.
+        unsafe {
+            self.device
+                .raw
+                .cmd_push_constants(self.cmd, layout.raw(), layout.stages(), 0, bytes)
+        };
+    }
+
+    /// Binds a vertex buffer at binding 0.
+    pub fn bind_vertex_buffer(&mut self, buffer: &Buffer) {
+        // SAFETY: the buffer is live and was created with VERTEX_BUFFER usage.
+        unsafe {
+            self.device
+                .raw
+                .cmd_bind_vertex_buffers(self.cmd, 0, &[buffer.raw()], &[0])
+        };
+    }
+
+    /// Binds a 32-bit index buffer.
+    pub fn bind_index_buffer(&mut self, buffer: &Buffer) {
+        // SAFETY: the buffer is live and was created with INDEX_BUFFER usage.
+        unsafe {
+            self.device
+                .raw
+                .cmd_bind_index_buffer(self.cmd, buffer.raw(), 0, vk::IndexType::UINT32)
+        };
+    }
+
+    /// Draws `vertices` vertices.
+    pub fn draw(&mut self, vertices: u32) {
+        // SAFETY: a pipeline and its inputs are bound inside rendering.
+        unsafe { self.device.raw.cmd_draw(self.cmd, vertices, 1, 0, 0) };
+    }
+
+    /// Draws `indices` indices.
+    pub fn draw_indexed(&mut self, indices: u32) {
+        // SAFETY: a pipeline, vertex and index buffers are bound inside rendering.
+        unsafe { self.device.raw.cmd_draw_indexed(self.cmd, indices, 1, 0, 0, 0) };
+    }
+
+    /// A layout transition / memory dependency on a whole single-level image.
+    #[allow(clippy::too_many_arguments)]
+    pub fn image_barrier(
+        &mut self,
+        image: &Image,
+        old_layout: vk::ImageLayout,
+        new_layout: vk::ImageLayout,
+        src_stage: vk::PipelineStageFlags2,
+        src_access: vk::AccessFlags2,
+        dst_stage: vk::PipelineStageFlags2,
+        dst_access: vk::AccessFlags2,
+    ) {
+        self.raw_image_barrier(
+            image.raw(),
+            image.desc().aspect,
+            old_layout,
+            new_layout,
+            (src_stage, src_access),
+            (dst_stage, dst_access),
+        );
+    }
+
+    /// As [`Recorder::image_barrier`] for an image the host owns (a swapchain image).
+    pub fn raw_image_barrier(
+        &mut self,
+        image: vk::Image,
+        aspect: vk::ImageAspectFlags,
+        old_layout: vk::ImageLayout,
+        new_layout: vk::ImageLayout,
+        src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+        dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    ) {
+        let barrier = vk::ImageMemoryBarrier2::default()
+            .image(image)
+            .subresource_range(Image::range(aspect))
+            .old_layout(old_layout)
+            .new_layout(new_layout)
+            .src_stage_mask(src.0)
+            .src_access_mask(src.1)
+            .dst_stage_mask(dst.0)
+            .dst_access_mask(dst.1)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED);
+        let barriers = [barrier];
+        let dep = vk::DependencyInfo::default().image_memory_barriers(&barriers);
+        // SAFETY: synchronization2 is enabled; the image is live.
+        unsafe { self.device.raw.cmd_pipeline_barrier2(self.cmd, &dep) };
+    }
+
+    /// Copies a colour image (TRANSFER_SRC_OPTIMAL) into a tightly packed buffer.
+    pub fn copy_image_to_buffer(&mut self, image: &Image, buffer: &Buffer) {
+        let extent = image.desc().extent;
+        let region = vk::BufferImageCopy {
+            buffer_offset: 0,
+            buffer_row_length: 0,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_offset: vk::Offset3D::default(),
+            image_extent: vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            },
+        };
+        // SAFETY: the image is in TRANSFER_SRC_OPTIMAL and the buffer is large enough (its
+        // owner sizes it from the image's extent and format).
+        unsafe {
+            self.device.raw.cmd_copy_image_to_buffer(
+                self.cmd,
+                image.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw(),
+                &[region],
+            )
+        };
+    }
+
+    /// Makes transfer writes to `buffer` visible to the host.
+    pub fn buffer_to_host_barrier(&mut self, buffer: &Buffer) {
+        let barrier = vk::BufferMemoryBarrier2::default()
+            .buffer(buffer.raw())
+            .offset(0)
+            .size(vk::WHOLE_SIZE)
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED);
+        let barriers = [barrier];
+        let dep = vk::DependencyInfo::default().buffer_memory_barriers(&barriers);
+        // SAFETY: synchronization2 is enabled; the buffer is live.
+        unsafe { self.device.raw.cmd_pipeline_barrier2(self.cmd, &dep) };
+    }
+
+    /// Resets all queries of `pool` (outside rendering).
+    pub fn reset_queries(&mut self, pool: &QueryPool) {
+        // SAFETY: the pool is live and no query of it is active.
+        unsafe {
+            self.device
+                .raw
+                .cmd_reset_query_pool(self.cmd, pool.raw, 0, pool.count)
+        };
+    }
+
+    /// Writes a timestamp after all previous work reaches `stage`.
+    pub fn write_timestamp(&mut self, pool: &QueryPool, index: u32, stage: vk::PipelineStageFlags2) {
+        // SAFETY: the query was reset in this buffer; the queue supports timestamps (the
+        // caller checks timestamp_valid_bits).
+        unsafe {
+            self.device
+                .raw
+                .cmd_write_timestamp2(self.cmd, stage, pool.raw, index)
+        };
+    }
+
+    /// Begins query `index` of a statistics pool.
+    pub fn begin_query(&mut self, pool: &QueryPool, index: u32) {
+        // SAFETY: the query was reset and is not active.
+        unsafe {
+            self.device.raw.cmd_begin_query(
+                self.cmd,
+                pool.raw,
+                index,
+                vk::QueryControlFlags::empty(),
+            )
+        };
+    }
+
+    /// Ends query `index`.
+    pub fn end_query(&mut self, pool: &QueryPool, index: u32) {
+        // SAFETY: the query is active in this buffer.
+        unsafe { self.device.raw.cmd_end_query(self.cmd, pool.raw, index) };
+    }
+
+    /// Opens a debug label region (shown by validation messages and capture tools).
+    pub fn begin_label(&mut self, name: &str) {
+        let Some(du) = self.device.debug_utils() else {
+            return;
+        };
+        let Ok(name) = std::ffi::CString::new(name) else {
+            return;
+        };
+        let label = vk::DebugUtilsLabelEXT::default().label_name(&name);
+        // SAFETY: debug utils is enabled on the instance; the name outlives the call.
+        unsafe { du.cmd_begin_debug_utils_label(self.cmd, &label) };
+    }
+
+    /// Closes the innermost label region.
+    pub fn end_label(&mut self) {
+        if let Some(du) = self.device.debug_utils() {
+            // SAFETY: matches a begin_label in this buffer.
+            unsafe { du.cmd_end_debug_utils_label(self.cmd) };
+        }
+    }
+}

@@ -1,0 +1,350 @@
+//! Physical device choice, the logical device, its queue and the memory allocator.
+
+use super::instance::Instance;
+use super::{Check, VkError, VkResult};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::mem::ManuallyDrop;
+use std::sync::{Arc, Mutex};
+
+/// What the renderer knows about the device it runs on.
+#[derive(Debug, Clone)]
+pub struct DeviceInfo {
+    /// Device name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    pub name: String,
+    /// Device type.
+    pub device_type: vk::PhysicalDeviceType,
+    /// Vulkan API version the device supports.
+    pub api_version: u32,
+    /// Driver name and info, e.g. "llvmpipe" / "Mesa 22.3.6".
+    pub driver: String,
+    /// `maxImageDimension2D`.
+    pub max_image_dimension_2d: u32,
+    /// `maxTessellationGenerationLevel` (0 without tessellation shaders).
+    pub max_tessellation_level: u32,
+    /// `maxPushConstantsSize`.
+    pub max_push_constants_size: u32,
+    /// Sample counts usable for both colour and depth attachments.
+    pub sample_counts: vk::SampleCountFlags,
+    /// Nanoseconds per timestamp tick.
+    pub timestamp_period: f32,
+    /// Valid bits of the graphics queue's timestamps (0: none).
+    pub timestamp_valid_bits: u32,
+    /// `tessellationShader` is available and enabled.
+    pub tessellation: bool,
+    /// `fillModeNonSolid` is available and enabled (wireframe view).
+    pub fill_mode_non_solid: bool,
+    /// `pipelineStatisticsQuery` is available and enabled.
+    pub pipeline_statistics: bool,
+}
+
+impl DeviceInfo {
+    /// The API version as "major.minor.patch".
+    pub fn api_version_string(&self) -> String {
+        format!(
+            "{}.{}.{}",
+            vk::api_version_major(self.api_version),
+            vk::api_version_minor(self.api_version),
+            vk::api_version_patch(self.api_version)
+        )
+    }
+}
+
+/// Owns the logical device, its graphics queue and the memory allocator.
+pub struct Device {
+    pub(crate) raw: ash::Device,
+    pub(crate) instance: Arc<Instance>,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
+    debug_utils: Option<ash::ext::debug_utils::Device>,
+    info: DeviceInfo,
+}
+
+fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 3,
+        _ => 4,
+    }
+}
+
+struct Candidate {
+    physical: vk::PhysicalDevice,
+    queue_family: u32,
+    rank: u32,
+    name: String,
+}
+
+impl Device {
+    /// Picks a device (discrete, then integrated, virtual, CPU; `VKCRYSTAL_DEVICE=substring`
+    /// picks by name) with Vulkan 1.3, dynamic rendering, synchronization2 and a graphics queue,
+    /// and creates it.
+    pub fn new(instance: Arc<Instance>) -> VkResult<Arc<Self>> {
+        let raw_instance = &instance.raw;
+        // SAFETY: enumeration on a live instance.
+        let physicals = unsafe { raw_instance.enumerate_physical_devices() }
+            .check("vkEnumeratePhysicalDevices")?;
+        if physicals.is_empty() {
+            return Err(VkError::NoDevice(
+                "the Vulkan loader found no device (no driver installed?)".into(),
+            ));
+        }
+        let wanted = std::env::var("VKCRYSTAL_DEVICE").ok();
+        let mut rejected = Vec::new();
+        let mut candidates = Vec::new();
+        for physical in physicals {
+            // SAFETY: `physical` came from this instance.
+            let props = unsafe { raw_instance.get_physical_device_properties(physical) };
+            let name = props
+                .device_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if props.api_version < vk::API_VERSION_1_3 {
+                rejected.push(format!("{name}: Vulkan 1.3 is required"));
+                continue;
+            }
+            let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+            // SAFETY: the chain holds only structs this API version knows.
+            unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
+            if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+                rejected.push(format!("{name}: dynamicRendering and synchronization2 needed"));
+                continue;
+            }
+            // SAFETY: as above.
+            let families =
+                unsafe { raw_instance.get_physical_device_queue_family_properties(physical) };
+            let Some(queue_family) = families
+                .iter()
+                .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+            else {
+                rejected.push(format!("{name}: no graphics queue"));
+                continue;
+            };
+            if let Some(w) = &wanted {
+                if !name.to_lowercase().contains(&w.to_lowercase()) {
+                    rejected.push(format!("{name}: not matched by VKCRYSTAL_DEVICE={w}"));
+                    continue;
+                }
+            }
+            candidates.push(Candidate {
+                physical,
+                queue_family: queue_family as u32,
+                rank: type_rank(props.device_type),
+                name,
+            });
+        }
+        candidates.sort_by_key(|c| c.rank);
+        let Some(chosen) = candidates.into_iter().next() else {
+            return Err(VkError::NoDevice(rejected.join("; ")));
+        };
+        log::info!("using Vulkan device {}", chosen.name);
+        Self::create(instance, chosen.physical, chosen.queue_family)
+    }
+
+    fn create(
+        instance: Arc<Instance>,
+        physical: vk::PhysicalDevice,
+        queue_family: u32,
+    ) -> VkResult<Arc<Self>> {
+        let raw_instance = &instance.raw;
+        // SAFETY: queries on a physical device of this instance.
+        let (props, supported, families) = unsafe {
+            (
+                raw_instance.get_physical_device_properties(physical),
+                raw_instance.get_physical_device_features(physical),
+                raw_instance.get_physical_device_queue_family_properties(physical),
+            )
+        };
+        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+        // SAFETY: the chain holds a core 1.2 struct; the device supports 1.3.
+        unsafe { raw_instance.get_physical_device_properties2(physical, &mut props2) };
+        let driver = format!(
+            "{} ({})",
+            driver_props
+                .driver_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            driver_props
+                .driver_info_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        );
+
+        let tessellation = supported.tessellation_shader == vk::TRUE;
+        let fill_mode_non_solid = supported.fill_mode_non_solid == vk::TRUE;
+        let pipeline_statistics = supported.pipeline_statistics_query == vk::TRUE;
+        let features = vk::PhysicalDeviceFeatures::default()
+            .tessellation_shader(tessellation)
+            .fill_mode_non_solid(fill_mode_non_solid)
+            .pipeline_statistics_query(pipeline_statistics);
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let priorities = [1.0f32];
+        let queue_infos = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let extensions = [ash::khr::swapchain::NAME.as_ptr()];
+        // SAFETY: enumeration on a physical device of this instance.
+        let available = unsafe { raw_instance.enumerate_device_extension_properties(physical) }
+            .check("vkEnumerateDeviceExtensionProperties")?;
+        let has_swapchain = available
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME));
+        let ext_slice: &[*const std::ffi::c_char] = if has_swapchain { &extensions } else { &[] };
+        let info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_infos)
+            .enabled_features(&features)
+            .enabled_extension_names(ext_slice)
+            .push_next(&mut f13);
+        // SAFETY: all pointers in `info` refer to locals alive for the call; the features were
+        // checked as supported.
+        let raw = unsafe { raw_instance.create_device(physical, &info, None) }
+            .check("vkCreateDevice")?;
+        // SAFETY: family and index 0 were requested above.
+        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+
+        let allocator = match Allocator::new(&AllocatorCreateDesc {
+            instance: raw_instance.clone(),
+            device: raw.clone(),
+            physical_device: physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        }) {
+            Ok(a) => a,
+            Err(source) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { raw.destroy_device(None) };
+                return Err(VkError::Allocation {
+                    what: "the allocator".into(),
+                    source,
+                });
+            }
+        };
+        let debug_utils = instance
+            .debug_utils
+            .as_ref()
+            .map(|_| ash::ext::debug_utils::Device::new(raw_instance, &raw));
+
+        let limits = &props.limits;
+        let info = DeviceInfo {
+            name: props
+                .device_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            device_type: props.device_type,
+            api_version: props.api_version,
+            driver,
+            max_image_dimension_2d: limits.max_image_dimension2_d,
+            max_tessellation_level: if tessellation {
+                limits.max_tessellation_generation_level
+            } else {
+                0
+            },
+            max_push_constants_size: limits.max_push_constants_size,
+            sample_counts: limits.framebuffer_color_sample_counts
+                & limits.framebuffer_depth_sample_counts,
+            timestamp_period: limits.timestamp_period,
+            timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
+            tessellation,
+            fill_mode_non_solid,
+            pipeline_statistics,
+        };
+        let device = Arc::new(Self {
+            raw,
+            instance,
+            physical,
+            queue,
+            queue_family,
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            debug_utils,
+            info,
+        });
+        device.name(device.queue, "graphics queue");
+        Ok(device)
+    }
+
+    /// What the device offers.
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    /// The instance this device belongs to.
+    pub fn instance(&self) -> &Arc<Instance> {
+        &self.instance
+    }
+
+    /// The ash device, for hosts that record their own commands.
+    pub fn raw(&self) -> &ash::Device {
+        &self.raw
+    }
+
+    /// The physical device.
+    pub fn physical(&self) -> vk::PhysicalDevice {
+        self.physical
+    }
+
+    /// The graphics queue and its family.
+    pub fn queue(&self) -> (vk::Queue, u32) {
+        (self.queue, self.queue_family)
+    }
+
+    /// Gives an object a debug-utils name (a no-op without `VK_EXT_debug_utils`).
+    pub fn name<H: vk::Handle>(&self, handle: H, name: &str) {
+        let Some(du) = &self.debug_utils else {
+            return;
+        };
+        let Ok(name) = std::ffi::CString::new(name) else {
+            return;
+        };
+        let info = vk::DebugUtilsObjectNameInfoEXT::default()
+            .object_handle(handle)
+            .object_name(&name);
+        // SAFETY: the handle belongs to this device; the name outlives the call.
+        let _ = unsafe { du.set_debug_utils_object_name(&info) };
+    }
+
+    pub(crate) fn debug_utils(&self) -> Option<&ash::ext::debug_utils::Device> {
+        self.debug_utils.as_ref()
+    }
+
+    /// Waits until the device is idle.
+    pub fn wait_idle(&self) -> VkResult<()> {
+        // SAFETY: no other thread submits to this device's queue during the call.
+        unsafe { self.raw.device_wait_idle() }.check("vkDeviceWaitIdle")
+    }
+
+    /// Whether `format` can be a colour attachment with blending, resolved and copied.
+    pub fn supports_color_format(&self, format: vk::Format) -> bool {
+        // SAFETY: a query on this device's physical device.
+        let props = unsafe {
+            self.instance
+                .raw
+                .get_physical_device_format_properties(self.physical, format)
+        };
+        props.optimal_tiling_features.contains(
+            vk::FormatFeatureFlags::COLOR_ATTACHMENT
+                | vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND
+                | vk::FormatFeatureFlags::TRANSFER_SRC,
+        )
+    }
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        // SAFETY: every object created from this device holds an Arc<Device>, so none is alive;
+        // the allocator is dropped (freeing its memory blocks) before the device.
+        unsafe {
+            let _ = self.raw.device_wait_idle();
+            ManuallyDrop::drop(&mut self.allocator);
+            self.raw.destroy_device(None);
+        }
+    }
+}

@@ -1,0 +1,273 @@
+//! Buffers and images with memory from gpu-allocator.
+
+use super::device::Device;
+use super::{Check, VkError, VkResult};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+pub use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+/// A buffer and its memory.
+pub struct Buffer {
+    device: Arc<Device>,
+    raw: vk::Buffer,
+    allocation: Option<Allocation>,
+    size: u64,
+}
+
+impl Buffer {
+    /// Creates a buffer of `size` bytes in `location`, named `name`.
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> VkResult<Self> {
+        let info = vk::BufferCreateInfo::default()
+            .size(size.max(4))
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_buffer(&info, None) }.check("vkCreateBuffer")?;
+        // SAFETY: `raw` was just created from this device.
+        let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
+        let allocation = device
+            .allocator
+            .lock()
+            .expect("allocator lock")
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(source) => {
+                // SAFETY: the buffer is unused and destroyed once.
+                unsafe { device.raw.destroy_buffer(raw, None) };
+                return Err(VkError::Allocation {
+                    what: name.to_string(),
+                    source,
+                });
+            }
+        };
+        // SAFETY: the allocation satisfies the buffer's requirements and outlives the binding.
+        let bound = unsafe {
+            device
+                .raw
+                .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
+        };
+        let buffer = Self {
+            device: device.clone(),
+            raw,
+            allocation: Some(allocation),
+            size,
+        };
+        bound.check("vkBindBufferMemory")?;
+        device.name(raw, name);
+        Ok(buffer)
+    }
+
+    /// Creates a host-visible buffer holding `data`.
+    pub fn with_data(
+        device: &Arc<Device>,
+        name: &str,
+        usage: vk::BufferUsageFlags,
+        data: &[u8],
+    ) -> VkResult<Self> {
+        let mut buffer = Self::new(
+            device,
+            name,
+            data.len() as u64,
+            usage,
+            MemoryLocation::CpuToGpu,
+        )?;
+        buffer.mapped_mut()[..data.len()].copy_from_slice(data);
+        Ok(buffer)
+    }
+
+    /// The handle.
+    pub fn raw(&self) -> vk::Buffer {
+        self.raw
+    }
+
+    /// Size in bytes.
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+
+    /// The mapped bytes of a host-visible buffer.
+    pub fn mapped(&self) -> &[u8] {
+        let slice = self
+            .allocation
+            .as_ref()
+            .and_then(|a| a.mapped_slice())
+            .expect("buffer is host visible");
+        &slice[..self.size as usize]
+    }
+
+    /// The mapped bytes of a host-visible buffer, writable.
+    pub fn mapped_mut(&mut self) -> &mut [u8] {
+        let size = self.size as usize;
+        let slice = self
+            .allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .expect("buffer is host visible");
+        &mut slice[..size]
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: owners destroy GPU objects only after the work using them has completed.
+        unsafe { self.device.raw.destroy_buffer(self.raw, None) };
+        if let Some(allocation) = self.allocation.take() {
+            if let Ok(mut allocator) = self.device.allocator.lock() {
+                let _ = allocator.free(allocation);
+            }
+        }
+    }
+}
+
+/// How to create an [`Image`] (2D, one mip level, one layer).
+#[derive(Debug, Clone, Copy)]
+pub struct ImageDesc {
+    /// Width and height.
+    pub extent: vk::Extent2D,
+    /// Pixel format.
+    pub format: vk::Format,
+    /// Usage flags.
+    pub usage: vk::ImageUsageFlags,
+    /// Samples per pixel.
+    pub samples: vk::SampleCountFlags,
+    /// Aspect of the image view.
+    pub aspect: vk::ImageAspectFlags,
+}
+
+/// A 2D image, its memory and a view of it.
+pub struct Image {
+    device: Arc<Device>,
+    raw: vk::Image,
+    view: vk::ImageView,
+    allocation: Option<Allocation>,
+    desc: ImageDesc,
+}
+
+impl Image {
+    /// Creates an image in device memory with a view, both named after `name`.
+    pub fn new(device: &Arc<Device>, name: &str, desc: ImageDesc) -> VkResult<Self> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D {
+                width: desc.extent.width,
+                height: desc.extent.height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(desc.samples)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_image(&info, None) }.check("vkCreateImage")?;
+        // SAFETY: `raw` was just created from this device.
+        let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        let allocation = device
+            .allocator
+            .lock()
+            .expect("allocator lock")
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            });
+        let allocation = match allocation {
+            Ok(a) => a,
+            Err(source) => {
+                // SAFETY: the image is unused and destroyed once.
+                unsafe { device.raw.destroy_image(raw, None) };
+                return Err(VkError::Allocation {
+                    what: name.to_string(),
+                    source,
+                });
+            }
+        };
+        let mut image = Self {
+            device: device.clone(),
+            raw,
+            view: vk::ImageView::null(),
+            allocation: None,
+            desc,
+        };
+        // SAFETY: the allocation satisfies the image's requirements and outlives the binding.
+        unsafe {
+            device
+                .raw
+                .bind_image_memory(raw, allocation.memory(), allocation.offset())
+        }
+        .check("vkBindImageMemory")?;
+        image.allocation = Some(allocation);
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(desc.format)
+            .subresource_range(Self::range(desc.aspect));
+        // SAFETY: the image is bound to memory; the view matches its format and aspect.
+        image.view =
+            unsafe { device.raw.create_image_view(&view_info, None) }.check("vkCreateImageView")?;
+        device.name(raw, name);
+        device.name(image.view, &format!("{name} view"));
+        Ok(image)
+    }
+
+    pub(crate) fn range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange {
+            aspect_mask: aspect,
+            base_mip_level: 0,
+            level_count: 1,
+            base_array_layer: 0,
+            layer_count: 1,
+        }
+    }
+
+    /// The image handle.
+    pub fn raw(&self) -> vk::Image {
+        self.raw
+    }
+
+    /// The view handle.
+    pub fn view(&self) -> vk::ImageView {
+        self.view
+    }
+
+    /// How it was created.
+    pub fn desc(&self) -> &ImageDesc {
+        &self.desc
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: owners destroy GPU objects only after the work using them has completed.
+        unsafe {
+            if self.view != vk::ImageView::null() {
+                self.device.raw.destroy_image_view(self.view, None);
+            }
+            self.device.raw.destroy_image(self.raw, None);
+        }
+        if let Some(allocation) = self.allocation.take() {
+            if let Ok(mut allocator) = self.device.allocator.lock() {
+                let _ = allocator.free(allocation);
+            }
+        }
+    }
+}

@@ -1,0 +1,91 @@
+//! The Vulkan layer: every `unsafe` line of the crate lives under this module.
+//!
+//! One owner per object family, each destroying what it created in `Drop`:
+//! [`Instance`] (entry, instance, debug messenger), [`Device`] (logical device, queue, memory
+//! allocator), [`Buffer`] and [`Image`] (memory), [`Pipeline`], [`PipelineLayout`] and
+//! [`ShaderModule`], [`CommandPool`], [`QueryPool`], [`Fence`]. Objects hold an `Arc<Device>`, so
+//! the device outlives them, and the device holds an `Arc<Instance>`.
+
+mod commands;
+mod debug;
+mod device;
+mod instance;
+mod memory;
+mod pipeline;
+
+pub use ash::vk;
+pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder};
+pub use debug::MessageCounts;
+pub use device::{Device, DeviceInfo};
+pub use instance::{Instance, InstanceOptions};
+pub use memory::{Buffer, Image, ImageDesc, MemoryLocation};
+pub use pipeline::{
+    BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, ShaderModule, VertexInput,
+};
+
+/// A failure in the Vulkan layer, with what was being done.
+#[derive(Debug, thiserror::Error)]
+pub enum VkError {
+    /// The Vulkan loader (libvulkan.so.1) could not be loaded.
+    #[error("the Vulkan loader could not be loaded ({0})")]
+    Loader(String),
+    /// A Vulkan call failed.
+    #[error("{what} failed: {result}")]
+    Call {
+        /// What was being done.
+        what: &'static str,
+        /// The result code.
+        result: vk::Result,
+    },
+    /// No physical device offers what the renderer needs.
+    #[error("no usable Vulkan device: {0}")]
+    NoDevice(String),
+    /// The validation layer was asked for but is not installed.
+    #[error(
+        "the Khronos validation layer (VK_LAYER_KHRONOS_validation) is not installed; \
+         on Debian/Ubuntu: apt-get install vulkan-validationlayers"
+    )]
+    NoValidationLayer,
+    /// The memory allocator failed.
+    #[error("memory allocation for {what} failed: {source}")]
+    Allocation {
+        /// What the memory was for.
+        what: String,
+        /// The allocator's error.
+        source: gpu_allocator::AllocationError,
+    },
+    /// SPIR-V words could not be read.
+    #[error("invalid SPIR-V for {what}: {source}")]
+    Spirv {
+        /// The shader.
+        what: String,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+impl VkError {
+    /// True when the device was lost (the run cannot continue).
+    pub fn is_device_lost(&self) -> bool {
+        matches!(
+            self,
+            VkError::Call {
+                result: vk::Result::ERROR_DEVICE_LOST,
+                ..
+            }
+        )
+    }
+}
+
+/// Result of the Vulkan layer.
+pub type VkResult<T> = Result<T, VkError>;
+
+pub(crate) trait Check<T> {
+    fn check(self, what: &'static str) -> VkResult<T>;
+}
+
+impl<T> Check<T> for Result<T, vk::Result> {
+    fn check(self, what: &'static str) -> VkResult<T> {
+        self.map_err(|result| VkError::Call { what, result })
+    }
+}
