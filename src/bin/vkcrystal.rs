@@ -1,1 +1,215 @@
-fn main(){}
+//! The `vkcrystal` command: a thin layer over the library.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::{CrystalParams, Error, Geometry, Shading, View};
+
+#[derive(Parser)]
+#[command(
+    name = "vkcrystal",
+    version,
+    about = "Procedural crystals on explicit Vulkan"
+)]
+struct Cli {
+    /// Turn on the Khronos validation layer (with synchronization validation) and print every
+    /// message it sends.
+    #[arg(long, global = true)]
+    validation: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ViewArg {
+    Shaded,
+    Noise,
+    Normals,
+    Wireframe,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum GeometryArg {
+    Tessellated,
+    Mesh,
+}
+
+#[derive(clap::Args)]
+struct Look {
+    /// A built-in preset name (see `vkcrystal presets`) or a preset TOML file.
+    #[arg(long, default_value = "seed")]
+    preset: String,
+    /// Override a property: KEY=VALUE (repeatable), e.g. --set displacement=0.8.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
+    height: u32,
+    /// Samples per pixel (MSAA): 1 or 4.
+    #[arg(long, default_value_t = 4, value_parser = parse_samples)]
+    samples: u32,
+    /// What to show.
+    #[arg(long, value_enum, default_value = "shaded")]
+    view: ViewArg,
+    /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
+    #[arg(long, value_enum)]
+    geometry: Option<GeometryArg>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a crystal to a PNG file.
+    Render {
+        #[command(flatten)]
+        look: Look,
+        /// Output PNG file.
+        #[arg(short, long, default_value = "crystal.png")]
+        output: PathBuf,
+        /// Leave the background fully transparent (RGBA PNG).
+        #[arg(long)]
+        transparent_background: bool,
+    },
+    /// List the built-in presets.
+    Presets,
+    /// Show the device, driver, and the limits and features the renderer uses.
+    Info,
+    /// Time offscreen frames of the crystal against a flat-shaded baseline.
+    Bench {
+        #[command(flatten)]
+        look: Look,
+        /// Frames to time (after warm-up).
+        #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..))]
+        frames: u32,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn parse_samples(text: &str) -> Result<u32, String> {
+    match text {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("'{text}' is not a sample count: use 1 or 4")),
+    }
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("vkcrystal: error: {e}");
+            if let Some(advice) = e.advice() {
+                eprintln!("vkcrystal: {advice}");
+            }
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+fn params_of(look: &Look) -> Result<CrystalParams, Error> {
+    let mut params = vkcrystal::presets::resolve(&look.preset)?.params;
+    for assignment in &look.set {
+        params.apply_assignment(assignment)?;
+    }
+    Ok(params)
+}
+
+fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOptions {
+    let geometry = match look.geometry {
+        Some(GeometryArg::Tessellated) => Geometry::Tessellated,
+        Some(GeometryArg::Mesh) => Geometry::Mesh,
+        None => match device {
+            Some(d) if !d.info().tessellation => Geometry::Mesh,
+            _ => Geometry::Tessellated,
+        },
+    };
+    RenderOptions {
+        width: look.width,
+        height: look.height,
+        samples: look.samples,
+        view: match look.view {
+            ViewArg::Shaded => View::Shaded,
+            ViewArg::Noise => View::Noise,
+            ViewArg::Normals => View::Normals,
+            ViewArg::Wireframe => View::Wireframe,
+        },
+        geometry,
+        transparent_background: false,
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Error> {
+    match cli.command {
+        Command::Render {
+            look,
+            output,
+            transparent_background,
+        } => {
+            // Input is checked before any Vulkan object exists.
+            let params = params_of(&look)?;
+            let ctx = Context::new(cli.validation)?;
+            let mut options = options_of(&look, Some(&ctx.device));
+            options.transparent_background = transparent_background;
+            let mut renderer = HeadlessRenderer::new(&ctx.device, &options, Shading::Crystal)?;
+            let image = renderer.render(&params, &options)?;
+            image.save(&output).map_err(|source| Error::Png {
+                path: output.display().to_string(),
+                source,
+            })?;
+            println!("{}", output.display());
+            Ok(())
+        }
+        Command::Presets => {
+            for (name, _) in vkcrystal::presets::BUILTIN {
+                let preset = vkcrystal::presets::builtin(name).expect("built in");
+                println!("{name:<10} {}", preset.description);
+            }
+            Ok(())
+        }
+        Command::Info => {
+            let ctx = Context::new(cli.validation)?;
+            let i = ctx.device.info();
+            println!("device:                  {} ({:?})", i.name, i.device_type);
+            println!("driver:                  {}", i.driver);
+            println!("Vulkan API:              {}", i.api_version_string());
+            println!("maxImageDimension2D:     {}", i.max_image_dimension_2d);
+            println!(
+                "maxTessellationGenerationLevel: {}",
+                i.max_tessellation_level
+            );
+            println!(
+                "maxPushConstantsSize:    {} (the crystal uses {})",
+                i.max_push_constants_size,
+                std::mem::size_of::<vkcrystal::PushConstants>()
+            );
+            println!("sample counts:           {:?}", i.sample_counts);
+            println!("tessellationShader:      {}", i.tessellation);
+            println!("fillModeNonSolid:        {}", i.fill_mode_non_solid);
+            println!("pipelineStatisticsQuery: {}", i.pipeline_statistics);
+            println!(
+                "timestamps:              {} valid bits, {} ns per tick",
+                i.timestamp_valid_bits, i.timestamp_period
+            );
+            Ok(())
+        }
+        Command::Bench { look, frames, json } => {
+            let params = params_of(&look)?;
+            let ctx = Context::new(cli.validation)?;
+            let options = options_of(&look, Some(&ctx.device));
+            let report = vkcrystal::bench::run(&ctx.device, &params, &options, frames)?;
+            if json {
+                println!("{}", report.to_json());
+            } else {
+                print!("{report}");
+            }
+            Ok(())
+        }
+    }
+}

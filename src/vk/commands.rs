@@ -161,7 +161,14 @@ pub struct QueryPool {
 impl QueryPool {
     /// Creates `count` timestamp queries.
     pub fn timestamps(device: &Arc<Device>, name: &str, count: u32) -> VkResult<Self> {
-        Self::new(device, name, vk::QueryType::TIMESTAMP, count, vk::QueryPipelineStatisticFlags::empty(), 1)
+        Self::new(
+            device,
+            name,
+            vk::QueryType::TIMESTAMP,
+            count,
+            vk::QueryPipelineStatisticFlags::empty(),
+            1,
+        )
     }
 
     /// Creates `count` pipeline-statistics queries for `flags`.
@@ -172,7 +179,14 @@ impl QueryPool {
         flags: vk::QueryPipelineStatisticFlags,
     ) -> VkResult<Self> {
         let values = flags.as_raw().count_ones() as usize;
-        Self::new(device, name, vk::QueryType::PIPELINE_STATISTICS, count, flags, values)
+        Self::new(
+            device,
+            name,
+            vk::QueryType::PIPELINE_STATISTICS,
+            count,
+            flags,
+            values,
+        )
     }
 
     fn new(
@@ -405,7 +419,11 @@ impl<'a> Recorder<'a> {
     /// Draws `indices` indices.
     pub fn draw_indexed(&mut self, indices: u32) {
         // SAFETY: a pipeline, vertex and index buffers are bound inside rendering.
-        unsafe { self.device.raw.cmd_draw_indexed(self.cmd, indices, 1, 0, 0, 0) };
+        unsafe {
+            self.device
+                .raw
+                .cmd_draw_indexed(self.cmd, indices, 1, 0, 0, 0)
+        };
     }
 
     /// A layout transition / memory dependency on a whole single-level image.
@@ -519,7 +537,12 @@ impl<'a> Recorder<'a> {
     }
 
     /// Writes a timestamp after all previous work reaches `stage`.
-    pub fn write_timestamp(&mut self, pool: &QueryPool, index: u32, stage: vk::PipelineStageFlags2) {
+    pub fn write_timestamp(
+        &mut self,
+        pool: &QueryPool,
+        index: u32,
+        stage: vk::PipelineStageFlags2,
+    ) {
         // SAFETY: the query was reset in this buffer; the queue supports timestamps (the
         // caller checks timestamp_valid_bits).
         unsafe {

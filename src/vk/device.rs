@@ -112,7 +112,9 @@ impl Device {
             // SAFETY: the chain holds only structs this API version knows.
             unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
             if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
-                rejected.push(format!("{name}: dynamicRendering and synchronization2 needed"));
+                rejected.push(format!(
+                    "{name}: dynamicRendering and synchronization2 needed"
+                ));
                 continue;
             }
             // SAFETY: as above.
@@ -194,9 +196,11 @@ impl Device {
         // SAFETY: enumeration on a physical device of this instance.
         let available = unsafe { raw_instance.enumerate_device_extension_properties(physical) }
             .check("vkEnumerateDeviceExtensionProperties")?;
-        let has_swapchain = available
-            .iter()
-            .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME));
+        // Swapchains only where the instance can make surfaces (a window host).
+        let has_swapchain = instance.surface
+            && available
+                .iter()
+                .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME));
         let ext_slice: &[*const std::ffi::c_char] = if has_swapchain { &extensions } else { &[] };
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
@@ -205,8 +209,8 @@ impl Device {
             .push_next(&mut f13);
         // SAFETY: all pointers in `info` refer to locals alive for the call; the features were
         // checked as supported.
-        let raw = unsafe { raw_instance.create_device(physical, &info, None) }
-            .check("vkCreateDevice")?;
+        let raw =
+            unsafe { raw_instance.create_device(physical, &info, None) }.check("vkCreateDevice")?;
         // SAFETY: family and index 0 were requested above.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
 

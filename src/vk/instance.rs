@@ -28,6 +28,7 @@ pub struct Instance {
     messenger: vk::DebugUtilsMessengerEXT,
     counts: Arc<MessageCounts>,
     validation: bool,
+    pub(crate) surface: bool,
 }
 
 impl Instance {
@@ -80,7 +81,8 @@ impl Instance {
             .engine_name(c"vkcrystal")
             .api_version(vk::API_VERSION_1_3);
         let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
             .message_severity(debug::severities())
             .message_type(debug::types())
@@ -128,6 +130,10 @@ impl Instance {
             messenger,
             counts,
             validation: options.validation,
+            surface: options
+                .extra_extensions
+                .iter()
+                .any(|e| *e == ash::khr::surface::NAME),
         }))
     }
 

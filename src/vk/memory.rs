@@ -32,17 +32,18 @@ impl Buffer {
         let raw = unsafe { device.raw.create_buffer(&info, None) }.check("vkCreateBuffer")?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
-        let allocation = device
-            .allocator
-            .lock()
-            .expect("allocator lock")
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            });
+        let allocation =
+            device
+                .allocator
+                .lock()
+                .expect("allocator lock")
+                .allocate(&AllocationCreateDesc {
+                    name,
+                    requirements,
+                    location,
+                    linear: true,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                });
         let allocation = match allocation {
             Ok(a) => a,
             Err(source) => {
@@ -179,17 +180,18 @@ impl Image {
         let raw = unsafe { device.raw.create_image(&info, None) }.check("vkCreateImage")?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
-        let allocation = device
-            .allocator
-            .lock()
-            .expect("allocator lock")
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location: MemoryLocation::GpuOnly,
-                linear: false,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            });
+        let allocation =
+            device
+                .allocator
+                .lock()
+                .expect("allocator lock")
+                .allocate(&AllocationCreateDesc {
+                    name,
+                    requirements,
+                    location: MemoryLocation::GpuOnly,
+                    linear: false,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                });
         let allocation = match allocation {
             Ok(a) => a,
             Err(source) => {

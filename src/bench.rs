@@ -1,0 +1,190 @@
+//! `vkcrystal bench`: median frame times of the crystal against a flat-shaded baseline with the
+//! same geometry and pipeline state.
+
+use crate::crystal::Shading;
+use crate::error::Error;
+use crate::headless::{HeadlessRenderer, RenderOptions};
+use crate::params::CrystalParams;
+use crate::vk::{vk, Device, QueryPool};
+use std::fmt;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Frames rendered before timing starts (lavapipe compiles shaders at the first draw).
+pub const WARMUP_FRAMES: u32 = 3;
+
+/// The measured medians.
+#[derive(Debug, Clone)]
+pub struct BenchReport {
+    /// Device name.
+    pub device: String,
+    /// Image size.
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+    /// Timed frames per variant.
+    pub frames: u32,
+    /// Median wall-clock ms per crystal frame (record, submit, wait).
+    pub crystal_ms: f64,
+    /// Median wall-clock ms per flat frame.
+    pub flat_ms: f64,
+    /// Median GPU ms per crystal frame (timestamps), if the queue has timestamps.
+    pub crystal_gpu_ms: Option<f64>,
+    /// Median GPU ms per flat frame.
+    pub flat_gpu_ms: Option<f64>,
+}
+
+impl BenchReport {
+    /// crystal_ms / flat_ms.
+    pub fn ratio(&self) -> f64 {
+        self.crystal_ms / self.flat_ms
+    }
+
+    /// The GPU-timestamp ratio, if measured.
+    pub fn gpu_ratio(&self) -> Option<f64> {
+        Some(self.crystal_gpu_ms? / self.flat_gpu_ms?)
+    }
+
+    /// One JSON object.
+    pub fn to_json(&self) -> String {
+        serde_json::json!({
+            "device": self.device,
+            "width": self.width,
+            "height": self.height,
+            "frames": self.frames,
+            "crystal_ms": self.crystal_ms,
+            "flat_ms": self.flat_ms,
+            "ratio": self.ratio(),
+            "crystal_gpu_ms": self.crystal_gpu_ms,
+            "flat_gpu_ms": self.flat_gpu_ms,
+            "gpu_ratio": self.gpu_ratio(),
+        })
+        .to_string()
+    }
+}
+
+impl fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{} at {}x{}, median of {} frames",
+            self.device, self.width, self.height, self.frames
+        )?;
+        let gpu = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or("n/a".into());
+        writeln!(f, "            wall ms   gpu ms")?;
+        writeln!(
+            f,
+            "crystal   {:>9.2} {:>8}",
+            self.crystal_ms,
+            gpu(self.crystal_gpu_ms)
+        )?;
+        writeln!(
+            f,
+            "flat      {:>9.2} {:>8}",
+            self.flat_ms,
+            gpu(self.flat_gpu_ms)
+        )?;
+        writeln!(
+            f,
+            "ratio     {:>9.2} {:>8}",
+            self.ratio(),
+            gpu(self.gpu_ratio())
+        )
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+struct Variant {
+    renderer: HeadlessRenderer,
+    queries: Option<QueryPool>,
+    wall: Vec<f64>,
+    gpu: Vec<f64>,
+}
+
+impl Variant {
+    fn frame(
+        &mut self,
+        params: &CrystalParams,
+        options: &RenderOptions,
+        timed: bool,
+    ) -> Result<(), Error> {
+        let queries = self.queries.as_ref();
+        let start = Instant::now();
+        self.renderer.render_with(params, options, |rec, begin| {
+            if let Some(q) = queries {
+                if begin {
+                    rec.reset_queries(q);
+                    rec.write_timestamp(q, 0, vk::PipelineStageFlags2::TOP_OF_PIPE);
+                } else {
+                    rec.write_timestamp(q, 1, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
+                }
+            }
+        })?;
+        let wall = start.elapsed().as_secs_f64() * 1e3;
+        if timed {
+            self.wall.push(wall);
+            if let Some(q) = queries {
+                let t = q.results()?;
+                let period = self.renderer.device().info().timestamp_period as f64;
+                self.gpu
+                    .push(t[1].wrapping_sub(t[0]) as f64 * period * 1e-6);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Renders `frames` timed frames of the crystal and of the flat baseline, interleaved, and
+/// reports the medians.
+pub fn run(
+    device: &Arc<Device>,
+    params: &CrystalParams,
+    options: &RenderOptions,
+    frames: u32,
+) -> Result<BenchReport, Error> {
+    let timestamps = device.info().timestamp_valid_bits > 0;
+    let mut variants = Vec::new();
+    for (shading, name) in [(Shading::Crystal, "crystal"), (Shading::Flat, "flat")] {
+        variants.push(Variant {
+            renderer: HeadlessRenderer::new(device, options, shading)?,
+            queries: if timestamps {
+                Some(QueryPool::timestamps(
+                    device,
+                    &format!("{name} timestamps"),
+                    2,
+                )?)
+            } else {
+                None
+            },
+            wall: Vec::new(),
+            gpu: Vec::new(),
+        });
+    }
+    for i in 0..(WARMUP_FRAMES + frames) {
+        for v in &mut variants {
+            v.frame(params, options, i >= WARMUP_FRAMES)?;
+        }
+    }
+    let flat = variants.pop().expect("two variants");
+    let crystal = variants.pop().expect("two variants");
+    let gpu = |v: &Variant| (!v.gpu.is_empty()).then(|| median(v.gpu.clone()));
+    Ok(BenchReport {
+        device: device.info().name.clone(),
+        width: options.width,
+        height: options.height,
+        frames,
+        crystal_gpu_ms: gpu(&crystal),
+        flat_gpu_ms: gpu(&flat),
+        crystal_ms: median(crystal.wall),
+        flat_ms: median(flat.wall),
+    })
+}

@@ -1,0 +1,416 @@
+//! The core: the crystal's pipelines and the recording of one crystal into a command buffer.
+//!
+//! Hosts (the headless renderer, the viewer, another program) own the command buffer, the
+//! attachments and the synchronisation; [`CrystalRenderer::record`] only draws, inside the
+//! host's dynamic rendering scope.
+
+use crate::camera::OrbitCamera;
+use crate::error::Error;
+use crate::geometry;
+use crate::params::CrystalParams;
+use crate::push::{BackgroundPush, PushConstants, View};
+use crate::spirv;
+use crate::vk::{
+    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, Recorder,
+    ShaderModule, VertexInput,
+};
+use std::sync::Arc;
+
+/// The attachments the host renders into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TargetFormat {
+    /// Colour attachment format; an `_SRGB` format gives correct blending in linear light.
+    pub color: vk::Format,
+    /// Depth attachment format.
+    pub depth: vk::Format,
+    /// Samples per pixel.
+    pub samples: vk::SampleCountFlags,
+}
+
+/// How the sphere is subdivided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Geometry {
+    /// Hardware tessellation of 20 icosahedron patches.
+    #[default]
+    Tessellated,
+    /// A CPU-subdivided icosphere displaced in the vertex shader (the original's approach).
+    Mesh,
+}
+
+impl Geometry {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Geometry::Tessellated => "tessellated",
+            Geometry::Mesh => "mesh",
+        }
+    }
+}
+
+/// Which fragment shader draws the crystal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shading {
+    /// The crystal's lighting.
+    Crystal,
+    /// A flat colour with the same geometry and pipeline state: the benchmark's baseline.
+    Flat,
+}
+
+/// One frame's input to [`CrystalRenderer::record`].
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    /// The properties.
+    pub params: &'a CrystalParams,
+    /// The render area (viewport and scissor).
+    pub extent: vk::Extent2D,
+    /// What to show.
+    pub view: View,
+    /// Which geometry path.
+    pub geometry: Geometry,
+    /// Draw the sky gradient first (false: the host's clear colour stays behind the crystal).
+    pub background: bool,
+}
+
+struct Passes {
+    back: Pipeline,
+    front: Pipeline,
+    wire: Option<Pipeline>,
+}
+
+struct MeshBuffers {
+    level: u32,
+    vertices: Buffer,
+    indices: Buffer,
+    index_count: u32,
+}
+
+/// The crystal's pipelines and geometry for one target format.
+pub struct CrystalRenderer {
+    device: Arc<Device>,
+    format: TargetFormat,
+    layout: Arc<PipelineLayout>,
+    background_layout: Arc<PipelineLayout>,
+    tessellated: Option<Passes>,
+    mesh: Passes,
+    background: Pipeline,
+    patches: Buffer,
+    mesh_buffers: Option<MeshBuffers>,
+}
+
+/// The tessellation level the mesh path allows where the device has no tessellation limit
+/// (the minimum `maxTessellationGenerationLevel` the specification guarantees).
+pub const MESH_MAX_LEVEL: u32 = 64;
+
+impl CrystalRenderer {
+    /// Creates the pipelines for `format`.
+    pub fn new(
+        device: &Arc<Device>,
+        format: TargetFormat,
+        shading: Shading,
+    ) -> Result<Self, Error> {
+        let info = device.info();
+        let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        if info.tessellation {
+            stages |= vk::ShaderStageFlags::TESSELLATION_CONTROL
+                | vk::ShaderStageFlags::TESSELLATION_EVALUATION;
+        }
+        let layout = Arc::new(PipelineLayout::new(
+            device,
+            "crystal pipeline layout",
+            stages,
+            std::mem::size_of::<PushConstants>() as u32,
+        )?);
+        let background_layout = Arc::new(PipelineLayout::new(
+            device,
+            "background pipeline layout",
+            vk::ShaderStageFlags::FRAGMENT,
+            std::mem::size_of::<BackgroundPush>() as u32,
+        )?);
+
+        let frag_src = match shading {
+            Shading::Crystal => ("crystal.frag", spirv::CRYSTAL_FRAG),
+            Shading::Flat => ("flat.frag", spirv::FLAT_FRAG),
+        };
+        let frag = ShaderModule::new(device, frag_src.0, frag_src.1)?;
+        let mesh_vert = ShaderModule::new(device, "mesh.vert", spirv::MESH_VERT)?;
+        let label = match shading {
+            Shading::Crystal => "crystal",
+            Shading::Flat => "flat",
+        };
+
+        let passes = |geometry: Geometry,
+                      stage_list: &[(vk::ShaderStageFlags, &ShaderModule)]|
+         -> Result<Passes, Error> {
+            let (topology, control_points) = match geometry {
+                Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
+                Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
+            };
+            let base = GraphicsPipelineDesc {
+                name: "",
+                stages: stage_list,
+                vertex_input: VertexInput::Positions,
+                topology,
+                patch_control_points: control_points,
+                cull_mode: vk::CullModeFlags::FRONT,
+                // Counter-clockwise from outside, seen through the y-flipped projection.
+                front_face: vk::FrontFace::CLOCKWISE,
+                polygon_mode: vk::PolygonMode::FILL,
+                depth_test: true,
+                depth_write: true,
+                blend: BlendMode::AlphaOver,
+                samples: format.samples,
+                color_format: format.color,
+                depth_format: format.depth,
+            };
+            let g = geometry.name();
+            let back_name = format!("{label} {g} back faces");
+            let front_name = format!("{label} {g} front faces");
+            let wire_name = format!("{label} {g} wireframe");
+            let back = Pipeline::graphics(
+                device,
+                &layout,
+                &GraphicsPipelineDesc {
+                    name: &back_name,
+                    ..base.clone()
+                },
+            )?;
+            let front = Pipeline::graphics(
+                device,
+                &layout,
+                &GraphicsPipelineDesc {
+                    name: &front_name,
+                    cull_mode: vk::CullModeFlags::BACK,
+                    ..base.clone()
+                },
+            )?;
+            let wire = if device.info().fill_mode_non_solid {
+                Some(Pipeline::graphics(
+                    device,
+                    &layout,
+                    &GraphicsPipelineDesc {
+                        name: &wire_name,
+                        cull_mode: vk::CullModeFlags::BACK,
+                        polygon_mode: vk::PolygonMode::LINE,
+                        blend: BlendMode::Opaque,
+                        ..base.clone()
+                    },
+                )?)
+            } else {
+                None
+            };
+            Ok(Passes { back, front, wire })
+        };
+
+        let mesh = passes(
+            Geometry::Mesh,
+            &[
+                (vk::ShaderStageFlags::VERTEX, &mesh_vert),
+                (vk::ShaderStageFlags::FRAGMENT, &frag),
+            ],
+        )?;
+        let tessellated = if info.tessellation {
+            let vert = ShaderModule::new(device, "crystal.vert", spirv::CRYSTAL_VERT)?;
+            let tesc = ShaderModule::new(device, "crystal.tesc", spirv::CRYSTAL_TESC)?;
+            let tese = ShaderModule::new(device, "crystal.tese", spirv::CRYSTAL_TESE)?;
+            Some(passes(
+                Geometry::Tessellated,
+                &[
+                    (vk::ShaderStageFlags::VERTEX, &vert),
+                    (vk::ShaderStageFlags::TESSELLATION_CONTROL, &tesc),
+                    (vk::ShaderStageFlags::TESSELLATION_EVALUATION, &tese),
+                    (vk::ShaderStageFlags::FRAGMENT, &frag),
+                ],
+            )?)
+        } else {
+            None
+        };
+
+        let bg_vert = ShaderModule::new(device, "background.vert", spirv::BACKGROUND_VERT)?;
+        let bg_frag = ShaderModule::new(device, "background.frag", spirv::BACKGROUND_FRAG)?;
+        let background = Pipeline::graphics(
+            device,
+            &background_layout,
+            &GraphicsPipelineDesc {
+                name: "background gradient",
+                stages: &[
+                    (vk::ShaderStageFlags::VERTEX, &bg_vert),
+                    (vk::ShaderStageFlags::FRAGMENT, &bg_frag),
+                ],
+                vertex_input: VertexInput::None,
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                patch_control_points: 0,
+                cull_mode: vk::CullModeFlags::NONE,
+                front_face: vk::FrontFace::CLOCKWISE,
+                polygon_mode: vk::PolygonMode::FILL,
+                depth_test: false,
+                depth_write: false,
+                blend: BlendMode::Opaque,
+                samples: format.samples,
+                color_format: format.color,
+                depth_format: format.depth,
+            },
+        )?;
+
+        let patch_data = geometry::icosahedron_patches();
+        let patches = Buffer::with_data(
+            device,
+            "icosahedron patches",
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            bytemuck::cast_slice(&patch_data),
+        )?;
+
+        Ok(Self {
+            device: device.clone(),
+            format,
+            layout,
+            background_layout,
+            tessellated,
+            mesh,
+            background,
+            patches,
+            mesh_buffers: None,
+        })
+    }
+
+    /// The target format the pipelines were made for.
+    pub fn format(&self) -> TargetFormat {
+        self.format
+    }
+
+    /// The highest tessellation level `geometry` allows on this device.
+    pub fn max_level(&self, geometry: Geometry) -> u32 {
+        match geometry {
+            Geometry::Tessellated => self.device.info().max_tessellation_level,
+            Geometry::Mesh => match self.device.info().max_tessellation_level {
+                0 => MESH_MAX_LEVEL,
+                l => l,
+            },
+        }
+    }
+
+    /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
+    /// view.
+    pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
+        if frame.geometry == Geometry::Tessellated && self.tessellated.is_none() {
+            return Err(Error::Unsupported(
+                "this device has no tessellation shaders; use --geometry mesh".into(),
+            ));
+        }
+        let max = self.max_level(frame.geometry);
+        if frame.params.tessellation > max {
+            return Err(Error::Input(format!(
+                "tessellation = {} is above this device's limit of {max} \
+                 (maxTessellationGenerationLevel)",
+                frame.params.tessellation
+            )));
+        }
+        if frame.view == View::Wireframe && self.mesh.wire.is_none() {
+            return Err(Error::Unsupported(
+                "the wireframe view needs the fillModeNonSolid feature, which this device lacks"
+                    .into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Builds the mesh path's buffers for the frame's level if they are missing or stale.
+    /// Call outside recording, when no submitted frame uses the old buffers (it waits for the
+    /// device when it must replace them).
+    pub fn prepare(&mut self, frame: &Frame<'_>) -> Result<(), Error> {
+        self.check(frame)?;
+        if frame.geometry != Geometry::Mesh {
+            return Ok(());
+        }
+        let level = frame.params.tessellation;
+        if self.mesh_buffers.as_ref().map(|m| m.level) == Some(level) {
+            return Ok(());
+        }
+        if self.mesh_buffers.is_some() {
+            self.device.wait_idle()?;
+        }
+        let mesh = geometry::icosphere(level);
+        let vertices = Buffer::with_data(
+            &self.device,
+            &format!("icosphere level {level} vertices"),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            bytemuck::cast_slice(&mesh.positions),
+        )?;
+        let indices = Buffer::with_data(
+            &self.device,
+            &format!("icosphere level {level} indices"),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            bytemuck::cast_slice(&mesh.indices),
+        )?;
+        self.mesh_buffers = Some(MeshBuffers {
+            level,
+            vertices,
+            indices,
+            index_count: mesh.indices.len() as u32,
+        });
+        Ok(())
+    }
+
+    /// Records the frame into `rec`, inside the host's dynamic rendering scope whose
+    /// attachments match [`CrystalRenderer::format`]. Call [`CrystalRenderer::prepare`] first.
+    pub fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
+        self.check(frame)?;
+        let aspect = frame.extent.width as f32 / frame.extent.height.max(1) as f32;
+        let camera = OrbitCamera::from_params(frame.params);
+        let push = PushConstants::new(frame.params, &camera, aspect, frame.view);
+        rec.set_viewport_scissor(frame.extent);
+
+        if frame.background {
+            rec.begin_label("background");
+            rec.bind_pipeline(&self.background);
+            rec.push_constants(
+                &self.background_layout,
+                bytemuck::bytes_of(&BackgroundPush::new(frame.params)),
+            );
+            rec.draw(3);
+            rec.end_label();
+        }
+
+        let passes = match frame.geometry {
+            Geometry::Tessellated => self.tessellated.as_ref().expect("checked"),
+            Geometry::Mesh => &self.mesh,
+        };
+        let pipelines: Vec<(&str, &Pipeline)> = if frame.view == View::Wireframe {
+            vec![("crystal wireframe", passes.wire.as_ref().expect("checked"))]
+        } else {
+            // Back faces first, then front faces: the closed surface blends in order wherever
+            // it is convex.
+            vec![
+                ("crystal back faces", &passes.back),
+                ("crystal front faces", &passes.front),
+            ]
+        };
+        for (label, pipeline) in pipelines {
+            rec.begin_label(label);
+            rec.bind_pipeline(pipeline);
+            rec.push_constants(&self.layout, push.bytes());
+            match frame.geometry {
+                Geometry::Tessellated => {
+                    rec.bind_vertex_buffer(&self.patches);
+                    rec.draw(geometry::ICOSAHEDRON_FACES.len() as u32 * 3);
+                }
+                Geometry::Mesh => {
+                    let mesh = self
+                        .mesh_buffers
+                        .as_ref()
+                        .filter(|m| m.level == frame.params.tessellation);
+                    let Some(mesh) = mesh else {
+                        rec.end_label();
+                        return Err(Error::Usage(
+                            "CrystalRenderer::prepare was not called for this frame's level".into(),
+                        ));
+                    };
+                    rec.bind_vertex_buffer(&mesh.vertices);
+                    rec.bind_index_buffer(&mesh.indices);
+                    rec.draw_indexed(mesh.index_count);
+                }
+            }
+            rec.end_label();
+        }
+        Ok(())
+    }
+}

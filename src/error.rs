@@ -1,0 +1,67 @@
+//! The crate's error type and its exit codes.
+
+use crate::params::ParamError;
+use crate::vk::VkError;
+
+/// Anything that can go wrong, split by who must act: bad input (exit code 2) or a runtime
+/// failure (exit code 1).
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A property, preset or option is invalid.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// Input that is valid in itself but not for this device or request.
+    #[error("{0}")]
+    Input(String),
+    /// The device cannot do what was asked.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The library was used in the wrong order.
+    #[error("{0}")]
+    Usage(String),
+    /// A Vulkan failure.
+    #[error(transparent)]
+    Vulkan(#[from] VkError),
+    /// Writing or reading a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Encoding the PNG failed.
+    #[error("{path}: PNG encoding failed: {source}")]
+    Png {
+        /// The file.
+        path: String,
+        /// Why.
+        source: image::ImageError,
+    },
+}
+
+impl Error {
+    /// 2 for bad input, 1 for runtime failures.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Param(_) | Error::Input(_) => 2,
+            _ => 1,
+        }
+    }
+
+    /// Advice for runtime failures a user can fix.
+    pub fn advice(&self) -> Option<&'static str> {
+        match self {
+            Error::Vulkan(VkError::Loader(_)) | Error::Vulkan(VkError::NoDevice(_)) => Some(
+                "install a Vulkan driver; without a GPU, Mesa's lavapipe works: \
+                 apt-get install libvulkan1 mesa-vulkan-drivers \
+                 (select it with VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json)",
+            ),
+            Error::Vulkan(e) if e.is_device_lost() => Some(
+                "the device was lost (driver reset or crash); try again, a lower tessellation \
+                 level or a smaller image",
+            ),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,371 @@
+//! The headless host: an offscreen target, one submission per frame, readback to an image.
+
+use crate::crystal::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};
+use crate::error::Error;
+use crate::params::CrystalParams;
+use crate::push::View;
+use crate::vk::{
+    vk, Attachment, Buffer, CommandPool, Device, Fence, Image, ImageDesc, Instance,
+    InstanceOptions, MemoryLocation, MessageCounts, Recorder,
+};
+use std::sync::Arc;
+
+/// The colour format of offscreen renders: blending in linear light, sRGB bytes out.
+pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+/// The depth format of offscreen renders.
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// An instance and a device: what every host starts from.
+pub struct Context {
+    /// The device (holds the instance).
+    pub device: Arc<Device>,
+    messages: Arc<MessageCounts>,
+}
+
+impl Context {
+    /// Creates the instance (with validation if asked) and picks a device.
+    pub fn new(validation: bool) -> Result<Self, Error> {
+        let instance = Instance::new(InstanceOptions {
+            validation,
+            print_messages: validation,
+            extra_extensions: &[],
+        })?;
+        let messages = instance.messages();
+        let device = Device::new(instance)?;
+        Ok(Self { device, messages })
+    }
+
+    /// Validation message counts. They stay readable after the context is dropped, which is
+    /// when leaks are reported.
+    pub fn messages(&self) -> Arc<MessageCounts> {
+        self.messages.clone()
+    }
+}
+
+/// What to render.
+#[derive(Debug, Clone, Copy)]
+pub struct RenderOptions {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel: 1 or 4.
+    pub samples: u32,
+    /// What to show.
+    pub view: View,
+    /// Which geometry path.
+    pub geometry: Geometry,
+    /// Leave the background fully transparent (RGBA with alpha) instead of the sky gradient.
+    pub transparent_background: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self {
+            width: 1024,
+            height: 1024,
+            samples: 4,
+            view: View::Shaded,
+            geometry: Geometry::Tessellated,
+            transparent_background: false,
+        }
+    }
+}
+
+/// Multisampled colour, resolve, depth and readback buffer of one size.
+pub struct OffscreenTarget {
+    extent: vk::Extent2D,
+    samples: vk::SampleCountFlags,
+    color_msaa: Option<Image>,
+    resolve: Image,
+    depth: Image,
+    readback: Buffer,
+}
+
+fn sample_flags(samples: u32) -> Result<vk::SampleCountFlags, Error> {
+    match samples {
+        1 => Ok(vk::SampleCountFlags::TYPE_1),
+        4 => Ok(vk::SampleCountFlags::TYPE_4),
+        n => Err(Error::Input(format!("--samples {n}: must be 1 or 4"))),
+    }
+}
+
+impl OffscreenTarget {
+    /// Checks the size against the device before allocating anything, then allocates.
+    pub fn new(device: &Arc<Device>, width: u32, height: u32, samples: u32) -> Result<Self, Error> {
+        let info = device.info();
+        let max = info.max_image_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(Error::Input(format!(
+                "image size {width}x{height} is impossible on this device: each side must be \
+                 1 to {max} (maxImageDimension2D)"
+            )));
+        }
+        let samples = sample_flags(samples)?;
+        if !info.sample_counts.contains(samples) {
+            return Err(Error::Input(format!(
+                "{} samples per pixel are not supported by this device",
+                samples.as_raw()
+            )));
+        }
+        let extent = vk::Extent2D { width, height };
+        let color_msaa = if samples != vk::SampleCountFlags::TYPE_1 {
+            Some(Image::new(
+                device,
+                "offscreen colour (multisampled)",
+                ImageDesc {
+                    extent,
+                    format: COLOR_FORMAT,
+                    usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                        | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                    samples,
+                    aspect: vk::ImageAspectFlags::COLOR,
+                },
+            )?)
+        } else {
+            None
+        };
+        let resolve = Image::new(
+            device,
+            "offscreen colour",
+            ImageDesc {
+                extent,
+                format: COLOR_FORMAT,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+                samples: vk::SampleCountFlags::TYPE_1,
+                aspect: vk::ImageAspectFlags::COLOR,
+            },
+        )?;
+        let depth = Image::new(
+            device,
+            "offscreen depth",
+            ImageDesc {
+                extent,
+                format: DEPTH_FORMAT,
+                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                samples,
+                aspect: vk::ImageAspectFlags::DEPTH,
+            },
+        )?;
+        let readback = Buffer::new(
+            device,
+            "readback",
+            width as u64 * height as u64 * 4,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        Ok(Self {
+            extent,
+            samples,
+            color_msaa,
+            resolve,
+            depth,
+            readback,
+        })
+    }
+
+    /// The formats the crystal's pipelines must match.
+    pub fn format(&self) -> TargetFormat {
+        TargetFormat {
+            color: COLOR_FORMAT,
+            depth: DEPTH_FORMAT,
+            samples: self.samples,
+        }
+    }
+
+    /// The size.
+    pub fn extent(&self) -> vk::Extent2D {
+        self.extent
+    }
+
+    /// Transitions the attachments and begins rendering, cleared to `clear` (linear RGBA).
+    pub fn begin(&self, rec: &mut Recorder<'_>, clear: [f32; 4]) {
+        use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+        let colors: Vec<&Image> = self.color_msaa.iter().chain([&self.resolve]).collect();
+        for image in colors {
+            rec.image_barrier(
+                image,
+                L::UNDEFINED,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+                S::TOP_OF_PIPE | S::COPY,
+                A::NONE | A::TRANSFER_READ,
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
+            );
+        }
+        rec.image_barrier(
+            &self.depth,
+            L::UNDEFINED,
+            L::DEPTH_ATTACHMENT_OPTIMAL,
+            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+            A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+            A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
+        );
+        let clear_value = vk::ClearValue {
+            color: vk::ClearColorValue { float32: clear },
+        };
+        let color = match &self.color_msaa {
+            Some(msaa) => Attachment {
+                view: msaa.view(),
+                resolve: Some(self.resolve.view()),
+                clear: Some(clear_value),
+            },
+            None => Attachment {
+                view: self.resolve.view(),
+                resolve: None,
+                clear: Some(clear_value),
+            },
+        };
+        let depth = Attachment {
+            view: self.depth.view(),
+            resolve: None,
+            clear: Some(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            }),
+        };
+        rec.begin_rendering(self.extent, color, Some(depth));
+    }
+
+    /// Ends rendering and copies the resolved image into the readback buffer.
+    pub fn end_and_copy(&self, rec: &mut Recorder<'_>) {
+        use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+        rec.end_rendering();
+        rec.image_barrier(
+            &self.resolve,
+            L::COLOR_ATTACHMENT_OPTIMAL,
+            L::TRANSFER_SRC_OPTIMAL,
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::COLOR_ATTACHMENT_WRITE,
+            S::COPY,
+            A::TRANSFER_READ,
+        );
+        rec.copy_image_to_buffer(&self.resolve, &self.readback);
+        rec.buffer_to_host_barrier(&self.readback);
+    }
+
+    /// The last copied pixels: RGBA, sRGB-encoded, rows top to bottom.
+    pub fn pixels(&self) -> &[u8] {
+        self.readback.mapped()
+    }
+}
+
+/// Renders crystals offscreen and reads them back; reuses its target while the size stays.
+pub struct HeadlessRenderer {
+    device: Arc<Device>,
+    renderer: CrystalRenderer,
+    target: OffscreenTarget,
+    pool: CommandPool,
+    fence: Fence,
+}
+
+impl HeadlessRenderer {
+    /// Creates the target and the pipelines.
+    pub fn new(
+        device: &Arc<Device>,
+        options: &RenderOptions,
+        shading: Shading,
+    ) -> Result<Self, Error> {
+        let target = OffscreenTarget::new(device, options.width, options.height, options.samples)?;
+        let renderer = CrystalRenderer::new(device, target.format(), shading)?;
+        Ok(Self {
+            device: device.clone(),
+            renderer,
+            target,
+            pool: CommandPool::new(device, "headless commands")?,
+            fence: Fence::new(device, "headless frame done")?,
+        })
+    }
+
+    /// The core renderer.
+    pub fn renderer(&self) -> &CrystalRenderer {
+        &self.renderer
+    }
+
+    /// The device.
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
+    /// Records one frame (with optional extra commands around the draw), submits and waits.
+    pub fn render_with(
+        &mut self,
+        params: &CrystalParams,
+        options: &RenderOptions,
+        mut around: impl FnMut(&mut Recorder<'_>, bool),
+    ) -> Result<(), Error> {
+        let frame = Frame {
+            params,
+            extent: self.target.extent(),
+            view: options.view,
+            geometry: options.geometry,
+            background: !options.transparent_background,
+        };
+        self.renderer.prepare(&frame)?;
+        let clear = if options.transparent_background {
+            [0.0; 4]
+        } else {
+            let [r, g, b] = params.background_bottom.to_linear();
+            [r, g, b, 1.0]
+        };
+        let mut rec = self.pool.begin()?;
+        around(&mut rec, true);
+        self.target.begin(&mut rec, clear);
+        let recorded = self.renderer.record(&mut rec, &frame);
+        self.target.end_and_copy(&mut rec);
+        around(&mut rec, false);
+        drop(rec);
+        // Submit even after a recording error so the command buffer leaves the recording state.
+        self.pool.submit_and_wait(&self.fence)?;
+        recorded
+    }
+
+    /// Renders one image.
+    pub fn render(
+        &mut self,
+        params: &CrystalParams,
+        options: &RenderOptions,
+    ) -> Result<image::RgbaImage, Error> {
+        self.render_with(params, options, |_, _| {})?;
+        let extent = self.target.extent();
+        let mut pixels = self.target.pixels().to_vec();
+        if options.transparent_background {
+            unpremultiply(&mut pixels);
+        }
+        Ok(
+            image::RgbaImage::from_raw(extent.width, extent.height, pixels)
+                .expect("readback holds width x height RGBA pixels"),
+        )
+    }
+}
+
+/// The target holds colour premultiplied by alpha (blending over a transparent clear); PNG
+/// wants straight alpha. Works in linear light.
+fn unpremultiply(pixels: &mut [u8]) {
+    use crate::color::{linear_to_srgb, srgb_to_linear};
+    for px in pixels.chunks_exact_mut(4) {
+        let a = px[3] as f32 / 255.0;
+        if a <= 0.0 || a >= 1.0 {
+            continue;
+        }
+        for c in &mut px[..3] {
+            let lin = srgb_to_linear(*c as f32 / 255.0) / a;
+            *c = (linear_to_srgb(lin.min(1.0)) * 255.0).round() as u8;
+        }
+    }
+}
+
+/// Renders one crystal with a fresh context: the simplest way to get an image.
+pub fn render(
+    params: &CrystalParams,
+    options: &RenderOptions,
+    validation: bool,
+) -> Result<image::RgbaImage, Error> {
+    let ctx = Context::new(validation)?;
+    let mut renderer = HeadlessRenderer::new(&ctx.device, options, Shading::Crystal)?;
+    renderer.render(params, options)
+}

@@ -1,0 +1,194 @@
+//! The push-constant blocks, mirrored once from `shaders/include/push_constants.glsl` and
+//! `shaders/include/background_push.glsl`. A test checks these offsets against the compiled
+//! SPIR-V.
+
+use crate::camera::OrbitCamera;
+use crate::params::CrystalParams;
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+/// What the fragment stage shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum View {
+    /// The lit crystal.
+    #[default]
+    Shaded,
+    /// The report's Figure 2a: F1 as grey levels on the undisplaced sphere.
+    Noise,
+    /// Surface normals as colours (x, y, z to r, g, b).
+    Normals,
+    /// The triangles as lines (needs `fillModeNonSolid`).
+    Wireframe,
+}
+
+impl View {
+    /// All views.
+    pub const ALL: [View; 4] = [View::Shaded, View::Noise, View::Normals, View::Wireframe];
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Shaded => "shaded",
+            View::Noise => "noise",
+            View::Normals => "normals",
+            View::Wireframe => "wireframe",
+        }
+    }
+}
+
+/// The crystal's push constants: 128 bytes, `std430` as in the GLSL block.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct PushConstants {
+    /// Object (unit sphere at the origin) to clip space, column major.
+    pub view_proj: [[f32; 4]; 4],
+    /// Camera position, object space.
+    pub camera_pos: [f32; 3],
+    /// Cells per unit radius.
+    pub cell_density: f32,
+    /// Radii per cell unit of edge distance.
+    pub displacement: f32,
+    /// Towards the light, octahedral snorm 2x16.
+    pub light_dir_oct: u32,
+    /// Noise seed.
+    pub seed: u32,
+    /// Bits 0-7 tessellation level, 8-9 colour mode, 10-11 view.
+    pub flags: u32,
+    /// sRGB unorm 4x8.
+    pub main_color: u32,
+    /// sRGB unorm 4x8.
+    pub base_color: u32,
+    /// sRGB unorm 4x8.
+    pub specular_color: u32,
+    /// sRGB unorm 4x8.
+    pub light_color: u32,
+    /// sRGB unorm 4x8.
+    pub ambient_color: u32,
+    /// unorm 2x16: colour blend, transparency.
+    pub blend_transparency: u32,
+    /// half 2x16: specular power, translucency.
+    pub power_translucency: u32,
+    /// Unused.
+    pub reserved: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<PushConstants>() == 128);
+
+/// The background pass's push constants.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct BackgroundPush {
+    /// Top of the gradient, sRGB unorm 4x8.
+    pub top_color: u32,
+    /// Bottom of the gradient, sRGB unorm 4x8.
+    pub bottom_color: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<BackgroundPush>() == 8);
+
+/// A bound on the crystal's radius: 1 + displacement x the largest edge distance (below 1).
+pub fn crystal_radius(params: &CrystalParams) -> f32 {
+    1.0 + params.displacement
+}
+
+impl PushConstants {
+    /// Packs properties, camera and view for an image of `aspect` = width / height.
+    pub fn new(params: &CrystalParams, camera: &OrbitCamera, aspect: f32, view: View) -> Self {
+        let view_proj = camera.view_proj(aspect, crystal_radius(params));
+        let displacement = if view == View::Noise {
+            0.0
+        } else {
+            params.displacement
+        };
+        let flags =
+            (params.tessellation & 0xff) | (params.color_mode.index() << 8) | ((view as u32) << 10);
+        Self {
+            view_proj: view_proj.to_cols_array_2d(),
+            camera_pos: camera.position().to_array(),
+            cell_density: params.cell_density,
+            displacement,
+            light_dir_oct: oct_encode(Vec3::from(params.light_direction).normalize()),
+            seed: params.seed,
+            flags,
+            main_color: params.main_color.pack(),
+            base_color: params.base_color.pack(),
+            specular_color: params.specular_color.pack(),
+            light_color: params.light_color.pack(),
+            ambient_color: params.ambient_color.pack(),
+            blend_transparency: pack_unorm2x16(params.color_blend, params.transparency),
+            power_translucency: pack_half2x16(params.specular_power, params.translucency),
+            reserved: 0,
+        }
+    }
+
+    /// The bytes to push.
+    pub fn bytes(&self) -> &[u8] {
+        bytemuck::bytes_of(self)
+    }
+}
+
+impl BackgroundPush {
+    /// The gradient of a set of properties.
+    pub fn new(params: &CrystalParams) -> Self {
+        Self {
+            top_color: params.background_top.pack(),
+            bottom_color: params.background_bottom.pack(),
+        }
+    }
+}
+
+fn pack_snorm16(v: f32) -> u32 {
+    ((v.clamp(-1.0, 1.0) * 32767.0).round() as i16) as u16 as u32
+}
+
+/// Octahedral encoding of a unit vector, packed as GLSL `packSnorm2x16`.
+pub fn oct_encode(v: Vec3) -> u32 {
+    let l1 = v.x.abs() + v.y.abs() + v.z.abs();
+    let mut e = glam::Vec2::new(v.x / l1, v.y / l1);
+    if v.z < 0.0 {
+        let sign = |c: f32| if c >= 0.0 { 1.0 } else { -1.0 };
+        e = glam::Vec2::new((1.0 - e.y.abs()) * sign(e.x), (1.0 - e.x.abs()) * sign(e.y));
+    }
+    pack_snorm16(e.x) | (pack_snorm16(e.y) << 16)
+}
+
+/// As GLSL `packUnorm2x16`.
+pub fn pack_unorm2x16(a: f32, b: f32) -> u32 {
+    let q = |v: f32| (v.clamp(0.0, 1.0) * 65535.0).round() as u32;
+    q(a) | (q(b) << 16)
+}
+
+/// As GLSL `packHalf2x16`.
+pub fn pack_half2x16(a: f32, b: f32) -> u32 {
+    half::f16::from_f32(a).to_bits() as u32 | ((half::f16::from_f32(b).to_bits() as u32) << 16)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn oct_decode(p: u32) -> Vec3 {
+        let s = |b: u32| ((b & 0xffff) as u16 as i16 as f32 / 32767.0).clamp(-1.0, 1.0);
+        let (x, y) = (s(p), s(p >> 16));
+        let mut v = Vec3::new(x, y, 1.0 - x.abs() - y.abs());
+        if v.z < 0.0 {
+            let sign = |c: f32| if c >= 0.0 { 1.0 } else { -1.0 };
+            v = Vec3::new((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y), v.z);
+        }
+        v.normalize()
+    }
+
+    #[test]
+    fn octahedral_round_trip() {
+        for v in [
+            Vec3::X,
+            -Vec3::Y,
+            Vec3::new(-0.45, 0.6, 0.65),
+            Vec3::new(0.3, 0.35, -0.89),
+            Vec3::new(-0.1, -0.2, -0.97),
+        ] {
+            let v = v.normalize();
+            assert!(oct_decode(oct_encode(v)).angle_between(v) < 1e-3);
+        }
+    }
+}
