@@ -1,7 +1,9 @@
 #version 450
 #include "push_constants.glsl"
 #include "voronoi.glsl"
-layout(triangles, equal_spacing, ccw) in;
+// `cw` with the upper-left domain origin emits triangles in the patch's own winding
+// (counter-clockwise seen from outside); `ccw` would flip every triangle.
+layout(triangles, equal_spacing, cw) in;
 layout(location = 0) in vec3 in_position[];
 layout(location = 0) out vec3 out_object;  // displaced surface point
 layout(location = 1) out vec3 out_sphere;  // the undisplaced point on the unit sphere

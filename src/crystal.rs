@@ -152,8 +152,10 @@ impl CrystalRenderer {
                 topology,
                 patch_control_points: control_points,
                 cull_mode: vk::CullModeFlags::FRONT,
-                // Counter-clockwise from outside, seen through the y-flipped projection.
-                front_face: vk::FrontFace::CLOCKWISE,
+                // Triangles wind counter-clockwise seen from outside (the icosphere's order; the
+                // evaluation stage's `cw` keeps the patches' order), and the y-flipped
+                // projection together with Vulkan's y-down framebuffer keeps that orientation.
+                front_face: vk::FrontFace::COUNTER_CLOCKWISE,
                 polygon_mode: vk::PolygonMode::FILL,
                 depth_test: true,
                 depth_write: true,

@@ -721,3 +721,69 @@ impl fmt::Display for CrystalParams {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_property_round_trips_through_text() {
+        let params = CrystalParams::default();
+        for p in PROPERTIES {
+            let text = params.get(p.name).expect("value");
+            let mut other = crate::presets::builtin("cells").unwrap().params;
+            other.apply(p.name, &Value::Text(text.clone())).unwrap();
+            assert_eq!(other.get(p.name).unwrap(), text, "{}", p.name);
+        }
+    }
+
+    #[test]
+    fn to_toml_parses_back_to_the_same_params() {
+        let params = crate::presets::builtin("ice").unwrap().params;
+        let text = params.to_toml("round trip");
+        let back = parse_preset(&text, "round trip", &CrystalParams::default()).unwrap();
+        assert_eq!(back.params, params);
+        assert_eq!(back.description, "round trip");
+    }
+
+    #[test]
+    fn seed_preset_sets_every_property() {
+        let table: toml::Table = crate::presets::BUILTIN[0].1.parse().unwrap();
+        for p in PROPERTIES {
+            assert!(table.contains_key(p.name), "seed.toml lacks {}", p.name);
+        }
+    }
+
+    #[test]
+    fn every_builtin_preset_parses() {
+        for (name, _) in crate::presets::BUILTIN {
+            let preset = crate::presets::builtin(name).unwrap();
+            assert!(!preset.description.is_empty(), "{name} has no description");
+        }
+    }
+
+    #[test]
+    fn ranges_are_enforced_at_both_ends() {
+        let mut p = CrystalParams::default();
+        for prop in PROPERTIES {
+            if let Kind::Float {
+                min,
+                max,
+                min_exclusive,
+            } = prop.kind
+            {
+                let lo = if min_exclusive { min } else { min - 0.001 };
+                assert!(
+                    p.apply(prop.name, &Value::Number(lo as f64)).is_err(),
+                    "{}",
+                    prop.name
+                );
+                assert!(p
+                    .apply(prop.name, &Value::Number(max as f64 + 0.001))
+                    .is_err());
+                assert!(p.apply(prop.name, &Value::Number(max as f64)).is_ok());
+                assert!(p.apply(prop.name, &Value::Number(f64::NAN)).is_err());
+            }
+        }
+    }
+}

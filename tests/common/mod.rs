@@ -1,0 +1,105 @@
+//! Helpers shared by the Vulkan tests: every context has validation on, and every test checks
+//! that the messenger counted nothing, undestroyed objects at teardown included.
+#![allow(dead_code)]
+
+use image::RgbaImage;
+use std::path::PathBuf;
+use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::{CrystalParams, Shading};
+
+/// A context with the validation layer on. Panics (fails the test) without a device: tests
+/// never skip.
+pub fn context() -> Context {
+    match Context::new(true) {
+        Ok(ctx) => ctx,
+        Err(e) => panic!(
+            "no usable Vulkan device with validation ({e}). Install libvulkan1, \
+             mesa-vulkan-drivers and vulkan-validationlayers (see .ci/run)"
+        ),
+    }
+}
+
+/// Runs `f` with a fresh validated context, drops it, and fails on any validation message.
+pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
+    let ctx = context();
+    let messages = ctx.messages();
+    let out = f(&ctx);
+    drop(ctx);
+    assert_eq!(
+        messages.total(),
+        0,
+        "the validation layer reported {} errors and {} warnings (printed above)",
+        messages.errors(),
+        messages.warnings()
+    );
+    out
+}
+
+/// Renders several (params, options) pairs of one size with one renderer.
+pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
+    with_context(|ctx| {
+        let mut renderer = HeadlessRenderer::new(&ctx.device, &jobs[0].1, Shading::Crystal)
+            .expect("create renderer");
+        jobs.iter()
+            .map(|(p, o)| renderer.render(p, o).expect("render"))
+            .collect()
+    })
+}
+
+/// Renders one image.
+pub fn render(params: &CrystalParams, options: &RenderOptions) -> RgbaImage {
+    render_all(&[(params.clone(), *options)]).remove(0)
+}
+
+/// Small options for tests.
+pub fn small(size: u32) -> RenderOptions {
+    RenderOptions {
+        width: size,
+        height: size,
+        ..Default::default()
+    }
+}
+
+fn rgb(image: &RgbaImage) -> Vec<u8> {
+    image.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// FLIP between two images of one size: the error map and its mean.
+pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> (nv_flip::FlipImageFloat, f32) {
+    assert_eq!(
+        reference.dimensions(),
+        test.dimensions(),
+        "image sizes differ"
+    );
+    let (w, h) = reference.dimensions();
+    let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(reference));
+    let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(test));
+    let map = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let mean = nv_flip::FlipPool::from_image(&map).mean();
+    (map, mean)
+}
+
+/// Where failing tests leave their images.
+pub fn output_dir() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("images");
+    std::fs::create_dir_all(&dir).expect("create test output folder");
+    dir
+}
+
+/// Writes the actual image and a FLIP difference image for a failed comparison.
+pub fn save_failure(name: &str, actual: &RgbaImage, map: &nv_flip::FlipImageFloat) -> PathBuf {
+    let dir = output_dir();
+    let actual_path = dir.join(format!("{name}-actual.png"));
+    actual.save(&actual_path).expect("save actual");
+    let diff = map.apply_color_lut(&nv_flip::magma_lut());
+    image::RgbImage::from_raw(diff.width(), diff.height(), diff.to_vec())
+        .expect("diff image")
+        .save(dir.join(format!("{name}-flip.png")))
+        .expect("save diff");
+    actual_path
+}
+
+/// Pixels whose alpha is above `threshold` (the crystal on a transparent background).
+pub fn coverage(image: &RgbaImage, threshold: u8) -> usize {
+    image.pixels().filter(|p| p[3] > threshold).count()
+}
