@@ -52,7 +52,14 @@ impl Error {
     /// Advice for runtime failures a user can fix.
     pub fn advice(&self) -> Option<&'static str> {
         match self {
-            Error::Vulkan(VkError::Loader(_)) | Error::Vulkan(VkError::NoDevice(_)) => Some(
+            Error::Vulkan(VkError::Loader(_))
+            | Error::Vulkan(VkError::NoDevice(_))
+            | Error::Vulkan(VkError::Call {
+                result:
+                    ash::vk::Result::ERROR_INCOMPATIBLE_DRIVER
+                    | ash::vk::Result::ERROR_INITIALIZATION_FAILED,
+                ..
+            }) => Some(
                 "install a Vulkan driver; without a GPU, Mesa's lavapipe works: \
                  apt-get install libvulkan1 mesa-vulkan-drivers \
                  (select it with VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json)",

@@ -312,13 +312,15 @@ impl HeadlessRenderer {
             let [r, g, b] = params.background_bottom.to_linear();
             [r, g, b, 1.0]
         };
-        let mut rec = self.pool.begin()?;
-        around(&mut rec, true);
-        self.target.begin(&mut rec, clear);
-        let recorded = self.renderer.record(&mut rec, &frame);
-        self.target.end_and_copy(&mut rec);
-        around(&mut rec, false);
-        drop(rec);
+        let recorded = {
+            let mut rec = self.pool.begin()?;
+            around(&mut rec, true);
+            self.target.begin(&mut rec, clear);
+            let recorded = self.renderer.record(&mut rec, &frame);
+            self.target.end_and_copy(&mut rec);
+            around(&mut rec, false);
+            recorded
+        };
         // Submit even after a recording error so the command buffer leaves the recording state.
         self.pool.submit_and_wait(&self.fence)?;
         recorded

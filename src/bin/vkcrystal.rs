@@ -145,6 +145,23 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
     }
 }
 
+/// Runs `f` with a context; with validation, reports the message count once everything,
+/// the device included, has been destroyed (leaks are reported then).
+fn with_context<T>(validation: bool, f: impl FnOnce(&Context) -> Result<T, Error>) -> Result<T, Error> {
+    let ctx = Context::new(validation)?;
+    let messages = ctx.messages();
+    let result = f(&ctx);
+    drop(ctx);
+    if validation {
+        eprintln!(
+            "vkcrystal: validation: {} errors, {} warnings",
+            messages.errors(),
+            messages.warnings()
+        );
+    }
+    result
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Render {
@@ -154,11 +171,12 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => {
             // Input is checked before any Vulkan object exists.
             let params = params_of(&look)?;
-            let ctx = Context::new(cli.validation)?;
-            let mut options = options_of(&look, Some(&ctx.device));
-            options.transparent_background = transparent_background;
-            let mut renderer = HeadlessRenderer::new(&ctx.device, &options, Shading::Crystal)?;
-            let image = renderer.render(&params, &options)?;
+            let image = with_context(cli.validation, |ctx| {
+                let mut options = options_of(&look, Some(&ctx.device));
+                options.transparent_background = transparent_background;
+                let mut renderer = HeadlessRenderer::new(&ctx.device, &options, Shading::Crystal)?;
+                renderer.render(&params, &options)
+            })?;
             image.save(&output).map_err(|source| Error::Png {
                 path: output.display().to_string(),
                 source,
@@ -173,8 +191,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
-        Command::Info => {
-            let ctx = Context::new(cli.validation)?;
+        Command::Info => with_context(cli.validation, |ctx| {
             let i = ctx.device.info();
             println!("device:                  {} ({:?})", i.name, i.device_type);
             println!("driver:                  {}", i.driver);
@@ -198,12 +215,13 @@ fn run(cli: Cli) -> Result<(), Error> {
                 i.timestamp_valid_bits, i.timestamp_period
             );
             Ok(())
-        }
+        }),
         Command::Bench { look, frames, json } => {
             let params = params_of(&look)?;
-            let ctx = Context::new(cli.validation)?;
-            let options = options_of(&look, Some(&ctx.device));
-            let report = vkcrystal::bench::run(&ctx.device, &params, &options, frames)?;
+            let report = with_context(cli.validation, |ctx| {
+                let options = options_of(&look, Some(&ctx.device));
+                vkcrystal::bench::run(&ctx.device, &params, &options, frames)
+            })?;
             if json {
                 println!("{}", report.to_json());
             } else {

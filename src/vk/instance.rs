@@ -130,10 +130,7 @@ impl Instance {
             messenger,
             counts,
             validation: options.validation,
-            surface: options
-                .extra_extensions
-                .iter()
-                .any(|e| *e == ash::khr::surface::NAME),
+            surface: options.extra_extensions.contains(&ash::khr::surface::NAME),
         }))
     }
 

@@ -23,8 +23,14 @@ pub fn context() -> Context {
 pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
     let ctx = context();
     let messages = ctx.messages();
+    let device = std::sync::Arc::downgrade(&ctx.device);
+    let instance = std::sync::Arc::downgrade(ctx.device.instance());
     let out = f(&ctx);
     drop(ctx);
+    // Every object holds an Arc<Device>: a leaked one would keep the device (and the
+    // validation layer's leak report at vkDestroyDevice) from ever happening.
+    assert!(device.upgrade().is_none(), "Vulkan objects outlived the test: device not destroyed");
+    assert!(instance.upgrade().is_none(), "the instance was not destroyed");
     assert_eq!(
         messages.total(),
         0,

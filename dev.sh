@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# vkcrystal's two entry points on a fresh Debian/Ubuntu machine:
+#   ./dev.sh render [ARGS...]   install what is missing, build, render (default: crystal.png)
+#   ./dev.sh test               install what is missing, run the whole test suite on lavapipe
+# Each installs the Vulkan loader, Mesa's lavapipe, the validation layers and the glslang /
+# shaderc libraries with apt-get when they are missing (as root, or through sudo).
+set -euo pipefail
+cd "$(dirname "$0")"
+
+PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev glslang-dev
+  spirv-tools pkg-config)
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "dev.sh: installing ${missing[*]}" >&2
+    local sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    "${sudo[@]}" apt-get update -q
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+  if ! command -v cargo >/dev/null; then
+    echo "dev.sh: cargo not found: install a Rust toolchain (1.85 or newer) with rustup" >&2
+    exit 1
+  fi
+}
+
+lavapipe_env() {
+  # Tests and golden images are made on Mesa's lavapipe: select it unless told otherwise.
+  local icd="/usr/share/vulkan/icd.d/lvp_icd.$(uname -m).json"
+  if [ -z "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}" ] && [ -f "$icd" ]; then
+    export VK_DRIVER_FILES="$icd"
+  fi
+  export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+}
+
+cmd="${1:-}"
+[ $# -gt 0 ] && shift
+case "$cmd" in
+  render)
+    install_missing
+    cargo run --release --quiet -- render "$@"
+    ;;
+  test)
+    install_missing
+    lavapipe_env
+    cargo test --no-fail-fast "$@"
+    ;;
+  *)
+    echo "usage: ./dev.sh render [ARGS...] | ./dev.sh test" >&2
+    exit 2
+    ;;
+esac
