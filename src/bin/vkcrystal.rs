@@ -147,7 +147,10 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
 
 /// Runs `f` with a context; with validation, reports the message count once everything,
 /// the device included, has been destroyed (leaks are reported then).
-fn with_context<T>(validation: bool, f: impl FnOnce(&Context) -> Result<T, Error>) -> Result<T, Error> {
+fn with_context<T>(
+    validation: bool,
+    f: impl FnOnce(&Context) -> Result<T, Error>,
+) -> Result<T, Error> {
     let ctx = Context::new(validation)?;
     let messages = ctx.messages();
     let result = f(&ctx);

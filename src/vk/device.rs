@@ -271,6 +271,7 @@ impl Device {
             debug_utils,
             info,
         });
+        device.name(device.raw.handle(), "vkcrystal device");
         device.name(device.queue, "graphics queue");
         Ok(device)
     }

@@ -29,8 +29,14 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
     drop(ctx);
     // Every object holds an Arc<Device>: a leaked one would keep the device (and the
     // validation layer's leak report at vkDestroyDevice) from ever happening.
-    assert!(device.upgrade().is_none(), "Vulkan objects outlived the test: device not destroyed");
-    assert!(instance.upgrade().is_none(), "the instance was not destroyed");
+    assert!(
+        device.upgrade().is_none(),
+        "Vulkan objects outlived the test: device not destroyed"
+    );
+    assert!(
+        instance.upgrade().is_none(),
+        "the instance was not destroyed"
+    );
     assert_eq!(
         messages.total(),
         0,
