@@ -60,6 +60,18 @@ pub struct Device {
     pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
     info: DeviceInfo,
+    owned: bool,
+}
+
+/// The features another program enabled on a device it hands to [`Device::from_external`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ExternalFeatures {
+    /// `tessellationShader`.
+    pub tessellation: bool,
+    /// `fillModeNonSolid`.
+    pub fill_mode_non_solid: bool,
+    /// `pipelineStatisticsQuery`.
+    pub pipeline_statistics: bool,
 }
 
 fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
@@ -154,30 +166,8 @@ impl Device {
         queue_family: u32,
     ) -> VkResult<Arc<Self>> {
         let raw_instance = &instance.raw;
-        // SAFETY: queries on a physical device of this instance.
-        let (props, supported, families) = unsafe {
-            (
-                raw_instance.get_physical_device_properties(physical),
-                raw_instance.get_physical_device_features(physical),
-                raw_instance.get_physical_device_queue_family_properties(physical),
-            )
-        };
-        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
-        // SAFETY: the chain holds a core 1.2 struct; the device supports 1.3.
-        unsafe { raw_instance.get_physical_device_properties2(physical, &mut props2) };
-        let driver = format!(
-            "{} ({})",
-            driver_props
-                .driver_name_as_c_str()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            driver_props
-                .driver_info_as_c_str()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        );
-
+        // SAFETY: a query on a physical device of this instance.
+        let supported = unsafe { raw_instance.get_physical_device_features(physical) };
         let tessellation = supported.tessellation_shader == vk::TRUE;
         let fill_mode_non_solid = supported.fill_mode_non_solid == vk::TRUE;
         let pipeline_statistics = supported.pipeline_statistics_query == vk::TRUE;
@@ -211,8 +201,91 @@ impl Device {
         // checked as supported.
         let raw =
             unsafe { raw_instance.create_device(physical, &info, None) }.check("vkCreateDevice")?;
-        // SAFETY: family and index 0 were requested above.
-        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+        // SAFETY: `raw` was created above from `physical` with these features.
+        unsafe {
+            Self::wrap(
+                instance,
+                raw,
+                physical,
+                queue_family,
+                0,
+                ExternalFeatures {
+                    tessellation,
+                    fill_mode_non_solid,
+                    pipeline_statistics,
+                },
+                true,
+            )
+        }
+    }
+
+    /// Wraps a device that another program created and will destroy itself, so the crystal
+    /// can be drawn with it. The wrapper makes its own memory allocator on the device.
+    ///
+    /// # Safety
+    /// `raw` must be a live device of `physical` (a physical device of `instance`) created with
+    /// Vulkan 1.3's `dynamicRendering` and `synchronization2` and the features in `features`,
+    /// with a graphics queue at (`queue_family`, `queue_index`); it must outlive the wrapper and
+    /// everything created through it, and the program must not use that queue while the
+    /// wrapper's own submissions (none, unless a vkcrystal host submits) are running.
+    pub unsafe fn from_external(
+        instance: Arc<Instance>,
+        raw: ash::Device,
+        physical: vk::PhysicalDevice,
+        queue_family: u32,
+        queue_index: u32,
+        features: ExternalFeatures,
+    ) -> VkResult<Arc<Self>> {
+        // SAFETY: forwarded from the caller's contract.
+        unsafe {
+            Self::wrap(
+                instance,
+                raw,
+                physical,
+                queue_family,
+                queue_index,
+                features,
+                false,
+            )
+        }
+    }
+
+    /// # Safety
+    /// As [`Device::from_external`]; with `owned` the wrapper destroys `raw` on drop.
+    unsafe fn wrap(
+        instance: Arc<Instance>,
+        raw: ash::Device,
+        physical: vk::PhysicalDevice,
+        queue_family: u32,
+        queue_index: u32,
+        features: ExternalFeatures,
+        owned: bool,
+    ) -> VkResult<Arc<Self>> {
+        let raw_instance = &instance.raw;
+        // SAFETY: queries on a physical device of this instance.
+        let (props, families) = unsafe {
+            (
+                raw_instance.get_physical_device_properties(physical),
+                raw_instance.get_physical_device_queue_family_properties(physical),
+            )
+        };
+        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+        // SAFETY: the chain holds a core 1.2 struct; the device supports 1.3.
+        unsafe { raw_instance.get_physical_device_properties2(physical, &mut props2) };
+        let driver = format!(
+            "{} ({})",
+            driver_props
+                .driver_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            driver_props
+                .driver_info_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        );
+        // SAFETY: the caller guarantees the queue exists.
+        let queue = unsafe { raw.get_device_queue(queue_family, queue_index) };
 
         let allocator = match Allocator::new(&AllocatorCreateDesc {
             instance: raw_instance.clone(),
@@ -224,8 +297,10 @@ impl Device {
         }) {
             Ok(a) => a,
             Err(source) => {
-                // SAFETY: nothing was created from the device yet.
-                unsafe { raw.destroy_device(None) };
+                if owned {
+                    // SAFETY: nothing was created from the device yet.
+                    unsafe { raw.destroy_device(None) };
+                }
                 return Err(VkError::Allocation {
                     what: "the allocator".into(),
                     source,
@@ -247,7 +322,7 @@ impl Device {
             api_version: props.api_version,
             driver,
             max_image_dimension_2d: limits.max_image_dimension2_d,
-            max_tessellation_level: if tessellation {
+            max_tessellation_level: if features.tessellation {
                 limits.max_tessellation_generation_level
             } else {
                 0
@@ -257,9 +332,9 @@ impl Device {
                 & limits.framebuffer_depth_sample_counts,
             timestamp_period: limits.timestamp_period,
             timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
-            tessellation,
-            fill_mode_non_solid,
-            pipeline_statistics,
+            tessellation: features.tessellation,
+            fill_mode_non_solid: features.fill_mode_non_solid,
+            pipeline_statistics: features.pipeline_statistics,
         };
         let device = Arc::new(Self {
             raw,
@@ -270,9 +345,12 @@ impl Device {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             debug_utils,
             info,
+            owned,
         });
-        device.name(device.raw.handle(), "vkcrystal device");
-        device.name(device.queue, "graphics queue");
+        if owned {
+            device.name(device.raw.handle(), "vkcrystal device");
+            device.name(device.queue, "graphics queue");
+        }
         Ok(device)
     }
 
@@ -345,11 +423,14 @@ impl Device {
 impl Drop for Device {
     fn drop(&mut self) {
         // SAFETY: every object created from this device holds an Arc<Device>, so none is alive;
-        // the allocator is dropped (freeing its memory blocks) before the device.
+        // the allocator is dropped (freeing its memory blocks) before the device, which is
+        // destroyed only if this wrapper created it.
         unsafe {
             let _ = self.raw.device_wait_idle();
             ManuallyDrop::drop(&mut self.allocator);
-            self.raw.destroy_device(None);
+            if self.owned {
+                self.raw.destroy_device(None);
+            }
         }
     }
 }

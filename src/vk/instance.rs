@@ -29,6 +29,7 @@ pub struct Instance {
     counts: Arc<MessageCounts>,
     validation: bool,
     pub(crate) surface: bool,
+    owned: bool,
 }
 
 impl Instance {
@@ -131,7 +132,36 @@ impl Instance {
             counts,
             validation: options.validation,
             surface: options.extra_extensions.contains(&ash::khr::surface::NAME),
+            owned: true,
         }))
+    }
+
+    /// Wraps an instance that another program created and will destroy itself.
+    ///
+    /// `debug_utils` says whether the program enabled `VK_EXT_debug_utils` (object names and
+    /// labels are then set); `surface` whether it enabled `VK_KHR_surface`. The wrapper has no
+    /// messenger of its own: its message counts stay zero.
+    ///
+    /// # Safety
+    /// `raw` must be a live instance created from `entry` with API version 1.3 or later, and
+    /// must outlive the returned wrapper and everything created through it.
+    pub unsafe fn from_external(
+        entry: ash::Entry,
+        raw: ash::Instance,
+        debug_utils: bool,
+        surface: bool,
+    ) -> Arc<Self> {
+        let debug_utils = debug_utils.then(|| ash::ext::debug_utils::Instance::new(&entry, &raw));
+        Arc::new(Self {
+            entry,
+            raw,
+            debug_utils,
+            messenger: vk::DebugUtilsMessengerEXT::null(),
+            counts: MessageCounts::new(false),
+            validation: false,
+            surface,
+            owned: false,
+        })
     }
 
     /// The validation message counts (all zero without validation).
@@ -157,6 +187,9 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        if !self.owned {
+            return;
+        }
         if let Some(du) = &self.debug_utils {
             if self.messenger != vk::DebugUtilsMessengerEXT::null() {
                 // SAFETY: the messenger was created from this instance and is destroyed once.

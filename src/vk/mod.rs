@@ -16,7 +16,7 @@ mod pipeline;
 pub use ash::vk;
 pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder};
 pub use debug::MessageCounts;
-pub use device::{Device, DeviceInfo};
+pub use device::{Device, DeviceInfo, ExternalFeatures};
 pub use instance::{Instance, InstanceOptions};
 pub use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub use pipeline::{
