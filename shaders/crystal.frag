@@ -19,12 +19,13 @@ void main() {
         return;
     }
 
-    // Facet normal from fine screen-space derivatives. In Vulkan's y-down framebuffer
-    // cross(dFdy, dFdx) points towards the viewer; back faces get it flipped so that N always
-    // points out of the surface.
-    vec3 dpdx = dFdxFine(in_object);
-    vec3 dpdy = dFdyFine(in_object);
-    vec3 n = cross(dpdy, dpdx);
+    // Facet normal from fine screen-space derivatives of the crystal surface evaluated at this
+    // fragment (the per-fragment noise), not of the interpolated triangle: facets and ridges
+    // are sharp at pixel resolution whatever the tessellation level, and the shading's ridges
+    // are the noise's ridges. In Vulkan's y-down framebuffer cross(dFdy, dFdx) points towards
+    // the viewer; back faces get it flipped so that N always points out of the surface.
+    vec3 surface = sphere_point * (1.0 + pc.displacement * noise.edge);
+    vec3 n = cross(dFdyFine(surface), dFdxFine(surface));
     float len = length(n);
     vec3 V = normalize(pc.camera_pos - in_object);
     vec3 N = len > 1e-20 ? n / len : V;
