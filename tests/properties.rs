@@ -144,11 +144,13 @@ fn cells_mode_gives_many_distinct_hues_and_blend_mode_one() {
     assert!(blend <= 4, "blend mode shows {blend} hue bins");
 }
 
-fn mean_luminance(im: &RgbaImage, left: bool) -> f64 {
-    let w = im.width();
+/// Mean luminance of the opaque pixels in the left (or top) half, or the other half.
+fn mean_luminance(im: &RgbaImage, first_half: bool, vertical: bool) -> f64 {
+    let (w, h) = im.dimensions();
     let (mut sum, mut n) = (0.0, 0usize);
-    for (x, _, px) in im.enumerate_pixels() {
-        if px[3] == 255 && ((x < w / 2) == left) {
+    for (x, y, px) in im.enumerate_pixels() {
+        let in_first = if vertical { y < h / 2 } else { x < w / 2 };
+        if px[3] == 255 && in_first == first_half {
             sum += 0.2126 * px[0] as f64 + 0.7152 * px[1] as f64 + 0.0722 * px[2] as f64;
             n += 1;
         }
@@ -156,16 +158,12 @@ fn mean_luminance(im: &RgbaImage, left: bool) -> f64 {
     sum / n as f64
 }
 
-fn mean_luminance_top(im: &RgbaImage, top: bool) -> f64 {
-    let h = im.height();
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (_, y, px) in im.enumerate_pixels() {
-        if px[3] == 255 && ((y < h / 2) == top) {
-            sum += 0.2126 * px[0] as f64 + 0.7152 * px[1] as f64 + 0.0722 * px[2] as f64;
-            n += 1;
-        }
-    }
-    sum / n as f64
+/// (first half, second half) mean luminance.
+fn halves(im: &RgbaImage, vertical: bool) -> (f64, f64) {
+    (
+        mean_luminance(im, true, vertical),
+        mean_luminance(im, false, vertical),
+    )
 }
 
 /// Light from +x, -x and +y, on the smooth sphere (displacement 0: a strong contrast, it checks
@@ -182,26 +180,17 @@ fn the_light_lights_the_side_it_points_to() {
             (with(&base, &["light_direction=0,1,0.2"]), transparent(192)),
         ];
         let images = common::render_all(&jobs);
-        let (l, r) = (
-            mean_luminance(&images[0], true),
-            mean_luminance(&images[0], false),
-        );
+        let (l, r) = halves(&images[0], false);
         assert!(
             r > l * min_ratio,
             "{displacement}, light +x: left {l:.1}, right {r:.1}"
         );
-        let (l, r) = (
-            mean_luminance(&images[1], true),
-            mean_luminance(&images[1], false),
-        );
+        let (l, r) = halves(&images[1], false);
         assert!(
             l > r * min_ratio,
             "{displacement}, light -x: left {l:.1}, right {r:.1}"
         );
-        let (t, b) = (
-            mean_luminance_top(&images[2], true),
-            mean_luminance_top(&images[2], false),
-        );
+        let (t, b) = halves(&images[2], true);
         assert!(
             t > b * min_ratio,
             "{displacement}, light +y: top {t:.1}, bottom {b:.1}"

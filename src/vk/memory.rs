@@ -7,6 +7,36 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 pub use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
+fn allocate(
+    device: &Device,
+    name: &str,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+) -> VkResult<Allocation> {
+    device
+        .allocator
+        .lock()
+        .expect("allocator lock")
+        .allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })
+        .map_err(|source| VkError::Allocation {
+            what: name.to_string(),
+            source,
+        })
+}
+
+fn free(device: &Device, allocation: Option<Allocation>) {
+    if let (Some(allocation), Ok(mut allocator)) = (allocation, device.allocator.lock()) {
+        let _ = allocator.free(allocation);
+    }
+}
+
 /// A buffer and its memory.
 pub struct Buffer {
     device: Arc<Device>,
@@ -32,27 +62,12 @@ impl Buffer {
         let raw = unsafe { device.raw.create_buffer(&info, None) }.check("vkCreateBuffer")?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
-        let allocation =
-            device
-                .allocator
-                .lock()
-                .expect("allocator lock")
-                .allocate(&AllocationCreateDesc {
-                    name,
-                    requirements,
-                    location,
-                    linear: true,
-                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-                });
-        let allocation = match allocation {
+        let allocation = match allocate(device, name, requirements, location, true) {
             Ok(a) => a,
-            Err(source) => {
+            Err(e) => {
                 // SAFETY: the buffer is unused and destroyed once.
                 unsafe { device.raw.destroy_buffer(raw, None) };
-                return Err(VkError::Allocation {
-                    what: name.to_string(),
-                    source,
-                });
+                return Err(e);
             }
         };
         // SAFETY: the allocation satisfies the buffer's requirements and outlives the binding.
@@ -126,11 +141,7 @@ impl Drop for Buffer {
     fn drop(&mut self) {
         // SAFETY: owners destroy GPU objects only after the work using them has completed.
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
-        if let Some(allocation) = self.allocation.take() {
-            if let Ok(mut allocator) = self.device.allocator.lock() {
-                let _ = allocator.free(allocation);
-            }
-        }
+        free(&self.device, self.allocation.take());
     }
 }
 
@@ -180,27 +191,13 @@ impl Image {
         let raw = unsafe { device.raw.create_image(&info, None) }.check("vkCreateImage")?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
-        let allocation =
-            device
-                .allocator
-                .lock()
-                .expect("allocator lock")
-                .allocate(&AllocationCreateDesc {
-                    name,
-                    requirements,
-                    location: MemoryLocation::GpuOnly,
-                    linear: false,
-                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-                });
-        let allocation = match allocation {
+        let allocation = match allocate(device, name, requirements, MemoryLocation::GpuOnly, false)
+        {
             Ok(a) => a,
-            Err(source) => {
+            Err(e) => {
                 // SAFETY: the image is unused and destroyed once.
                 unsafe { device.raw.destroy_image(raw, None) };
-                return Err(VkError::Allocation {
-                    what: name.to_string(),
-                    source,
-                });
+                return Err(e);
             }
         };
         let mut image = Self {
@@ -266,10 +263,6 @@ impl Drop for Image {
             }
             self.device.raw.destroy_image(self.raw, None);
         }
-        if let Some(allocation) = self.allocation.take() {
-            if let Ok(mut allocator) = self.device.allocator.lock() {
-                let _ = allocator.free(allocation);
-            }
-        }
+        free(&self.device, self.allocation.take());
     }
 }
