@@ -28,7 +28,7 @@ impl Context {
         let instance = Instance::new(InstanceOptions {
             validation,
             print_messages: validation,
-            extra_extensions: &[],
+            extra_extensions: Vec::new(),
         })?;
         let messages = instance.messages();
         let device = Device::new(instance)?;

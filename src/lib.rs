@@ -29,6 +29,7 @@ pub mod noise;
 pub mod params;
 pub mod presets;
 pub mod push;
+pub mod viewer;
 pub mod vk;
 
 pub use crystal::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};

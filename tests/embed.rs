@@ -211,7 +211,7 @@ fn a_foreign_device_and_command_buffer_host_the_crystal() {
     let instance = Instance::new(InstanceOptions {
         validation: true,
         print_messages: true,
-        extra_extensions: &[],
+        extra_extensions: Vec::new(),
     })
     .expect("a Vulkan instance with validation");
     let messages = instance.messages();

@@ -36,19 +36,13 @@ enum GeometryArg {
 }
 
 #[derive(clap::Args)]
-struct Look {
+struct Style {
     /// A built-in preset name (see `vkcrystal presets`) or a preset TOML file.
     #[arg(long, default_value = "seed")]
     preset: String,
     /// Override a property: KEY=VALUE (repeatable), e.g. --set displacement=0.8.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
-    width: u32,
-    /// Image height in pixels.
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
-    height: u32,
     /// Samples per pixel (MSAA): 1 or 4.
     #[arg(long, default_value_t = 4, value_parser = parse_samples)]
     samples: u32,
@@ -58,6 +52,36 @@ struct Look {
     /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
     #[arg(long, value_enum)]
     geometry: Option<GeometryArg>,
+}
+
+#[derive(clap::Args)]
+struct Look {
+    #[command(flatten)]
+    style: Style,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
+    height: u32,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PresentArg {
+    Fifo,
+    Mailbox,
+    Immediate,
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("'{text}' is not a size: use WIDTHxHEIGHT, e.g. 1280x720");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("'{text}': each side must be 1 to 16384"));
+    }
+    Ok((w, h))
 }
 
 #[derive(Subcommand)]
@@ -72,6 +96,30 @@ enum Command {
         /// Leave the background fully transparent (RGBA PNG).
         #[arg(long)]
         transparent_background: bool,
+    },
+    /// Open a window with the crystal, an orbit camera and a live property panel.
+    View {
+        #[command(flatten)]
+        style: Style,
+        /// Window size.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
+        size: (u32, u32),
+        /// Present mode (falls back to fifo, with a log line, where unsupported).
+        #[arg(long, value_enum, default_value = "fifo")]
+        present: PresentArg,
+        /// Exit after this many frames.
+        #[arg(long, value_name = "N")]
+        exit_after_frames: Option<u64>,
+        /// Write the last frame (without the panel) to this PNG at exit.
+        #[arg(long, value_name = "PATH")]
+        screenshot: Option<PathBuf>,
+        /// Start with the panel hidden (h or F1 toggles it).
+        #[arg(long)]
+        hide_panel: bool,
+        /// Testing: resize the window programmatically N times (some to 0x0) after the first
+        /// frame.
+        #[arg(long, value_name = "N", default_value_t = 0, hide = true)]
+        resize_storm: u32,
     },
     /// List the built-in presets.
     Presets,
@@ -113,16 +161,25 @@ fn main() -> ExitCode {
     }
 }
 
-fn params_of(look: &Look) -> Result<CrystalParams, Error> {
-    let mut params = vkcrystal::presets::resolve(&look.preset)?.params;
-    for assignment in &look.set {
+fn params_of(style: &Style) -> Result<CrystalParams, Error> {
+    let mut params = vkcrystal::presets::resolve(&style.preset)?.params;
+    for assignment in &style.set {
         params.apply_assignment(assignment)?;
     }
     Ok(params)
 }
 
+fn view_of(style: &Style) -> View {
+    match style.view {
+        ViewArg::Shaded => View::Shaded,
+        ViewArg::Noise => View::Noise,
+        ViewArg::Normals => View::Normals,
+        ViewArg::Wireframe => View::Wireframe,
+    }
+}
+
 fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOptions {
-    let geometry = match look.geometry {
+    let geometry = match look.style.geometry {
         Some(GeometryArg::Tessellated) => Geometry::Tessellated,
         Some(GeometryArg::Mesh) => Geometry::Mesh,
         None => match device {
@@ -133,13 +190,8 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
     RenderOptions {
         width: look.width,
         height: look.height,
-        samples: look.samples,
-        view: match look.view {
-            ViewArg::Shaded => View::Shaded,
-            ViewArg::Noise => View::Noise,
-            ViewArg::Normals => View::Normals,
-            ViewArg::Wireframe => View::Wireframe,
-        },
+        samples: look.style.samples,
+        view: view_of(&look.style),
         geometry,
         transparent_background: false,
     }
@@ -173,7 +225,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             transparent_background,
         } => {
             // Input is checked before any Vulkan object exists.
-            let params = params_of(&look)?;
+            let params = params_of(&look.style)?;
             let image = with_context(cli.validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = transparent_background;
@@ -185,6 +237,46 @@ fn run(cli: Cli) -> Result<(), Error> {
                 source,
             })?;
             println!("{}", output.display());
+            Ok(())
+        }
+        Command::View {
+            style,
+            size,
+            present,
+            exit_after_frames,
+            screenshot,
+            hide_panel,
+            resize_storm,
+        } => {
+            let params = params_of(&style)?;
+            let watch = vkcrystal::presets::builtin(&style.preset)
+                .is_none()
+                .then(|| PathBuf::from(&style.preset));
+            let messages = vkcrystal::viewer::run(vkcrystal::viewer::ViewerOptions {
+                params,
+                preset: style.preset.clone(),
+                watch,
+                size,
+                present_mode: match present {
+                    PresentArg::Fifo => vkcrystal::vk::vk::PresentModeKHR::FIFO,
+                    PresentArg::Mailbox => vkcrystal::vk::vk::PresentModeKHR::MAILBOX,
+                    PresentArg::Immediate => vkcrystal::vk::vk::PresentModeKHR::IMMEDIATE,
+                },
+                samples: style.samples,
+                view: view_of(&style),
+                geometry: match style.geometry {
+                    Some(GeometryArg::Mesh) => Geometry::Mesh,
+                    _ => Geometry::Tessellated,
+                },
+                validation: cli.validation,
+                exit_after_frames,
+                screenshot,
+                resize_storm,
+                hide_panel,
+            })?;
+            if cli.validation {
+                eprintln!("vkcrystal: validation: {messages} messages");
+            }
             Ok(())
         }
         Command::Presets => {
@@ -220,7 +312,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }),
         Command::Bench { look, frames, json } => {
-            let params = params_of(&look)?;
+            let params = params_of(&look.style)?;
             let report = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
                 vkcrystal::bench::run(&ctx.device, &params, &options, frames)

@@ -86,9 +86,46 @@ impl CommandPool {
         fence.wait_and_reset()
     }
 
+    /// Ends recording and submits to the graphics queue: waits for `wait` at
+    /// COLOR_ATTACHMENT_OUTPUT, signals `signal` and `fence` when done; does not wait.
+    pub fn submit(
+        &mut self,
+        wait: Option<&super::Semaphore>,
+        signal: Option<&super::Semaphore>,
+        fence: &Fence,
+    ) -> VkResult<()> {
+        // SAFETY: the buffer is in the recording state (begin() was called).
+        unsafe { self.device.raw.end_command_buffer(self.buffer) }.check("vkEndCommandBuffer")?;
+        let buffers = [self.buffer];
+        let waits: Vec<vk::Semaphore> = wait.iter().map(|s| s.raw()).collect();
+        let stages: Vec<vk::PipelineStageFlags> = wait
+            .iter()
+            .map(|_| vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .collect();
+        let signals: Vec<vk::Semaphore> = signal.iter().map(|s| s.raw()).collect();
+        let submit = vk::SubmitInfo::default()
+            .command_buffers(&buffers)
+            .wait_semaphores(&waits)
+            .wait_dst_stage_mask(&stages)
+            .signal_semaphores(&signals);
+        // SAFETY: the fence is unsignalled (its owner resets it before recording); the
+        // semaphores are live and used as the swapchain protocol requires.
+        unsafe {
+            self.device
+                .raw
+                .queue_submit(self.device.queue, &[submit], fence.raw)
+                .check("vkQueueSubmit")
+        }
+    }
+
     /// The command buffer handle.
     pub fn buffer(&self) -> vk::CommandBuffer {
         self.buffer
+    }
+
+    /// The pool handle (for libraries that upload through their own command buffers).
+    pub fn raw_pool(&self) -> vk::CommandPool {
+        self.pool
     }
 }
 
@@ -108,11 +145,20 @@ pub struct Fence {
 impl Fence {
     /// Creates an unsignalled fence.
     pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
-        // SAFETY: a default create info on a live device.
+        Self::with_flags(device, name, vk::FenceCreateFlags::empty())
+    }
+
+    /// Creates a signalled fence (for the first wait of a frame in flight).
+    pub fn signaled(device: &Arc<Device>, name: &str) -> VkResult<Self> {
+        Self::with_flags(device, name, vk::FenceCreateFlags::SIGNALED)
+    }
+
+    fn with_flags(device: &Arc<Device>, name: &str, flags: vk::FenceCreateFlags) -> VkResult<Self> {
+        // SAFETY: a valid create info on a live device.
         let raw = unsafe {
             device
                 .raw
-                .create_fence(&vk::FenceCreateInfo::default(), None)
+                .create_fence(&vk::FenceCreateInfo::default().flags(flags), None)
         }
         .check("vkCreateFence")?;
         device.name(raw, name);
@@ -135,6 +181,24 @@ impl Fence {
                 .reset_fences(&[self.raw])
                 .check("vkResetFences")
         }
+    }
+
+    /// Waits until signalled, leaving it signalled (reset it with [`Fence::reset`] once work
+    /// will certainly be submitted with it).
+    pub fn wait_and_reset_keep(&self) -> VkResult<()> {
+        // SAFETY: the fence belongs to this device.
+        unsafe {
+            self.device
+                .raw
+                .wait_for_fences(&[self.raw], true, u64::MAX)
+                .check("vkWaitForFences")
+        }
+    }
+
+    /// Resets to unsignalled.
+    pub fn reset(&self) -> VkResult<()> {
+        // SAFETY: no pending submission uses the fence (it was waited on).
+        unsafe { self.device.raw.reset_fences(&[self.raw]) }.check("vkResetFences")
     }
 
     /// The handle.
@@ -477,7 +541,21 @@ impl<'a> Recorder<'a> {
 
     /// Copies a colour image (TRANSFER_SRC_OPTIMAL) into a tightly packed buffer.
     pub fn copy_image_to_buffer(&mut self, image: &Image, buffer: &Buffer) {
-        let extent = image.desc().extent;
+        self.copy_raw_image_to_buffer(image.raw(), image.desc().extent, buffer);
+    }
+
+    /// As [`Recorder::copy_image_to_buffer`] for an image the host owns (a swapchain image) of
+    /// `extent` and a 4-byte format.
+    pub fn copy_raw_image_to_buffer(
+        &mut self,
+        image: vk::Image,
+        extent: vk::Extent2D,
+        buffer: &Buffer,
+    ) {
+        assert!(
+            buffer.size() >= extent.width as u64 * extent.height as u64 * 4,
+            "readback buffer too small"
+        );
         let region = vk::BufferImageCopy {
             buffer_offset: 0,
             buffer_row_length: 0,
@@ -500,7 +578,7 @@ impl<'a> Recorder<'a> {
         unsafe {
             self.device.raw.cmd_copy_image_to_buffer(
                 self.cmd,
-                image.raw(),
+                image,
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 buffer.raw(),
                 &[region],

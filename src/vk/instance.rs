@@ -9,15 +9,15 @@ use std::sync::Arc;
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
 /// How to create the instance.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct InstanceOptions {
     /// Enable the Khronos validation layer with synchronization validation. Fails with
     /// [`VkError::NoValidationLayer`] where the layer is missing.
     pub validation: bool,
     /// Print every message the messenger receives to stderr.
     pub print_messages: bool,
-    /// Instance extensions a window system needs (surface extensions), added to ours.
-    pub extra_extensions: &'static [&'static CStr],
+    /// Instance extensions a window system needs (from [`super::window_extensions`]).
+    pub extra_extensions: Vec<&'static CStr>,
 }
 
 /// Owns the loader, the instance and the debug messenger.
@@ -66,7 +66,7 @@ impl Instance {
         if options.validation {
             ext_names.push(ash::ext::validation_features::NAME.as_ptr());
         }
-        for ext in options.extra_extensions {
+        for ext in &options.extra_extensions {
             ext_names.push(ext.as_ptr());
         }
         let layer_names: Vec<*const c_char> = if options.validation {

@@ -12,6 +12,7 @@ mod device;
 mod instance;
 mod memory;
 mod pipeline;
+mod swapchain;
 
 pub use ash::vk;
 pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder};
@@ -22,6 +23,7 @@ pub use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub use pipeline::{
     BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, ShaderModule, VertexInput,
 };
+pub use swapchain::{window_extensions, Acquired, Semaphore, Surface, SurfaceWindow, Swapchain};
 
 /// A failure in the Vulkan layer, with what was being done.
 #[derive(Debug, thiserror::Error)]
