@@ -120,6 +120,9 @@ enum Command {
         /// frame.
         #[arg(long, value_name = "N", default_value_t = 0, hide = true)]
         resize_storm: u32,
+        /// Documentation: screenshots include the panel.
+        #[arg(long, hide = true)]
+        screenshot_with_panel: bool,
     },
     /// List the built-in presets.
     Presets,
@@ -247,6 +250,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             screenshot,
             hide_panel,
             resize_storm,
+            screenshot_with_panel,
         } => {
             let params = params_of(&style)?;
             let watch = vkcrystal::presets::builtin(&style.preset)
@@ -273,6 +277,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 screenshot,
                 resize_storm,
                 hide_panel,
+                screenshot_with_panel,
             })?;
             if cli.validation {
                 eprintln!("vkcrystal: validation: {messages} messages");

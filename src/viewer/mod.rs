@@ -55,6 +55,8 @@ pub struct ViewerOptions {
     pub resize_storm: u32,
     /// Start with the panel hidden.
     pub hide_panel: bool,
+    /// Screenshots include the panel (for documentation).
+    pub screenshot_with_panel: bool,
 }
 
 /// Runs the viewer until the window closes. Returns the validation message count.
@@ -215,6 +217,9 @@ struct Viewer {
     last_frame: Instant,
     pending_textures: Vec<(egui::TextureId, egui::epaint::ImageDelta)>,
     pending_free: Vec<egui::TextureId>,
+    screenshot_with_panel: bool,
+    recreations: u32,
+    zero_size_skips: u32,
 }
 
 fn present_mode_name(m: vk::PresentModeKHR) -> &'static str {
@@ -254,6 +259,12 @@ impl Viewer {
                 "the chosen device's graphics queue cannot present to this window".into(),
             ));
         }
+        let geometry = if o.geometry == Geometry::Tessellated && !device.info().tessellation {
+            log::warn!("this device has no tessellation shaders; using the mesh path");
+            Geometry::Mesh
+        } else {
+            o.geometry
+        };
         let samples = match o.samples {
             1 => vk::SampleCountFlags::TYPE_1,
             _ => vk::SampleCountFlags::TYPE_4,
@@ -339,7 +350,7 @@ impl Viewer {
             preset_params: o.params.clone(),
             preset: o.preset.clone(),
             view: o.view,
-            geometry: o.geometry,
+            geometry,
             samples,
             present_mode: o.present_mode,
             panel_visible: !o.hide_panel,
@@ -366,6 +377,9 @@ impl Viewer {
             last_frame: Instant::now(),
             pending_textures: Vec::new(),
             pending_free: Vec::new(),
+            screenshot_with_panel: o.screenshot_with_panel,
+            recreations: 0,
+            zero_size_skips: 0,
         };
         viewer.make_targets()?;
         Ok(viewer)
@@ -406,8 +420,8 @@ impl Viewer {
     }
 
     fn recreate_swapchain(&mut self) -> Result<(), Error> {
-        let size = self.window.inner_size();
-        self.size = (size.width, size.height);
+        // The size of the last Resized event (0x0 while minimised).
+        let size = PhysicalSize::new(self.size.0, self.size.1);
         if size.width == 0 || size.height == 0 {
             return Ok(()); // minimised: keep the old swapchain, draw nothing
         }
@@ -428,6 +442,7 @@ impl Viewer {
         self.swapchain = Some(new);
         self.make_targets()?;
         self.recreate = false;
+        self.recreations += 1;
         Ok(())
     }
 
@@ -586,6 +601,11 @@ impl Viewer {
             // What a minimise delivers: a zero-sized window, nothing may be drawn.
             self.on_resize(0, 0);
         } else {
+            if self.size == (0, 0) {
+                // What restoring delivers: the window's size again.
+                let restored = self.window.inner_size();
+                self.on_resize(restored.width, restored.height);
+            }
             let _ = self.window.request_inner_size(PhysicalSize::new(w, h));
         }
         if self.storm_left == 0 {
@@ -728,6 +748,7 @@ impl Viewer {
             self.recreate_swapchain()?;
         }
         if self.size.0 == 0 || self.size.1 == 0 {
+            self.zero_size_skips += 1;
             return Ok(()); // minimised
         }
         let mut egui_output = self.run_panel();
@@ -872,8 +893,7 @@ impl Viewer {
             rec.end_rendering();
             rec.end_label();
 
-            if let Some(buffer) = &capture {
-                // The frame without the panel.
+            let copy = |rec: &mut crate::vk::Recorder<'_>, buffer: &Buffer| {
                 rec.raw_image_barrier(
                     image,
                     vk::ImageAspectFlags::COLOR,
@@ -892,6 +912,9 @@ impl Viewer {
                     (S::COPY, A::TRANSFER_READ),
                     color_stage,
                 );
+            };
+            if let Some(buffer) = capture.as_ref().filter(|_| !self.screenshot_with_panel) {
+                copy(&mut rec, buffer); // the frame without the panel
             }
 
             rec.begin_label("panel");
@@ -913,6 +936,9 @@ impl Viewer {
             );
             rec.end_rendering();
             rec.end_label();
+            if let Some(buffer) = capture.as_ref().filter(|_| self.screenshot_with_panel) {
+                copy(&mut rec, buffer);
+            }
             rec.raw_image_barrier(
                 image,
                 vk::ImageAspectFlags::COLOR,
@@ -1005,6 +1031,10 @@ impl Viewer {
 
 impl Drop for Viewer {
     fn drop(&mut self) {
+        eprintln!(
+            "vkcrystal view: {} frames, {} swapchain recreations, {} zero-size frames skipped",
+            self.frames, self.recreations, self.zero_size_skips
+        );
         let _ = self.device.wait_idle();
         // The egui renderer owns raw objects of our device: destroy them first.
         self.egui_renderer = None;

@@ -1,0 +1,346 @@
+//! The viewer under Xvfb with lavapipe: it renders, survives a resize storm, hot-reloads its
+//! preset, and says clearly when there is no display. Each test starts its own X server.
+
+mod common;
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
+
+/// An Xvfb server on a display it picks itself; killed on drop.
+struct XServer {
+    child: Child,
+    display: String,
+}
+
+impl XServer {
+    fn start() -> Self {
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x1024x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect(
+                "Xvfb is needed for the viewer tests (apt-get install xvfb; .ci/run installs it)",
+            );
+        let mut out = child.stdout.take().unwrap();
+        let mut number = String::new();
+        let mut byte = [0u8; 1];
+        while out.read(&mut byte).map(|n| n == 1).unwrap_or(false) && byte[0] != b'\n' {
+            number.push(byte[0] as char);
+        }
+        assert!(!number.trim().is_empty(), "Xvfb did not report its display");
+        Self {
+            child,
+            display: format!(":{}", number.trim()),
+        }
+    }
+}
+
+impl Drop for XServer {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// A running viewer whose stderr lines arrive on a channel.
+struct Viewer {
+    child: Child,
+    lines: mpsc::Receiver<String>,
+    log: Vec<String>,
+}
+
+impl Viewer {
+    fn start(x: &XServer, args: &[&str]) -> Self {
+        let mut child = Command::new(BIN)
+            .arg("--validation")
+            .arg("view")
+            .args(args)
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .env("RUST_BACKTRACE", "0")
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start the viewer");
+        let stderr = child.stderr.take().unwrap();
+        let (tx, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Self {
+            child,
+            lines,
+            log: Vec::new(),
+        }
+    }
+
+    /// Waits for a stderr line containing `needle`.
+    fn wait_for(&mut self, needle: &str, timeout: Duration) {
+        let end = Instant::now() + timeout;
+        while let Some(left) = end.checked_duration_since(Instant::now()) {
+            match self.lines.recv_timeout(left) {
+                Ok(line) => {
+                    let hit = line.contains(needle);
+                    self.log.push(line);
+                    if hit {
+                        return;
+                    }
+                }
+                Err(_) => break,
+            }
+        }
+        let _ = self.child.kill();
+        panic!(
+            "the viewer never said '{needle}'; it said:\n{}",
+            self.log.join("\n")
+        );
+    }
+
+    /// Waits for the process to end; returns its exit code and all it said.
+    fn finish(mut self, timeout: Duration) -> (Option<i32>, String) {
+        let end = Instant::now() + timeout;
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                while let Ok(line) = self.lines.recv_timeout(Duration::from_millis(200)) {
+                    self.log.push(line);
+                }
+                return (status.code(), self.log.join("\n"));
+            }
+            while let Ok(line) = self.lines.try_recv() {
+                self.log.push(line);
+            }
+            if Instant::now() > end {
+                let _ = self.child.kill();
+                panic!(
+                    "the viewer did not exit in time; it said:\n{}",
+                    self.log.join("\n")
+                );
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn terminate(&self) {
+        let status = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
+}
+
+/// Asserts a clean run: exit 0, no validation message, the final count zero.
+fn assert_clean(code: Option<i32>, log: &str) {
+    assert_eq!(code, Some(0), "viewer failed:\n{log}");
+    assert!(!log.contains("[vulkan"), "validation messages:\n{log}");
+    assert!(
+        log.contains("validation: 0 messages"),
+        "no validation summary:\n{log}"
+    );
+}
+
+/// `vkcrystal render` of the same look and size.
+fn render(args: &[&str], size: (u32, u32), out: &Path) -> image::RgbaImage {
+    let status = Command::new(BIN)
+        .arg("render")
+        .args(args)
+        .args([
+            "--width",
+            &size.0.to_string(),
+            "--height",
+            &size.1.to_string(),
+        ])
+        .arg("-o")
+        .arg(out)
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    image::open(out).unwrap().to_rgba8()
+}
+
+fn assert_similar(name: &str, reference: &image::RgbaImage, shot: &image::RgbaImage, max: f32) {
+    assert_eq!(
+        reference.dimensions(),
+        shot.dimensions(),
+        "{name}: sizes differ"
+    );
+    let (map, mean) = common::flip(reference, shot);
+    if mean > max {
+        common::save_failure(name, shot, &map);
+    }
+    assert!(mean <= max, "{name}: mean FLIP {mean:.4} > {max}");
+}
+
+const LOOK: [&str; 4] = ["--set", "tessellation=24", "--set", "seed=3"];
+
+#[test]
+fn viewer_renders_frames_and_its_screenshot_matches_render() {
+    let x = XServer::start();
+    let shot = scratch("frames.png");
+    let _ = std::fs::remove_file(&shot);
+    let mut args = vec!["--size", "320x240", "--exit-after-frames", "4"];
+    args.extend_from_slice(&LOOK);
+    args.extend_from_slice(&["--screenshot", shot.to_str().unwrap()]);
+    let (code, log) = Viewer::start(&x, &args).finish(Duration::from_secs(120));
+    assert_clean(code, &log);
+    let shot = image::open(&shot).expect("screenshot written").to_rgba8();
+    let reference = render(&LOOK, (320, 240), &scratch("frames-render.png"));
+    assert_similar("viewer-frames", &reference, &shot, 0.01);
+}
+
+#[test]
+fn a_resize_storm_ends_clean_with_a_correct_last_frame() {
+    let x = XServer::start();
+    let shot = scratch("storm.png");
+    let _ = std::fs::remove_file(&shot);
+    let mut args = vec![
+        "--size",
+        "256x192",
+        "--resize-storm",
+        "60",
+        "--exit-after-frames",
+        "90",
+        "--samples",
+        "1",
+    ];
+    args.extend_from_slice(&LOOK);
+    args.extend_from_slice(&["--screenshot", shot.to_str().unwrap()]);
+    let (code, log) = Viewer::start(&x, &args).finish(Duration::from_secs(300));
+    assert_clean(code, &log);
+    assert!(
+        log.contains("resize storm done"),
+        "the storm did not finish:\n{log}"
+    );
+    let stats = log
+        .lines()
+        .find(|l| l.contains("swapchain recreations"))
+        .expect("the viewer's closing statistics");
+    let number = |word: &str| -> u32 {
+        let words: Vec<&str> = stats.split_whitespace().collect();
+        let i = words.iter().position(|w| w.starts_with(word)).unwrap();
+        words[i - 1].parse().unwrap()
+    };
+    assert!(
+        number("swapchain") >= 20,
+        "too few swapchain recreations: {stats}"
+    );
+    assert!(
+        number("zero-size") >= 1,
+        "no zero-size frame was skipped: {stats}"
+    );
+    let shot = image::open(&shot).expect("screenshot written").to_rgba8();
+    let mut look = LOOK.to_vec();
+    look.extend_from_slice(&["--samples", "1"]);
+    let reference = render(&look, (256, 192), &scratch("storm-render.png"));
+    assert_similar("viewer-storm", &reference, &shot, 0.01);
+}
+
+#[test]
+fn hot_reload_applies_good_files_and_survives_broken_ones() {
+    let x = XServer::start();
+    let preset = scratch("live.toml");
+    let first = "tessellation = 24\nseed = 3\n";
+    let second = "tessellation = 24\nseed = 8\ncolor_mode = \"cells\"\n";
+    std::fs::write(&preset, first).unwrap();
+    let shot = scratch("reload.png");
+    let _ = std::fs::remove_file(&shot);
+    let mut viewer = Viewer::start(
+        &x,
+        &[
+            "--size",
+            "240x180",
+            "--preset",
+            preset.to_str().unwrap(),
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+    );
+    viewer.wait_for("first frame", Duration::from_secs(120));
+    std::fs::write(&preset, second).unwrap();
+    viewer.wait_for("reloaded", Duration::from_secs(30));
+    std::fs::write(&preset, "tessellation = = 3\n").unwrap();
+    viewer.wait_for("keeping the last good properties", Duration::from_secs(30));
+    viewer.terminate();
+    let (code, log) = viewer.finish(Duration::from_secs(120));
+    assert_clean(code, &log);
+    assert!(
+        log.contains("malformed TOML"),
+        "the broken file's error was not shown:\n{log}"
+    );
+
+    let shot = image::open(&shot).expect("screenshot written").to_rgba8();
+    std::fs::write(&preset, second).unwrap();
+    let reloaded = render(
+        &["--preset", preset.to_str().unwrap()],
+        (240, 180),
+        &scratch("reload-2.png"),
+    );
+    assert_similar("viewer-reload", &reloaded, &shot, 0.01);
+    std::fs::write(&preset, first).unwrap();
+    let before = render(
+        &["--preset", preset.to_str().unwrap()],
+        (240, 180),
+        &scratch("reload-1.png"),
+    );
+    let (_, mean) = common::flip(&before, &shot);
+    assert!(
+        mean > 0.05,
+        "the screenshot still shows the first preset (FLIP {mean:.4})"
+    );
+}
+
+#[test]
+fn without_a_display_the_viewer_exits_1_with_a_clear_message() {
+    let out = Command::new(BIN)
+        .args(["view", "--exit-after-frames", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("needs a display"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn headless_commands_need_no_display() {
+    let out = Command::new(BIN)
+        .args(["render", "--width", "32", "--height", "32", "-o"])
+        .arg(scratch("no-display.png"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
