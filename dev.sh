@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
 # vkcrystal's two entry points on a fresh Debian/Ubuntu machine:
 #   ./dev.sh render [ARGS...]   install what is missing, build, render (default: crystal.png)
+#   ./dev.sh view [ARGS...]     install what is missing, build, open the viewer
 #   ./dev.sh test               install what is missing, run the whole test suite on lavapipe
+#                               (the viewer's tests start their own Xvfb)
 # Each installs the Vulkan loader, Mesa's lavapipe, the validation layers and the glslang /
 # shaderc libraries with apt-get when they are missing (as root, or through sudo).
 set -euo pipefail
 cd "$(dirname "$0")"
 
 PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev glslang-dev
-  spirv-tools pkg-config)
+  spirv-tools)
+# The viewer (and its tests, under Xvfb) also needs X11's client libraries.
+VIEWER_PACKAGES=(xvfb libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0)
 
 install_missing() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "${PACKAGES[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
@@ -44,13 +48,17 @@ case "$cmd" in
     install_missing
     cargo run --release --quiet -- render "$@"
     ;;
+  view)
+    install_missing "${VIEWER_PACKAGES[@]}"
+    cargo run --release --quiet -- view "$@"
+    ;;
   test)
-    install_missing
+    install_missing "${VIEWER_PACKAGES[@]}"
     lavapipe_env
     cargo test --no-fail-fast "$@"
     ;;
   *)
-    echo "usage: ./dev.sh render [ARGS...] | ./dev.sh test" >&2
+    echo "usage: ./dev.sh render [ARGS...] | ./dev.sh view [ARGS...] | ./dev.sh test" >&2
     exit 2
     ;;
 esac

@@ -220,6 +220,7 @@ struct Viewer {
     screenshot_with_panel: bool,
     recreations: u32,
     zero_size_skips: u32,
+    first_frame_at: Option<Instant>,
 }
 
 fn present_mode_name(m: vk::PresentModeKHR) -> &'static str {
@@ -380,6 +381,7 @@ impl Viewer {
             screenshot_with_panel: o.screenshot_with_panel,
             recreations: 0,
             zero_size_skips: 0,
+            first_frame_at: None,
         };
         viewer.make_targets()?;
         Ok(viewer)
@@ -975,6 +977,7 @@ impl Viewer {
         }
         if self.frames == 1 {
             eprintln!("vkcrystal view: first frame");
+            self.first_frame_at = Some(now);
         }
         if self.exit_after.is_some_and(|n| self.frames >= n) {
             self.request_exit();
@@ -1031,8 +1034,15 @@ impl Viewer {
 
 impl Drop for Viewer {
     fn drop(&mut self) {
+        let rate = match self.first_frame_at {
+            Some(t) if self.frames > 1 => {
+                (self.frames - 1) as f64 / t.elapsed().as_secs_f64().max(1e-9)
+            }
+            _ => 0.0,
+        };
         eprintln!(
-            "vkcrystal view: {} frames, {} swapchain recreations, {} zero-size frames skipped",
+            "vkcrystal view: {} frames ({rate:.2} frames/s after the first), {} swapchain \
+             recreations, {} zero-size frames skipped",
             self.frames, self.recreations, self.zero_size_skips
         );
         let _ = self.device.wait_idle();
