@@ -32,6 +32,10 @@ pub struct BenchReport {
     pub crystal_gpu_ms: Option<f64>,
     /// Median GPU ms per flat frame.
     pub flat_gpu_ms: Option<f64>,
+    /// Median wall-clock ms per `--quality reference` frame.
+    pub reference_ms: f64,
+    /// Median GPU ms per reference frame.
+    pub reference_gpu_ms: Option<f64>,
 }
 
 impl BenchReport {
@@ -43,6 +47,12 @@ impl BenchReport {
     /// The GPU-timestamp ratio, if measured.
     pub fn gpu_ratio(&self) -> Option<f64> {
         Some(self.crystal_gpu_ms? / self.flat_gpu_ms?)
+    }
+
+    /// How many times faster the default quality is than the reference: reference_ms /
+    /// crystal_ms.
+    pub fn reference_speedup(&self) -> f64 {
+        self.reference_ms / self.crystal_ms
     }
 
     /// One JSON object.
@@ -58,6 +68,9 @@ impl BenchReport {
             "crystal_gpu_ms": self.crystal_gpu_ms,
             "flat_gpu_ms": self.flat_gpu_ms,
             "gpu_ratio": self.gpu_ratio(),
+            "reference_ms": self.reference_ms,
+            "reference_gpu_ms": self.reference_gpu_ms,
+            "reference_speedup": self.reference_speedup(),
         })
         .to_string()
     }
@@ -72,24 +85,19 @@ impl fmt::Display for BenchReport {
         )?;
         let gpu = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or("n/a".into());
         writeln!(f, "            wall ms   gpu ms")?;
+        let row = |f: &mut fmt::Formatter<'_>, name: &str, wall: f64, g: Option<f64>| {
+            writeln!(f, "{name:<9} {wall:>9.2} {:>8}", gpu(g))
+        };
+        row(f, "crystal", self.crystal_ms, self.crystal_gpu_ms)?;
+        row(f, "flat", self.flat_ms, self.flat_gpu_ms)?;
+        row(f, "reference", self.reference_ms, self.reference_gpu_ms)?;
         writeln!(
             f,
-            "crystal   {:>9.2} {:>8}",
-            self.crystal_ms,
-            gpu(self.crystal_gpu_ms)
-        )?;
-        writeln!(
-            f,
-            "flat      {:>9.2} {:>8}",
-            self.flat_ms,
-            gpu(self.flat_gpu_ms)
-        )?;
-        writeln!(
-            f,
-            "ratio     {:>9.2} {:>8}",
+            "crystal / flat:      {:.2} (gpu {})",
             self.ratio(),
             gpu(self.gpu_ratio())
-        )
+        )?;
+        writeln!(f, "reference / crystal: {:.2}", self.reference_speedup())
     }
 }
 
@@ -153,7 +161,11 @@ pub fn run(
 ) -> Result<BenchReport, Error> {
     let timestamps = device.info().timestamp_valid_bits > 0;
     let mut variants = Vec::new();
-    for (shading, name) in [(Shading::Crystal, "crystal"), (Shading::Flat, "flat")] {
+    for (shading, name) in [
+        (Shading::Crystal, "crystal"),
+        (Shading::Flat, "flat"),
+        (Shading::Reference, "reference"),
+    ] {
         variants.push(Variant {
             renderer: HeadlessRenderer::new(device, options, shading)?,
             queries: if timestamps {
@@ -174,8 +186,9 @@ pub fn run(
             v.frame(params, options, i >= WARMUP_FRAMES)?;
         }
     }
-    let flat = variants.pop().expect("two variants");
-    let crystal = variants.pop().expect("two variants");
+    let reference = variants.pop().expect("three variants");
+    let flat = variants.pop().expect("three variants");
+    let crystal = variants.pop().expect("three variants");
     let gpu = |v: &Variant| (!v.gpu.is_empty()).then(|| median(v.gpu.clone()));
     Ok(BenchReport {
         device: device.info().name.clone(),
@@ -184,7 +197,9 @@ pub fn run(
         frames,
         crystal_gpu_ms: gpu(&crystal),
         flat_gpu_ms: gpu(&flat),
+        reference_gpu_ms: gpu(&reference),
         crystal_ms: median(crystal.wall),
         flat_ms: median(flat.wall),
+        reference_ms: median(reference.wall),
     })
 }

@@ -48,12 +48,43 @@ impl Geometry {
 }
 
 /// Which fragment shader draws the crystal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Shading {
-    /// The crystal's lighting.
+    /// The crystal's lighting, with the edge distance interpolated from the vertices (default).
+    #[default]
     Crystal,
+    /// The original's approach: the exact noise recomputed in every fragment.
+    Reference,
     /// A flat colour with the same geometry and pipeline state: the benchmark's baseline.
     Flat,
+}
+
+/// How exactly the crystal is shaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Quality {
+    /// Edge distance from the vertices, exact noise only where a fragment needs it.
+    #[default]
+    Default,
+    /// The original's approach: the full noise in every fragment.
+    Reference,
+}
+
+impl Quality {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quality::Default => "default",
+            Quality::Reference => "reference",
+        }
+    }
+
+    /// The fragment shader of this quality.
+    pub fn shading(self) -> Shading {
+        match self {
+            Quality::Default => Shading::Crystal,
+            Quality::Reference => Shading::Reference,
+        }
+    }
 }
 
 /// One frame's input to [`CrystalRenderer::record`].
@@ -129,12 +160,14 @@ impl CrystalRenderer {
 
         let frag_src = match shading {
             Shading::Crystal => ("crystal.frag", spirv::CRYSTAL_FRAG),
+            Shading::Reference => ("crystal_reference.frag", spirv::CRYSTAL_REFERENCE_FRAG),
             Shading::Flat => ("flat.frag", spirv::FLAT_FRAG),
         };
         let frag = ShaderModule::new(device, frag_src.0, frag_src.1)?;
         let mesh_vert = ShaderModule::new(device, "mesh.vert", spirv::MESH_VERT)?;
         let label = match shading {
             Shading::Crystal => "crystal",
+            Shading::Reference => "reference",
             Shading::Flat => "flat",
         };
 
@@ -356,9 +389,13 @@ impl CrystalRenderer {
     /// attachments match [`CrystalRenderer::format`]. Call [`CrystalRenderer::prepare`] first.
     pub fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
-        let aspect = frame.extent.width as f32 / frame.extent.height.max(1) as f32;
         let camera = OrbitCamera::from_params(frame.params);
-        let push = PushConstants::new(frame.params, &camera, aspect, frame.view);
+        let push = PushConstants::new(
+            frame.params,
+            &camera,
+            (frame.extent.width, frame.extent.height),
+            frame.view,
+        );
         rec.set_viewport_scissor(frame.extent);
 
         if frame.background {

@@ -1,6 +1,6 @@
 //! The headless host: an offscreen target, one submission per frame, readback to an image.
 
-use crate::crystal::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};
+use crate::crystal::{CrystalRenderer, Frame, Geometry, Quality, Shading, TargetFormat};
 use crate::error::Error;
 use crate::params::CrystalParams;
 use crate::push::View;
@@ -57,6 +57,8 @@ pub struct RenderOptions {
     pub geometry: Geometry,
     /// Leave the background fully transparent (RGBA with alpha) instead of the sky gradient.
     pub transparent_background: bool,
+    /// Shading quality.
+    pub quality: Quality,
 }
 
 impl Default for RenderOptions {
@@ -68,6 +70,7 @@ impl Default for RenderOptions {
             view: View::Shaded,
             geometry: Geometry::Tessellated,
             transparent_background: false,
+            quality: Quality::Default,
         }
     }
 }
@@ -368,6 +371,6 @@ pub fn render(
     validation: bool,
 ) -> Result<image::RgbaImage, Error> {
     let ctx = Context::new(validation)?;
-    let mut renderer = HeadlessRenderer::new(&ctx.device, options, Shading::Crystal)?;
+    let mut renderer = HeadlessRenderer::new(&ctx.device, options, options.quality.shading())?;
     renderer.render(params, options)
 }

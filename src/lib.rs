@@ -32,7 +32,7 @@ pub mod push;
 pub mod viewer;
 pub mod vk;
 
-pub use crystal::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};
+pub use crystal::{CrystalRenderer, Frame, Geometry, Quality, Shading, TargetFormat};
 pub use error::Error;
 pub use params::{ColorMode, CrystalParams, ParamError};
 pub use push::{PushConstants, View};
@@ -52,8 +52,10 @@ pub mod spirv {
     pub const CRYSTAL_TESE: &[u8] = spv!("crystal.tese");
     /// Mesh path: vertex stage.
     pub const MESH_VERT: &[u8] = spv!("mesh.vert");
-    /// The crystal's fragment stage.
+    /// The crystal's fragment stage (default quality).
     pub const CRYSTAL_FRAG: &[u8] = spv!("crystal.frag");
+    /// The crystal's fragment stage, `--quality reference`.
+    pub const CRYSTAL_REFERENCE_FRAG: &[u8] = spv!("crystal_reference.frag");
     /// The benchmark's flat fragment stage.
     pub const FLAT_FRAG: &[u8] = spv!("flat.frag");
     /// Background: vertex stage.

@@ -68,8 +68,8 @@ pub struct PushConstants {
     pub blend_transparency: u32,
     /// half 2x16: specular power, translucency.
     pub power_translucency: u32,
-    /// Unused.
-    pub reserved: u32,
+    /// The render area in pixels: width in the low 16 bits, height in the high 16 bits.
+    pub viewport: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<PushConstants>() == 128);
@@ -92,8 +92,14 @@ pub fn crystal_radius(params: &CrystalParams) -> f32 {
 }
 
 impl PushConstants {
-    /// Packs properties, camera and view for an image of `aspect` = width / height.
-    pub fn new(params: &CrystalParams, camera: &OrbitCamera, aspect: f32, view: View) -> Self {
+    /// Packs properties, camera and view for a render area of `viewport` pixels.
+    pub fn new(
+        params: &CrystalParams,
+        camera: &OrbitCamera,
+        viewport: (u32, u32),
+        view: View,
+    ) -> Self {
+        let aspect = viewport.0 as f32 / viewport.1.max(1) as f32;
         let view_proj = camera.view_proj(aspect, crystal_radius(params));
         let displacement = if view == View::Noise {
             0.0
@@ -117,7 +123,7 @@ impl PushConstants {
             ambient_color: params.ambient_color.pack(),
             blend_transparency: pack_unorm2x16(params.color_blend, params.transparency),
             power_translucency: pack_half2x16(params.specular_power, params.translucency),
-            reserved: 0,
+            viewport: (viewport.0.min(0xffff)) | (viewport.1.min(0xffff) << 16),
         }
     }
 

@@ -182,6 +182,37 @@ fn presets_command_lists_every_preset() {
 }
 
 #[test]
+fn bench_runs_clean_under_validation() {
+    let out = vkcrystal(&[
+        "--validation",
+        "bench",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--frames",
+        "1",
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("[vulkan"), "validation messages: {stderr}");
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    for key in [
+        "crystal_ms",
+        "flat_ms",
+        "ratio",
+        "reference_ms",
+        "reference_speedup",
+    ] {
+        assert!(
+            json[key].as_f64().is_some_and(|v| v > 0.0),
+            "{key} missing: {json}"
+        );
+    }
+}
+
+#[test]
 fn render_writes_the_png_and_prints_its_path() {
     let path = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-render.png");
     let _ = std::fs::remove_file(&path);

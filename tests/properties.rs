@@ -198,10 +198,12 @@ fn the_light_lights_the_side_it_points_to() {
     }
 }
 
+/// The two geometry paths at one level: the tessellated path adapts its levels to the screen
+/// with `tessellation` as the cap, and reaches 64 over most of the crystal at this size.
 #[test]
 fn mesh_and_tessellated_paths_agree() {
     let params = CrystalParams::default();
-    let tess = common::small(256);
+    let tess = common::small(1280);
     let mesh = RenderOptions {
         geometry: Geometry::Mesh,
         ..tess

@@ -62,12 +62,16 @@ macro_rules! rust_members {
 fn crystal_push_block_matches_rust_struct() {
     let rust = rust_members!(PushConstants: view_proj, camera_pos, cell_density, displacement,
         light_dir_oct, seed, flags, main_color, base_color, specular_color, light_color,
-        ambient_color, blend_transparency, power_translucency, reserved);
+        ambient_color, blend_transparency, power_translucency, viewport);
     for (stage, spirv) in [
         ("crystal.tesc", vkcrystal::spirv::CRYSTAL_TESC),
         ("crystal.tese", vkcrystal::spirv::CRYSTAL_TESE),
         ("mesh.vert", vkcrystal::spirv::MESH_VERT),
         ("crystal.frag", vkcrystal::spirv::CRYSTAL_FRAG),
+        (
+            "crystal_reference.frag",
+            vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG,
+        ),
         ("flat.frag", vkcrystal::spirv::FLAT_FRAG),
     ] {
         assert_eq!(members(spirv, "CrystalPush"), rust, "{stage}");

@@ -20,7 +20,7 @@ layout(push_constant, std430) uniform CrystalPush {
     uint ambient_color;
     uint blend_transparency; // unorm 2x16: colour blend, transparency
     uint power_translucency; // half 2x16: specular power, translucency g
-    uint reserved;
+    uint viewport;           // render area in pixels: width | height << 16
 } pc;
 
 #define COLOR_MODE_BLEND 0u
@@ -35,6 +35,7 @@ layout(push_constant, std430) uniform CrystalPush {
 uint pc_tess_level() { return pc.flags & 0xffu; }
 uint pc_color_mode() { return (pc.flags >> 8) & 0x3u; }
 uint pc_view() { return (pc.flags >> 10) & 0x3u; }
+vec2 pc_viewport() { return vec2(float(pc.viewport & 0xffffu), float(pc.viewport >> 16)); }
 
 vec3 oct_decode(vec2 e) {
     vec3 v = vec3(e, 1.0 - abs(e.x) - abs(e.y));

@@ -60,11 +60,140 @@ Voronoi voronoi(vec3 x, uint seed) {
     return result;
 }
 
+// The nearest feature point only (the first pass): F1 and the nearest cell's value, exact,
+// at half the cost of voronoi().
+Voronoi voronoi_nearest(vec3 x, uint seed) {
+    vec3 base = floor(x);
+    ivec3 cell = ivec3(base);
+    vec3 local = x - base;
+    float best_d2 = 1e30;
+    ivec3 best_offset = ivec3(0);
+    for (int k = -1; k <= 1; ++k) {
+        for (int j = -1; j <= 1; ++j) {
+            for (int i = -1; i <= 1; ++i) {
+                ivec3 offset = ivec3(i, j, k);
+                vec3 to_point = vec3(offset) + hash_to_unit(cell_hash(cell + offset, seed)) - local;
+                float d2 = dot(to_point, to_point);
+                if (d2 < best_d2) {
+                    best_d2 = d2;
+                    best_offset = offset;
+                }
+            }
+        }
+    }
+    uvec3 h = pcg3d(cell_hash(cell + best_offset, seed));
+    Voronoi result;
+    result.f1 = sqrt(best_d2);
+    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
+    result.edge = 0.0;
+    return result;
+}
+
+// The full noise at a vertex, plus what the fragments near it need to recompute the edge
+// distance exactly at a fraction of the cost: the nearest cell and the three neighbours whose
+// bisector planes are nearest, as offsets from it (3 bits per axis, biased by 2).
+Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out uint neighbours) {
+    vec3 base = floor(x);
+    ivec3 cell = ivec3(base);
+    vec3 local = x - base;
+    vec3 points[27];
+    float best_d2 = 1e30;
+    int best = 13;
+    for (int n = 0; n < 27; ++n) {
+        ivec3 offset = ivec3(n % 3, (n / 3) % 3, n / 9) - 1;
+        points[n] = vec3(offset) + hash_to_unit(cell_hash(cell + offset, seed)) - local;
+        float d2 = dot(points[n], points[n]);
+        if (d2 < best_d2) {
+            best_d2 = d2;
+            best = n;
+        }
+    }
+    vec3 m = points[best];
+    float d[3] = float[3](1e30, 1e30, 1e30);
+    int k[3] = int[3](best, best, best);
+    for (int n = 0; n < 27; ++n) {
+        if (n == best) {
+            continue;
+        }
+        float e = dot(0.5 * (m + points[n]), normalize(points[n] - m));
+        if (e < d[2]) {
+            if (e < d[1]) {
+                d[2] = d[1];
+                k[2] = k[1];
+                if (e < d[0]) {
+                    d[1] = d[0];
+                    k[1] = k[0];
+                    d[0] = e;
+                    k[0] = n;
+                } else {
+                    d[1] = e;
+                    k[1] = n;
+                }
+            } else {
+                d[2] = e;
+                k[2] = n;
+            }
+        }
+    }
+    ivec3 best_offset = ivec3(best % 3, (best / 3) % 3, best / 9) - 1;
+    nearest = cell + best_offset;
+    neighbours = 0u;
+    for (int i = 0; i < 3; ++i) {
+        ivec3 o = ivec3(k[i] % 3, (k[i] / 3) % 3, k[i] / 9) - 1 - best_offset + 2;
+        neighbours |= uint(o.x | (o.y << 3) | (o.z << 6)) << (9 * i);
+    }
+    uvec3 h = pcg3d(cell_hash(nearest, seed));
+    Voronoi result;
+    result.f1 = sqrt(best_d2);
+    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
+    result.edge = max(d[0], 0.0);
+    return result;
+}
+
+// The noise near a vertex from its candidates (see voronoi_candidates): the nearest of the four
+// candidate sites and the edge distance among them. Exact wherever the true nearest site and
+// nearest bisectors are among the candidates, which holds across a triangle a few pixels wide
+// except in rare corners where four or more cells meet.
+Voronoi voronoi_from_candidates(vec3 x, uint seed, ivec3 nearest, uint neighbours) {
+    vec3 sites[4];
+    ivec3 cells[4];
+    cells[0] = nearest;
+    for (int i = 0; i < 3; ++i) {
+        uint o = neighbours >> (9 * i);
+        cells[i + 1] = nearest + ivec3(int(o & 7u), int((o >> 3) & 7u), int((o >> 6) & 7u)) - 2;
+    }
+    vec3 base = vec3(nearest);
+    vec3 local = x - base; // relative to the nearest cell, for precision
+    int best = 0;
+    float best_d2 = 1e30;
+    for (int i = 0; i < 4; ++i) {
+        sites[i] = vec3(cells[i] - nearest) + hash_to_unit(cell_hash(cells[i], seed)) - local;
+        float d2 = dot(sites[i], sites[i]);
+        if (d2 < best_d2) {
+            best_d2 = d2;
+            best = i;
+        }
+    }
+    float edge = 1e30;
+    for (int i = 0; i < 4; ++i) {
+        if (i != best) {
+            edge = min(edge, dot(0.5 * (sites[best] + sites[i]), normalize(sites[i] - sites[best])));
+        }
+    }
+    uvec3 h = pcg3d(cell_hash(cells[best], seed));
+    Voronoi result;
+    result.f1 = sqrt(best_d2);
+    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
+    result.edge = max(edge, 0.0);
+    return result;
+}
+
 // The crystal's surface: a point of the unit sphere pushed out along its normal by
 // displacement x edge distance. Shared by the tessellation and the mesh paths.
-vec3 crystal_surface(vec3 sphere_point, float cell_density, float displacement, uint seed) {
-    float e = voronoi(sphere_point * cell_density, seed).edge;
-    return sphere_point * (1.0 + displacement * e);
+vec3 crystal_surface(vec3 sphere_point, float cell_density, float displacement, uint seed,
+                     out float edge) {
+    edge = voronoi(sphere_point * cell_density, seed).edge;
+    return sphere_point * (1.0 + displacement * edge);
 }
 
 #endif

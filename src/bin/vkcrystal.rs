@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
-use vkcrystal::{CrystalParams, Error, Geometry, Shading, View};
+use vkcrystal::{CrystalParams, Error, Geometry, Quality, View};
 
 #[derive(Parser)]
 #[command(
@@ -52,6 +52,23 @@ struct Style {
     /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
     #[arg(long, value_enum)]
     geometry: Option<GeometryArg>,
+    /// default: edge distance from the vertices; reference: the original's exact noise in
+    /// every fragment (slower).
+    #[arg(long, value_enum, default_value = "default")]
+    quality: QualityArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum QualityArg {
+    Default,
+    Reference,
+}
+
+fn quality_of(style: &Style) -> Quality {
+    match style.quality {
+        QualityArg::Default => Quality::Default,
+        QualityArg::Reference => Quality::Reference,
+    }
 }
 
 #[derive(clap::Args)]
@@ -197,6 +214,7 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
         view: view_of(&look.style),
         geometry,
         transparent_background: false,
+        quality: quality_of(&look.style),
     }
 }
 
@@ -232,7 +250,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             let image = with_context(cli.validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = transparent_background;
-                let mut renderer = HeadlessRenderer::new(&ctx.device, &options, Shading::Crystal)?;
+                let mut renderer =
+                    HeadlessRenderer::new(&ctx.device, &options, options.quality.shading())?;
                 renderer.render(&params, &options)
             })?;
             image.save(&output).map_err(|source| Error::Png {

@@ -5,7 +5,7 @@
 use image::RgbaImage;
 use std::path::PathBuf;
 use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
-use vkcrystal::{CrystalParams, Shading};
+use vkcrystal::CrystalParams;
 
 /// A context with the validation layer on. Panics (fails the test) without a device: tests
 /// never skip.
@@ -50,8 +50,9 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
 /// Renders several (params, options) pairs of one size with one renderer.
 pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
     with_context(|ctx| {
-        let mut renderer = HeadlessRenderer::new(&ctx.device, &jobs[0].1, Shading::Crystal)
-            .expect("create renderer");
+        let mut renderer =
+            HeadlessRenderer::new(&ctx.device, &jobs[0].1, jobs[0].1.quality.shading())
+                .expect("create renderer");
         jobs.iter()
             .map(|(p, o)| renderer.render(p, o).expect("render"))
             .collect()
