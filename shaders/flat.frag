@@ -1,17 +1,15 @@
 #version 450
 // The benchmark's baseline: the crystal's geometry and pipeline state with a flat colour.
 #include "push_constants.glsl"
-#include "color.glsl"
-layout(location = 0) in vec3 in_object;
-layout(location = 1) in vec3 in_sphere;
-layout(location = 2) in float in_edge;
-layout(location = 3) flat in ivec3 in_cell;
-layout(location = 4) flat in uint in_neighbours;
+#include "crystal_varyings.glsl"
 layout(location = 0) out vec4 out_color;
 void main() {
-    // Every input is >= 0 where it is read, so `keep` is 0; it keeps the inputs consumed, so
-    // the interface (and the vertex work) is the crystal's.
-    float keep = min(in_edge, 0.0) + min(abs(in_object.x) + abs(in_sphere.x), 0.0)
-        + min(abs(float(in_cell.x)) + float(in_neighbours), 0.0);
-    out_color = vec4(unpack_color(pc.main_color), 0.8 + keep);
+    // Every input read here is >= 0 or finite, so `keep` is 0; it keeps all the crystal's
+    // varyings consumed, so the vertex work is the crystal's own.
+    float keep = min(abs(v_object.x) + abs(v_sphere.x), 0.0)
+        + min(abs(float(v_cell.x)) + float(v_neighbours), 0.0)
+        + min(abs(v_plane0.x) + abs(v_plane1.x) + abs(v_plane2.x), 0.0)
+        + min(v_base_color.x + v_specular_color.x + v_light_color.x + v_ambient_color.x, 0.0)
+        + min(abs(v_light_value.x), 0.0);
+    out_color = vec4(v_main_color, 0.8 + keep);
 }

@@ -72,7 +72,6 @@ fn crystal_push_block_matches_rust_struct() {
             "crystal_reference.frag",
             vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG,
         ),
-        ("flat.frag", vkcrystal::spirv::FLAT_FRAG),
     ] {
         assert_eq!(members(spirv, "CrystalPush"), rust, "{stage}");
     }

@@ -33,7 +33,9 @@ vec3 shade_crystal(Material m, Light l, vec3 N, vec3 V) {
     vec3 diffuse = m.albedo * (n_dot_l * l.color + l.ambient);
 
     vec3 H = normalize(l.dir + V);
-    float fresnel = pow(1.0 - max(dot(H, V), 0.0), 5.0);
+    float f = 1.0 - max(dot(H, V), 0.0);
+    float f2 = f * f;
+    float fresnel = f2 * f2 * f; // (1 - H.V)^5
     vec3 R = reflect(-l.dir, N);
     float r_dot_v = max(dot(R, V), 0.0);
     vec3 specular = l.color * mix(m.specular_color, vec3(1.0), fresnel) * pow(r_dot_v, m.specular_power);

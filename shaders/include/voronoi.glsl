@@ -92,7 +92,10 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
 // The full noise at a vertex, plus what the fragments near it need to recompute the edge
 // distance exactly at a fraction of the cost: the nearest cell and the three neighbours whose
 // bisector planes are nearest, as offsets from it (3 bits per axis, biased by 2).
-Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out uint neighbours) {
+// `planes` are those three bisector planes relative to the nearest cell's corner (see
+// crystal_varyings.glsl).
+Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out uint neighbours,
+                           out vec4 planes[3]) {
     vec3 base = floor(x);
     ivec3 cell = ivec3(base);
     vec3 local = x - base;
@@ -138,9 +141,15 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out uint neighb
     ivec3 best_offset = ivec3(best % 3, (best / 3) % 3, best / 9) - 1;
     nearest = cell + best_offset;
     neighbours = 0u;
+    // From coordinates relative to floor(x) to coordinates relative to the nearest cell.
+    vec3 shift = local - vec3(best_offset);
     for (int i = 0; i < 3; ++i) {
         ivec3 o = ivec3(k[i] % 3, (k[i] / 3) % 3, k[i] / 9) - 1 - best_offset + 2;
         neighbours |= uint(o.x | (o.y << 3) | (o.z << 6)) << (9 * i);
+        vec3 q = points[k[i]] + shift;
+        vec3 p = m + shift;
+        vec3 n = normalize(q - p);
+        planes[i] = vec4(n, dot(0.5 * (p + q), n));
     }
     uvec3 h = pcg3d(cell_hash(nearest, seed));
     Voronoi result;

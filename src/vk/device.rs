@@ -175,9 +175,17 @@ impl Device {
             .tessellation_shader(tessellation)
             .fill_mode_non_solid(fill_mode_non_solid)
             .pipeline_statistics_query(pipeline_statistics);
+        let mut f13_supported = vk::PhysicalDeviceVulkan13Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13_supported);
+        // SAFETY: the chain holds only a core 1.3 struct; the device supports 1.3.
+        unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
+        // maintenance4 relaxes interface matching: the reference shader may leave varyings
+        // unread.
+        let maintenance4 = f13_supported.maintenance4 == vk::TRUE;
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
-            .synchronization2(true);
+            .synchronization2(true)
+            .maintenance4(maintenance4);
         let priorities = [1.0f32];
         let queue_infos = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
