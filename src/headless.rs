@@ -25,14 +25,37 @@ pub struct Context {
 impl Context {
     /// Creates the instance (with validation if asked) and picks a device.
     pub fn new(validation: bool) -> Result<Self, Error> {
+        Self::with_pipeline_cache(validation, None)
+    }
+
+    /// As [`Context::new`], with a pipeline cache kept in `cache_file` (see
+    /// [`crate::vk::default_cache_path`]); save it with `device.save_pipeline_cache()`.
+    pub fn with_pipeline_cache(
+        validation: bool,
+        cache_file: Option<std::path::PathBuf>,
+    ) -> Result<Self, Error> {
+        Ok(Self::timed(validation, cache_file)?.0)
+    }
+
+    /// As [`Context::with_pipeline_cache`], also returning how long the instance and the device
+    /// took to create.
+    pub fn timed(
+        validation: bool,
+        cache_file: Option<std::path::PathBuf>,
+    ) -> Result<(Self, [std::time::Duration; 2]), Error> {
+        let start = std::time::Instant::now();
         let instance = Instance::new(InstanceOptions {
             validation,
             print_messages: validation,
             extra_extensions: Vec::new(),
         })?;
+        let instance_time = start.elapsed();
         let messages = instance.messages();
-        let device = Device::new(instance)?;
-        Ok(Self { device, messages })
+        let device = Device::with_pipeline_cache(instance, cache_file)?;
+        Ok((
+            Self { device, messages },
+            [instance_time, start.elapsed() - instance_time],
+        ))
     }
 
     /// Validation message counts. They stay readable after the context is dropped, which is
@@ -336,15 +359,18 @@ impl HeadlessRenderer {
         options: &RenderOptions,
     ) -> Result<image::RgbaImage, Error> {
         self.render_with(params, options, |_, _| {})?;
+        Ok(self.read_image(options))
+    }
+
+    /// The last rendered frame as an image (straight alpha with a transparent background).
+    pub fn read_image(&self, options: &RenderOptions) -> image::RgbaImage {
         let extent = self.target.extent();
         let mut pixels = self.target.pixels().to_vec();
         if options.transparent_background {
             unpremultiply(&mut pixels);
         }
-        Ok(
-            image::RgbaImage::from_raw(extent.width, extent.height, pixels)
-                .expect("readback holds width x height RGBA pixels"),
-        )
+        image::RgbaImage::from_raw(extent.width, extent.height, pixels)
+            .expect("readback holds width x height RGBA pixels")
     }
 }
 

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
 use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::{CrystalParams, Error, Geometry, Quality, View};
 
@@ -113,6 +114,9 @@ enum Command {
         /// Leave the background fully transparent (RGBA PNG).
         #[arg(long)]
         transparent_background: bool,
+        /// Print where the time goes: instance, device, pipelines, first draw, readback, PNG.
+        #[arg(long)]
+        timings: bool,
     },
     /// Open a window with the crystal, an orbit camera and a live property panel.
     View {
@@ -163,6 +167,15 @@ fn parse_samples(text: &str) -> Result<u32, String> {
         "1" => Ok(1),
         "4" => Ok(4),
         _ => Err(format!("'{text}' is not a sample count: use 1 or 4")),
+    }
+}
+
+/// The pipeline cache file the CLI keeps (unless VKCRYSTAL_PIPELINE_CACHE=off).
+fn pipeline_cache() -> Option<PathBuf> {
+    match std::env::var("VKCRYSTAL_PIPELINE_CACHE") {
+        Ok(v) if v == "off" || v == "0" => None,
+        Ok(v) if !v.is_empty() => Some(PathBuf::from(v)),
+        _ => vkcrystal::vk::default_cache_path(),
     }
 }
 
@@ -244,21 +257,63 @@ fn run(cli: Cli) -> Result<(), Error> {
             look,
             output,
             transparent_background,
+            timings,
         } => {
+            let start = Instant::now();
             // Input is checked before any Vulkan object exists.
             let params = params_of(&look.style)?;
-            let image = with_context(cli.validation, |ctx| {
-                let mut options = options_of(&look, Some(&ctx.device));
-                options.transparent_background = transparent_background;
+            let (ctx, [t_instance, t_device]) = Context::timed(cli.validation, pipeline_cache())?;
+            let messages = ctx.messages();
+            let mut options = options_of(&look, Some(&ctx.device));
+            options.transparent_background = transparent_background;
+            let mut steps: Vec<(&str, std::time::Duration)> =
+                vec![("instance", t_instance), ("device", t_device)];
+            let image = (|| {
+                let t = Instant::now();
                 let mut renderer =
                     HeadlessRenderer::new(&ctx.device, &options, options.quality.shading())?;
-                renderer.render(&params, &options)
-            })?;
+                steps.push(("pipelines and target", t.elapsed()));
+                let t = Instant::now();
+                renderer.render_with(&params, &options, |_, _| {})?;
+                steps.push(("first draw (submit to idle)", t.elapsed()));
+                let t = Instant::now();
+                let image = renderer.read_image(&options);
+                steps.push(("readback", t.elapsed()));
+                Ok::<_, Error>(image)
+            })();
+            let t = Instant::now();
+            if let Err(e) = ctx.device.save_pipeline_cache() {
+                log::warn!("could not save the pipeline cache: {e}");
+            }
+            steps.push(("pipeline cache save", t.elapsed()));
+            let t = Instant::now();
+            drop(ctx);
+            steps.push(("teardown", t.elapsed()));
+            if cli.validation {
+                eprintln!(
+                    "vkcrystal: validation: {} errors, {} warnings",
+                    messages.errors(),
+                    messages.warnings()
+                );
+            }
+            let image = image?;
+            let t = Instant::now();
             image.save(&output).map_err(|source| Error::Png {
                 path: output.display().to_string(),
                 source,
             })?;
+            steps.push(("PNG encode and write", t.elapsed()));
             println!("{}", output.display());
+            if timings {
+                for (name, d) in &steps {
+                    eprintln!("{name:<28} {:>8.1} ms", d.as_secs_f64() * 1e3);
+                }
+                eprintln!(
+                    "{:<28} {:>8.1} ms (process start to PNG written: add the loader's start)",
+                    "total",
+                    start.elapsed().as_secs_f64() * 1e3
+                );
+            }
             Ok(())
         }
         Command::View {

@@ -61,6 +61,8 @@ pub struct Device {
     debug_utils: Option<ash::ext::debug_utils::Device>,
     info: DeviceInfo,
     owned: bool,
+    pipeline_cache: vk::PipelineCache,
+    pipeline_cache_path: Option<std::path::PathBuf>,
 }
 
 /// The features another program enabled on a device it hands to [`Device::from_external`].
@@ -96,6 +98,15 @@ impl Device {
     /// picks by name) with Vulkan 1.3, dynamic rendering, synchronization2 and a graphics queue,
     /// and creates it.
     pub fn new(instance: Arc<Instance>) -> VkResult<Arc<Self>> {
+        Self::with_pipeline_cache(instance, None)
+    }
+
+    /// As [`Device::new`], with a pipeline cache seeded from (and saved by
+    /// [`Device::save_pipeline_cache`] to) `cache_file`.
+    pub fn with_pipeline_cache(
+        instance: Arc<Instance>,
+        cache_file: Option<std::path::PathBuf>,
+    ) -> VkResult<Arc<Self>> {
         let raw_instance = &instance.raw;
         // SAFETY: enumeration on a live instance.
         let physicals = unsafe { raw_instance.enumerate_physical_devices() }
@@ -157,13 +168,14 @@ impl Device {
             return Err(VkError::NoDevice(rejected.join("; ")));
         };
         log::info!("using Vulkan device {}", chosen.name);
-        Self::create(instance, chosen.physical, chosen.queue_family)
+        Self::create(instance, chosen.physical, chosen.queue_family, cache_file)
     }
 
     fn create(
         instance: Arc<Instance>,
         physical: vk::PhysicalDevice,
         queue_family: u32,
+        cache_file: Option<std::path::PathBuf>,
     ) -> VkResult<Arc<Self>> {
         let raw_instance = &instance.raw;
         // SAFETY: a query on a physical device of this instance.
@@ -223,6 +235,7 @@ impl Device {
                     pipeline_statistics,
                 },
                 true,
+                cache_file,
             )
         }
     }
@@ -254,12 +267,14 @@ impl Device {
                 queue_index,
                 features,
                 false,
+                None,
             )
         }
     }
 
     /// # Safety
     /// As [`Device::from_external`]; with `owned` the wrapper destroys `raw` on drop.
+    #[allow(clippy::too_many_arguments)]
     unsafe fn wrap(
         instance: Arc<Instance>,
         raw: ash::Device,
@@ -268,6 +283,7 @@ impl Device {
         queue_index: u32,
         features: ExternalFeatures,
         owned: bool,
+        cache_file: Option<std::path::PathBuf>,
     ) -> VkResult<Arc<Self>> {
         let raw_instance = &instance.raw;
         // SAFETY: queries on a physical device of this instance.
@@ -319,6 +335,17 @@ impl Device {
             .debug_utils
             .as_ref()
             .map(|_| ash::ext::debug_utils::Device::new(raw_instance, &raw));
+        let pipeline_cache = match super::cache::create(&raw, &props, cache_file.as_deref()) {
+            Ok(c) => c,
+            Err(e) => {
+                drop(allocator);
+                if owned {
+                    // SAFETY: nothing else was created from the device.
+                    unsafe { raw.destroy_device(None) };
+                }
+                return Err(e);
+            }
+        };
 
         let limits = &props.limits;
         let info = DeviceInfo {
@@ -354,12 +381,25 @@ impl Device {
             debug_utils,
             info,
             owned,
+            pipeline_cache,
+            pipeline_cache_path: cache_file,
         });
+        device.name(pipeline_cache, "pipeline cache");
         if owned {
             device.name(device.raw.handle(), "vkcrystal device");
             device.name(device.queue, "graphics queue");
         }
         Ok(device)
+    }
+
+    /// The pipeline cache every vkcrystal pipeline is created with.
+    pub fn pipeline_cache(&self) -> vk::PipelineCache {
+        self.pipeline_cache
+    }
+
+    /// The file the pipeline cache is saved to, if any.
+    pub fn pipeline_cache_path(&self) -> Option<&std::path::Path> {
+        self.pipeline_cache_path.as_deref()
     }
 
     /// What the device offers.
@@ -436,6 +476,7 @@ impl Drop for Device {
         unsafe {
             let _ = self.raw.device_wait_idle();
             ManuallyDrop::drop(&mut self.allocator);
+            self.raw.destroy_pipeline_cache(self.pipeline_cache, None);
             if self.owned {
                 self.raw.destroy_device(None);
             }

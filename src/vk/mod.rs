@@ -6,6 +6,7 @@
 //! [`ShaderModule`], [`CommandPool`], [`QueryPool`], [`Fence`]. Objects hold an `Arc<Device>`, so
 //! the device outlives them, and the device holds an `Arc<Instance>`.
 
+mod cache;
 mod commands;
 mod debug;
 mod device;
@@ -15,6 +16,7 @@ mod pipeline;
 mod swapchain;
 
 pub use ash::vk;
+pub use cache::default_cache_path;
 pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder};
 pub use debug::MessageCounts;
 pub use device::{Device, DeviceInfo, ExternalFeatures};

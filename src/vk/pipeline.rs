@@ -253,7 +253,7 @@ impl Pipeline {
         let raw = unsafe {
             device
                 .raw
-                .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+                .create_graphics_pipelines(device.pipeline_cache(), &[info], None)
         }
         .map_err(|(_, result)| VkError::Call {
             what: "vkCreateGraphicsPipelines",
