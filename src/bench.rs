@@ -101,7 +101,7 @@ impl fmt::Display for BenchReport {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
     if n % 2 == 1 {
@@ -111,15 +111,68 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-struct Variant {
+pub(crate) struct Variant {
     renderer: HeadlessRenderer,
     queries: Option<QueryPool>,
-    wall: Vec<f64>,
+    pub(crate) wall: Vec<f64>,
     gpu: Vec<f64>,
 }
 
 impl Variant {
-    fn frame(
+    pub(crate) fn new(
+        device: &Arc<Device>,
+        options: &RenderOptions,
+        shading: Shading,
+        name: &str,
+    ) -> Result<Self, Error> {
+        let timestamps = device.info().timestamp_valid_bits > 0;
+        Ok(Variant {
+            renderer: HeadlessRenderer::new(device, options, shading)?,
+            queries: if timestamps {
+                Some(QueryPool::timestamps(
+                    device,
+                    &format!("{name} timestamps"),
+                    2,
+                )?)
+            } else {
+                None
+            },
+            wall: Vec::new(),
+            gpu: Vec::new(),
+        })
+    }
+
+    /// Primitives after clipping and fragment-shader invocations of one frame (pipeline
+    /// statistics), where the device has them.
+    pub(crate) fn statistics(
+        &mut self,
+        params: &CrystalParams,
+        options: &RenderOptions,
+    ) -> Result<Option<(u64, u64)>, Error> {
+        let device = self.renderer.device().clone();
+        if !device.info().pipeline_statistics {
+            return Ok(None);
+        }
+        let pool = QueryPool::statistics(
+            &device,
+            "sweep statistics",
+            1,
+            vk::QueryPipelineStatisticFlags::CLIPPING_PRIMITIVES
+                | vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS,
+        )?;
+        self.renderer.render_with(params, options, |rec, begin| {
+            if begin {
+                rec.reset_queries(&pool);
+                rec.begin_query(&pool, 0);
+            } else {
+                rec.end_query(&pool, 0);
+            }
+        })?;
+        let r = pool.results()?;
+        Ok(Some((r[0], r[1])))
+    }
+
+    pub(crate) fn frame(
         &mut self,
         params: &CrystalParams,
         options: &RenderOptions,
@@ -159,27 +212,13 @@ pub fn run(
     options: &RenderOptions,
     frames: u32,
 ) -> Result<BenchReport, Error> {
-    let timestamps = device.info().timestamp_valid_bits > 0;
     let mut variants = Vec::new();
     for (shading, name) in [
         (Shading::Crystal, "crystal"),
         (Shading::Flat, "flat"),
         (Shading::Reference, "reference"),
     ] {
-        variants.push(Variant {
-            renderer: HeadlessRenderer::new(device, options, shading)?,
-            queries: if timestamps {
-                Some(QueryPool::timestamps(
-                    device,
-                    &format!("{name} timestamps"),
-                    2,
-                )?)
-            } else {
-                None
-            },
-            wall: Vec::new(),
-            gpu: Vec::new(),
-        });
+        variants.push(Variant::new(device, options, shading, name)?);
     }
     for i in 0..(WARMUP_FRAMES + frames) {
         for v in &mut variants {

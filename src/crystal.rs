@@ -128,6 +128,9 @@ pub struct CrystalRenderer {
     mesh_buffers: Option<MeshBuffers>,
 }
 
+/// How many times larger than the image the crystal's viewport is (where the device allows).
+pub const GUARD_BAND: f32 = 3.0;
+
 /// The tessellation level the mesh path allows where the device has no tessellation limit
 /// (the minimum `maxTessellationGenerationLevel` the specification guarantees).
 pub const MESH_MAX_LEVEL: u32 = 64;
@@ -390,11 +393,34 @@ impl CrystalRenderer {
     pub fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
         let camera = OrbitCamera::from_params(frame.params);
-        let push = PushConstants::new(
+        // A guard band keeps triangles that cross the image's edges out of the clipper.
+        let info = self.device.info();
+        let fits = |size: u32, max: u32, bound: f32| {
+            let g = GUARD_BAND.min(max as f32 / size.max(1) as f32);
+            let half = (g - 1.0) * size as f32 * 0.5;
+            if -half >= bound {
+                g
+            } else {
+                1.0
+            }
+        };
+        let guard = fits(
+            frame.extent.width,
+            info.max_viewport[0],
+            info.viewport_bounds[0],
+        )
+        .min(fits(
+            frame.extent.height,
+            info.max_viewport[1],
+            info.viewport_bounds[0],
+        ))
+        .max(1.0);
+        let push = PushConstants::with_guard_band(
             frame.params,
             &camera,
             (frame.extent.width, frame.extent.height),
             frame.view,
+            guard,
         );
         rec.set_viewport_scissor(frame.extent);
 
@@ -409,6 +435,7 @@ impl CrystalRenderer {
             rec.end_label();
         }
 
+        rec.set_guard_band_viewport(frame.extent, guard);
         let passes = match frame.geometry {
             Geometry::Tessellated => self.tessellated.as_ref().expect("checked"),
             Geometry::Mesh => &self.mesh,

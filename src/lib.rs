@@ -29,6 +29,7 @@ pub mod noise;
 pub mod params;
 pub mod presets;
 pub mod push;
+pub mod sweep;
 pub mod viewer;
 pub mod vk;
 

@@ -99,8 +99,25 @@ impl PushConstants {
         viewport: (u32, u32),
         view: View,
     ) -> Self {
+        Self::with_guard_band(params, camera, viewport, view, 1.0)
+    }
+
+    /// As [`PushConstants::new`] for a viewport `guard` times larger than the render area (see
+    /// `Recorder::set_guard_band_viewport`): the projection shrinks by the same factor.
+    pub fn with_guard_band(
+        params: &CrystalParams,
+        camera: &OrbitCamera,
+        viewport: (u32, u32),
+        view: View,
+        guard: f32,
+    ) -> Self {
         let aspect = viewport.0 as f32 / viewport.1.max(1) as f32;
-        let view_proj = camera.view_proj(aspect, crystal_radius(params));
+        let view_proj = glam::Mat4::from_scale(glam::Vec3::new(1.0 / guard, 1.0 / guard, 1.0))
+            * camera.view_proj(aspect, crystal_radius(params));
+        let viewport = (
+            (viewport.0 as f32 * guard).round() as u32,
+            (viewport.1 as f32 * guard).round() as u32,
+        );
         let displacement = if view == View::Noise {
             0.0
         } else {

@@ -159,6 +159,13 @@ enum Command {
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
+        /// Sweep tessellation (1 to the device limit), resolution (4 sizes up to 1920x1080) and
+        /// camera distance; write a CSV and a PNG plot.
+        #[arg(long)]
+        sweep: bool,
+        /// Where --sweep writes `bench-sweep.csv` and `bench-sweep.png`.
+        #[arg(long, default_value = "docs")]
+        sweep_dir: PathBuf,
     },
 }
 
@@ -390,7 +397,45 @@ fn run(cli: Cli) -> Result<(), Error> {
             );
             Ok(())
         }),
-        Command::Bench { look, frames, json } => {
+        Command::Bench {
+            look,
+            frames,
+            sweep: true,
+            sweep_dir,
+            ..
+        } => {
+            let params = params_of(&look.style)?;
+            let points = with_context(cli.validation, |ctx| {
+                let options = options_of(&look, Some(&ctx.device));
+                vkcrystal::sweep::run(&ctx.device, &params, &options, frames)
+            })?;
+            std::fs::create_dir_all(&sweep_dir).map_err(|source| Error::Io {
+                path: sweep_dir.display().to_string(),
+                source,
+            })?;
+            let csv = sweep_dir.join("bench-sweep.csv");
+            std::fs::write(&csv, vkcrystal::sweep::to_csv(&points)).map_err(|source| {
+                Error::Io {
+                    path: csv.display().to_string(),
+                    source,
+                }
+            })?;
+            let png = sweep_dir.join("bench-sweep.png");
+            vkcrystal::sweep::plot(
+                &points,
+                &format!(
+                    "vkcrystal bench --sweep ({} frames per point, {}x{} base, 4x MSAA)",
+                    frames, look.width, look.height
+                ),
+                &png,
+            )?;
+            print!("{}", vkcrystal::sweep::to_csv(&points));
+            println!("{}\n{}", csv.display(), png.display());
+            Ok(())
+        }
+        Command::Bench {
+            look, frames, json, ..
+        } => {
             let params = params_of(&look.style)?;
             let report = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));

@@ -277,20 +277,34 @@ impl QueryPool {
         })
     }
 
-    /// Reads all queries' results (64-bit, waiting for availability).
+    /// Reads all queries' results (64-bit, waiting for availability), `values_per_query`
+    /// values per query, in order.
     pub fn results(&self) -> VkResult<Vec<u64>> {
-        let mut data = vec![0u64; self.count as usize * self.values_per_query];
-        // SAFETY: every query was reset and written by a completed submission.
-        unsafe {
-            self.device.raw.get_query_pool_results(
-                self.raw,
-                0,
-                &mut data,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
+        let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
+        let n = self.count as usize;
+        // ash takes the query count from the slice length and the stride from the element
+        // type, so each query's values are one element.
+        macro_rules! read {
+            ($k:literal) => {{
+                let mut data = vec![[0u64; $k]; n];
+                // SAFETY: every query was reset and written by a completed submission; the
+                // slice holds exactly `count` queries of `$k` 64-bit values each.
+                unsafe {
+                    self.device
+                        .raw
+                        .get_query_pool_results(self.raw, 0, &mut data, flags)
+                }
+                .check("vkGetQueryPoolResults")?;
+                data.into_iter().flatten().collect()
+            }};
         }
-        .check("vkGetQueryPoolResults")?;
-        Ok(data)
+        Ok(match self.values_per_query {
+            1 => read!(1),
+            2 => read!(2),
+            3 => read!(3),
+            4 => read!(4),
+            k => panic!("{k} statistics per query are not supported"),
+        })
     }
 
     /// Number of queries.
@@ -425,6 +439,32 @@ impl<'a> Recorder<'a> {
             extent,
         };
         // SAFETY: plain state commands on a recording buffer.
+        unsafe {
+            self.device.raw.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device.raw.cmd_set_scissor(self.cmd, 0, &[scissor]);
+        }
+    }
+
+    /// Sets a viewport `guard` times the size of `extent`, centred on it, and a scissor of
+    /// `extent`: geometry drawn with a projection scaled by 1 / `guard` lands where it would
+    /// with the plain viewport, but triangles crossing the image's edges stay inside the clip
+    /// volume, so they need no clipping (lavapipe's tessellated path clips slowly).
+    pub fn set_guard_band_viewport(&mut self, extent: vk::Extent2D, guard: f32) {
+        let (w, h) = (extent.width as f32 * guard, extent.height as f32 * guard);
+        let viewport = vk::Viewport {
+            x: -(w - extent.width as f32) * 0.5,
+            y: -(h - extent.height as f32) * 0.5,
+            width: w,
+            height: h,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        let scissor = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        };
+        // SAFETY: plain state commands on a recording buffer; the caller keeps the viewport
+        // within the device's maxViewportDimensions and viewportBoundsRange.
         unsafe {
             self.device.raw.cmd_set_viewport(self.cmd, 0, &[viewport]);
             self.device.raw.cmd_set_scissor(self.cmd, 0, &[scissor]);

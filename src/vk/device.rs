@@ -24,6 +24,10 @@ pub struct DeviceInfo {
     pub max_tessellation_level: u32,
     /// `maxPushConstantsSize`.
     pub max_push_constants_size: u32,
+    /// `maxViewportDimensions`.
+    pub max_viewport: [u32; 2],
+    /// `viewportBoundsRange`.
+    pub viewport_bounds: [f32; 2],
     /// Sample counts usable for both colour and depth attachments.
     pub sample_counts: vk::SampleCountFlags,
     /// Nanoseconds per timestamp tick.
@@ -363,6 +367,8 @@ impl Device {
                 0
             },
             max_push_constants_size: limits.max_push_constants_size,
+            max_viewport: limits.max_viewport_dimensions,
+            viewport_bounds: limits.viewport_bounds_range,
             sample_counts: limits.framebuffer_color_sample_counts
                 & limits.framebuffer_depth_sample_counts,
             timestamp_period: limits.timestamp_period,

@@ -1,0 +1,304 @@
+//! `vkcrystal bench --sweep`: frame time against tessellation level and resolution, and the
+//! triangle count against camera distance, written as a CSV and a PNG plot.
+
+use crate::bench::{median, Variant, WARMUP_FRAMES};
+use crate::crystal::Shading;
+use crate::error::Error;
+use crate::headless::RenderOptions;
+use crate::params::{CrystalParams, Value};
+use crate::vk::Device;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Arc;
+
+/// One measured configuration.
+#[derive(Debug, Clone)]
+pub struct SweepPoint {
+    /// Which sweep: "tessellation", "resolution" or "distance".
+    pub sweep: &'static str,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// The `tessellation` property (the highest level).
+    pub tessellation: u32,
+    /// The camera distance.
+    pub camera_distance: f32,
+    /// Median ms per crystal frame.
+    pub crystal_ms: f64,
+    /// Median ms per flat frame.
+    pub flat_ms: f64,
+    /// Primitives after clipping, if measured.
+    pub primitives: Option<u64>,
+    /// Fragment-shader invocations, if measured.
+    pub fragments: Option<u64>,
+}
+
+fn measure(
+    device: &Arc<Device>,
+    params: &CrystalParams,
+    options: &RenderOptions,
+    frames: u32,
+    sweep: &'static str,
+) -> Result<SweepPoint, Error> {
+    let mut crystal = Variant::new(device, options, Shading::Crystal, "sweep crystal")?;
+    let mut flat = Variant::new(device, options, Shading::Flat, "sweep flat")?;
+    for i in 0..(WARMUP_FRAMES + frames) {
+        crystal.frame(params, options, i >= WARMUP_FRAMES)?;
+        flat.frame(params, options, i >= WARMUP_FRAMES)?;
+    }
+    let stats = crystal.statistics(params, options)?;
+    let point = SweepPoint {
+        sweep,
+        width: options.width,
+        height: options.height,
+        tessellation: params.tessellation,
+        camera_distance: params.camera_distance,
+        crystal_ms: median(crystal.wall.clone()),
+        flat_ms: median(flat.wall.clone()),
+        primitives: stats.map(|s| s.0),
+        fragments: stats.map(|s| s.1),
+    };
+    log::info!("{point:?}");
+    Ok(point)
+}
+
+/// Runs the three sweeps: tessellation 1 to the device limit at the given size, four sizes up
+/// to 1920x1080, and five camera distances.
+pub fn run(
+    device: &Arc<Device>,
+    params: &CrystalParams,
+    options: &RenderOptions,
+    frames: u32,
+) -> Result<Vec<SweepPoint>, Error> {
+    let mut points = Vec::new();
+    let limit = device.info().max_tessellation_level.max(1);
+    let mut level = 1;
+    while level <= limit {
+        let mut p = params.clone();
+        p.tessellation = level;
+        points.push(measure(device, &p, options, frames, "tessellation")?);
+        if level == limit {
+            break;
+        }
+        level = (level * 2).min(limit);
+    }
+    for (w, h) in [(640, 360), (960, 540), (1280, 720), (1920, 1080)] {
+        let o = RenderOptions {
+            width: w,
+            height: h,
+            ..*options
+        };
+        points.push(measure(device, params, &o, frames, "resolution")?);
+    }
+    for d in [1.8, 2.5, 4.6, 8.0, 16.0] {
+        let mut p = params.clone();
+        p.apply("camera_distance", &Value::Number(d))
+            .map_err(Error::Input)?;
+        points.push(measure(device, &p, options, frames, "distance")?);
+    }
+    Ok(points)
+}
+
+/// The points as CSV.
+pub fn to_csv(points: &[SweepPoint]) -> String {
+    let mut out = String::from(
+        "sweep,width,height,tessellation,camera_distance,crystal_ms,flat_ms,primitives,fragments\n",
+    );
+    for p in points {
+        out.push_str(&format!(
+            "{},{},{},{},{},{:.3},{:.3},{},{}\n",
+            p.sweep,
+            p.width,
+            p.height,
+            p.tessellation,
+            p.camera_distance,
+            p.crystal_ms,
+            p.flat_ms,
+            p.primitives.map(|v| v.to_string()).unwrap_or_default(),
+            p.fragments.map(|v| v.to_string()).unwrap_or_default(),
+        ));
+    }
+    out
+}
+
+fn plot_err<E: std::fmt::Display>(e: E) -> Error {
+    Error::Unsupported(format!("plotting failed: {e}"))
+}
+
+/// Draws the three sweeps side by side into a PNG.
+pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error> {
+    let _ = plotters::style::register_font(
+        "sans-serif",
+        FontStyle::Normal,
+        epaint_default_fonts::UBUNTU_LIGHT,
+    );
+    let (w, h) = (1500u32, 480u32);
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(plot_err)?;
+        let panels = root.split_evenly((1, 3));
+        let select = |s: &str| points.iter().filter(|p| p.sweep == s).collect::<Vec<_>>();
+
+        // Tessellation level.
+        let tess = select("tessellation");
+        let max_ms = tess
+            .iter()
+            .map(|p| p.crystal_ms.max(p.flat_ms))
+            .fold(1.0, f64::max);
+        let max_level = tess.iter().map(|p| p.tessellation).max().unwrap_or(64) as f64;
+        let mut chart = ChartBuilder::on(&panels[0])
+            .caption("ms per frame vs tessellation cap", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(52)
+            .build_cartesian_2d(0.0..max_level * 1.05, 0.0..max_ms * 1.1)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("tessellation")
+            .y_desc("ms")
+            .draw()
+            .map_err(plot_err)?;
+        for (name, color, f) in [
+            (
+                "crystal",
+                RED,
+                (|p: &SweepPoint| p.crystal_ms) as fn(&SweepPoint) -> f64,
+            ),
+            ("flat", BLUE, |p: &SweepPoint| p.flat_ms),
+        ] {
+            let data: Vec<(f64, f64)> =
+                tess.iter().map(|p| (p.tessellation as f64, f(p))).collect();
+            chart
+                .draw_series(LineSeries::new(data.clone(), color.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+            chart
+                .draw_series(
+                    data.iter()
+                        .map(|&(x, y)| Circle::new((x, y), 3, color.filled())),
+                )
+                .map_err(plot_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.8))
+            .draw()
+            .map_err(plot_err)?;
+
+        // Resolution, with the pixel-proportional line through the smallest size.
+        let res = select("resolution");
+        let mpx = |p: &SweepPoint| p.width as f64 * p.height as f64 / 1e6;
+        let max_x = res.iter().map(|p| mpx(p)).fold(0.1, f64::max);
+        let max_ms = res
+            .iter()
+            .map(|p| p.crystal_ms.max(p.flat_ms))
+            .fold(1.0, f64::max);
+        let mut chart = ChartBuilder::on(&panels[1])
+            .caption("ms per frame vs pixels", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(52)
+            .build_cartesian_2d(0.0..max_x * 1.05, 0.0..max_ms * 1.2)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("megapixels")
+            .y_desc("ms")
+            .draw()
+            .map_err(plot_err)?;
+        if let Some(first) = res.first() {
+            let slope = first.crystal_ms / mpx(first);
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(0.0, 0.0), (max_x, slope * max_x)],
+                    BLACK.mix(0.4).stroke_width(1),
+                ))
+                .map_err(plot_err)?
+                .label("proportional to pixels")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.mix(0.4)));
+        }
+        for (name, color, f) in [
+            (
+                "crystal",
+                RED,
+                (|p: &SweepPoint| p.crystal_ms) as fn(&SweepPoint) -> f64,
+            ),
+            ("flat", BLUE, |p: &SweepPoint| p.flat_ms),
+        ] {
+            let data: Vec<(f64, f64)> = res.iter().map(|p| (mpx(p), f(p))).collect();
+            chart
+                .draw_series(LineSeries::new(data.clone(), color.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+            chart
+                .draw_series(
+                    data.iter()
+                        .map(|&(x, y)| Circle::new((x, y), 3, color.filled())),
+                )
+                .map_err(plot_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.8))
+            .draw()
+            .map_err(plot_err)?;
+
+        // Triangles against camera distance (zoom).
+        let dist = select("distance");
+        let max_k = dist
+            .iter()
+            .filter_map(|p| p.primitives)
+            .map(|v| v as f64 / 1e3)
+            .fold(1.0, f64::max);
+        let max_d = dist
+            .iter()
+            .map(|p| p.camera_distance as f64)
+            .fold(1.0, f64::max);
+        let mut chart = ChartBuilder::on(&panels[2])
+            .caption("triangles drawn vs camera distance", ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(52)
+            .build_cartesian_2d(0.0..max_d * 1.05, 0.0..max_k * 1.2)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("camera distance (radii)")
+            .y_desc("thousand triangles")
+            .draw()
+            .map_err(plot_err)?;
+        let data: Vec<(f64, f64)> = dist
+            .iter()
+            .filter_map(|p| {
+                p.primitives
+                    .map(|v| (p.camera_distance as f64, v as f64 / 1e3))
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(data.clone(), GREEN.stroke_width(2)))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(
+                data.iter()
+                    .map(|&(x, y)| Circle::new((x, y), 3, GREEN.filled())),
+            )
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    image::RgbImage::from_raw(w, h, buffer)
+        .expect("plot buffer")
+        .save(path)
+        .map_err(|source| Error::Png {
+            path: path.display().to_string(),
+            source,
+        })
+}
