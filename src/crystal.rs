@@ -59,6 +59,68 @@ pub enum Shading {
     Flat,
 }
 
+/// Transitions the host's transient attachments (multisampled colour, if any, and depth) from
+/// UNDEFINED and begins dynamic rendering into them, resolving into `target` (or rendering
+/// straight into it without MSAA), cleared to `clear` (linear RGBA) and depth 1. The host has
+/// already put `target` in COLOR_ATTACHMENT_OPTIMAL.
+pub fn begin_crystal_rendering(
+    rec: &mut Recorder<'_>,
+    extent: vk::Extent2D,
+    msaa: Option<&crate::vk::Image>,
+    target: vk::ImageView,
+    depth: &crate::vk::Image,
+    clear: [f32; 4],
+) {
+    use crate::vk::Attachment;
+    use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+    if let Some(msaa) = msaa {
+        rec.image_barrier(
+            msaa,
+            L::UNDEFINED,
+            L::COLOR_ATTACHMENT_OPTIMAL,
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::NONE,
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
+        );
+    }
+    rec.image_barrier(
+        depth,
+        L::UNDEFINED,
+        L::DEPTH_ATTACHMENT_OPTIMAL,
+        S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+        A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+        S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+        A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
+    );
+    let clear = Some(vk::ClearValue {
+        color: vk::ClearColorValue { float32: clear },
+    });
+    let color = match msaa {
+        Some(msaa) => Attachment {
+            view: msaa.view(),
+            resolve: Some(target),
+            clear,
+        },
+        None => Attachment {
+            view: target,
+            resolve: None,
+            clear,
+        },
+    };
+    let depth = Attachment {
+        view: depth.view(),
+        resolve: None,
+        clear: Some(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        }),
+    };
+    rec.begin_rendering(extent, color, Some(depth));
+}
+
 /// How exactly the crystal is shaded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Quality {

@@ -5,8 +5,8 @@ use crate::error::Error;
 use crate::params::CrystalParams;
 use crate::push::View;
 use crate::vk::{
-    vk, Attachment, Buffer, CommandPool, Device, Fence, Image, ImageDesc, Instance,
-    InstanceOptions, MemoryLocation, MessageCounts, Recorder,
+    vk, Buffer, CommandPool, Device, Fence, Image, ImageDesc, Instance, InstanceOptions,
+    MemoryLocation, MessageCounts, Recorder,
 };
 use std::sync::Arc;
 
@@ -208,53 +208,24 @@ impl OffscreenTarget {
     /// Transitions the attachments and begins rendering, cleared to `clear` (linear RGBA).
     pub fn begin(&self, rec: &mut Recorder<'_>, clear: [f32; 4]) {
         use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
-        let colors: Vec<&Image> = self.color_msaa.iter().chain([&self.resolve]).collect();
-        for image in colors {
-            rec.image_barrier(
-                image,
-                L::UNDEFINED,
-                L::COLOR_ATTACHMENT_OPTIMAL,
-                S::TOP_OF_PIPE | S::COPY,
-                A::NONE | A::TRANSFER_READ,
-                S::COLOR_ATTACHMENT_OUTPUT,
-                A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
-            );
-        }
+        // The previous frame's copy read the resolve image.
         rec.image_barrier(
-            &self.depth,
+            &self.resolve,
             L::UNDEFINED,
-            L::DEPTH_ATTACHMENT_OPTIMAL,
-            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-            A::DEPTH_STENCIL_ATTACHMENT_WRITE,
-            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-            A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
+            L::COLOR_ATTACHMENT_OPTIMAL,
+            S::COPY,
+            A::TRANSFER_READ,
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
         );
-        let clear_value = vk::ClearValue {
-            color: vk::ClearColorValue { float32: clear },
-        };
-        let color = match &self.color_msaa {
-            Some(msaa) => Attachment {
-                view: msaa.view(),
-                resolve: Some(self.resolve.view()),
-                clear: Some(clear_value),
-            },
-            None => Attachment {
-                view: self.resolve.view(),
-                resolve: None,
-                clear: Some(clear_value),
-            },
-        };
-        let depth = Attachment {
-            view: self.depth.view(),
-            resolve: None,
-            clear: Some(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
-                    stencil: 0,
-                },
-            }),
-        };
-        rec.begin_rendering(self.extent, color, Some(depth));
+        crate::crystal::begin_crystal_rendering(
+            rec,
+            self.extent,
+            self.color_msaa.as_ref(),
+            self.resolve.view(),
+            &self.depth,
+            clear,
+        );
     }
 
     /// Ends rendering and copies the resolved image into the readback buffer.

@@ -841,56 +841,16 @@ impl Viewer {
                 (S::COLOR_ATTACHMENT_OUTPUT, A::NONE),
                 color_stage,
             );
-            if let Some(msaa) = &targets.msaa {
-                rec.image_barrier(
-                    msaa,
-                    L::UNDEFINED,
-                    L::COLOR_ATTACHMENT_OPTIMAL,
-                    S::COLOR_ATTACHMENT_OUTPUT,
-                    A::NONE,
-                    color_stage.0,
-                    color_stage.1,
-                );
-            }
-            rec.image_barrier(
-                &targets.depth,
-                L::UNDEFINED,
-                L::DEPTH_ATTACHMENT_OPTIMAL,
-                S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-                A::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-                A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
-            );
             let [r, g, b] = self.params.background_bottom.to_linear();
-            let clear = vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: [r, g, b, 1.0],
-                },
-            };
-            let color = match &targets.msaa {
-                Some(msaa) => Attachment {
-                    view: msaa.view(),
-                    resolve: Some(view_handle),
-                    clear: Some(clear),
-                },
-                None => Attachment {
-                    view: view_handle,
-                    resolve: None,
-                    clear: Some(clear),
-                },
-            };
-            let depth = Attachment {
-                view: targets.depth.view(),
-                resolve: None,
-                clear: Some(vk::ClearValue {
-                    depth_stencil: vk::ClearDepthStencilValue {
-                        depth: 1.0,
-                        stencil: 0,
-                    },
-                }),
-            };
             rec.begin_label("crystal");
-            rec.begin_rendering(extent, color, Some(depth));
+            crate::crystal::begin_crystal_rendering(
+                &mut rec,
+                extent,
+                targets.msaa.as_ref(),
+                view_handle,
+                &targets.depth,
+                [r, g, b, 1.0],
+            );
             let recorded = self.renderer.record(&mut rec, &frame);
             rec.end_rendering();
             rec.end_label();

@@ -69,20 +69,9 @@ impl CommandPool {
         })
     }
 
-    /// Ends recording, submits to the graphics queue and waits on `fence`.
+    /// Ends recording, submits to the graphics queue and waits on `fence` (then resets it).
     pub fn submit_and_wait(&mut self, fence: &Fence) -> VkResult<()> {
-        // SAFETY: the buffer is in the recording state (begin() was called).
-        unsafe { self.device.raw.end_command_buffer(self.buffer) }.check("vkEndCommandBuffer")?;
-        let buffers = [self.buffer];
-        let submit = vk::SubmitInfo::default().command_buffers(&buffers);
-        // SAFETY: the fence is unsignalled (reset below after each wait); the buffer is
-        // executable; the queue is used from this thread only.
-        unsafe {
-            self.device
-                .raw
-                .queue_submit(self.device.queue, &[submit], fence.raw)
-                .check("vkQueueSubmit")?;
-        }
+        self.submit(None, None, fence)?;
         fence.wait_and_reset()
     }
 
