@@ -359,6 +359,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 resize_storm,
                 hide_panel,
                 screenshot_with_panel,
+                quality: quality_of(&style),
             })?;
             if cli.validation {
                 eprintln!("vkcrystal: validation: {messages} messages");

@@ -3,7 +3,7 @@
 
 pub mod panel;
 
-use crate::crystal::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};
+use crate::crystal::{CrystalRenderer, Frame, Geometry, TargetFormat};
 use crate::error::Error;
 use crate::params::CrystalParams;
 use crate::push::View;
@@ -57,6 +57,8 @@ pub struct ViewerOptions {
     pub hide_panel: bool,
     /// Screenshots include the panel (for documentation).
     pub screenshot_with_panel: bool,
+    /// Shading quality.
+    pub quality: crate::crystal::Quality,
 }
 
 /// Runs the viewer until the window closes. Returns the validation message count.
@@ -293,7 +295,7 @@ impl Viewer {
             depth: DEPTH_FORMAT,
             samples,
         };
-        let renderer = CrystalRenderer::new(&device, format, Shading::Crystal)?;
+        let renderer = CrystalRenderer::new(&device, format, o.quality.shading())?;
         let mut slots = Vec::new();
         for i in 0..FRAMES_IN_FLIGHT {
             slots.push(FrameSlot {
