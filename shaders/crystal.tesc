@@ -1,6 +1,6 @@
 #version 450
-// Screen-space adaptive tessellation: each edge's level comes from its projected length and
-// depends only on its two endpoints, so patches sharing an edge agree (no cracks). The
+// Screen-space adaptive tessellation: each edge's level comes from its projected length (and
+// the cells it crosses) and depends only on its two endpoints, so patches sharing an edge agree (no cracks). The
 // `tessellation` property is the highest level. Patches wholly outside the view are culled.
 #include "push_constants.glsl"
 layout(vertices = 3) out;
@@ -8,7 +8,12 @@ layout(location = 0) in vec3 in_position[];
 layout(location = 0) out vec3 out_position[];
 
 // Target length of a generated edge on screen, in pixels.
-const float TARGET_EDGE_PIXELS = 7.0;
+const float TARGET_EDGE_PIXELS = 10.0;
+// At least this many generated edges per cell unit along a patch edge, so the Voronoi
+// structure is resolved however small the crystal is on screen...
+const float SEGMENTS_PER_CELL = 6.0;
+// ...but never generated edges shorter than this on screen.
+const float MIN_EDGE_PIXELS = 2.0;
 
 vec2 screen_point(vec3 p) {
     vec4 clip = pc.view_proj * vec4(p, 1.0);
@@ -25,7 +30,10 @@ float edge_level(vec3 a, vec3 b, float radius, float max_level) {
     vec3 mid = normalize(a + b) * radius;
     float len = distance(screen_point(a * radius), screen_point(mid))
         + distance(screen_point(mid), screen_point(b * radius));
-    return clamp(ceil(len / TARGET_EDGE_PIXELS), 1.0, max_level);
+    float by_pixels = len / TARGET_EDGE_PIXELS;
+    float by_cells = min(acos(clamp(dot(a, b), -1.0, 1.0)) * pc.cell_density * SEGMENTS_PER_CELL,
+                         len / MIN_EDGE_PIXELS);
+    return clamp(ceil(max(by_pixels, by_cells)), 1.0, max_level);
 }
 
 bool outside_view(vec3 center, float radius) {
