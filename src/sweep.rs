@@ -7,6 +7,7 @@ use crate::error::Error;
 use crate::headless::RenderOptions;
 use crate::params::{CrystalParams, Value};
 use crate::vk::Device;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Arc;
@@ -126,6 +127,33 @@ fn plot_err<E: std::fmt::Display>(e: E) -> Error {
     Error::Unsupported(format!("plotting failed: {e}"))
 }
 
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// One measured series: a line with a dot at each point, and a legend entry if named.
+fn draw_line(
+    chart: &mut Chart<'_, '_>,
+    data: Vec<(f64, f64)>,
+    color: RGBColor,
+    name: Option<&str>,
+) -> Result<(), Error> {
+    let series = chart
+        .draw_series(LineSeries::new(data.clone(), color.stroke_width(2)))
+        .map_err(plot_err)?;
+    if let Some(name) = name {
+        series
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+    }
+    chart
+        .draw_series(
+            data.iter()
+                .map(|&(x, y)| Circle::new((x, y), 3, color.filled())),
+        )
+        .map_err(plot_err)?;
+    Ok(())
+}
+
 /// Draws the three sweeps side by side into a PNG.
 pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error> {
     let _ = plotters::style::register_font(
@@ -170,19 +198,8 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
             ),
             ("flat", BLUE, |p: &SweepPoint| p.flat_ms),
         ] {
-            let data: Vec<(f64, f64)> =
-                tess.iter().map(|p| (p.tessellation as f64, f(p))).collect();
-            chart
-                .draw_series(LineSeries::new(data.clone(), color.stroke_width(2)))
-                .map_err(plot_err)?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
-            chart
-                .draw_series(
-                    data.iter()
-                        .map(|&(x, y)| Circle::new((x, y), 3, color.filled())),
-                )
-                .map_err(plot_err)?;
+            let data = tess.iter().map(|p| (p.tessellation as f64, f(p))).collect();
+            draw_line(&mut chart, data, color, Some(name))?;
         }
         chart
             .configure_series_labels()
@@ -231,18 +248,8 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
             ),
             ("flat", BLUE, |p: &SweepPoint| p.flat_ms),
         ] {
-            let data: Vec<(f64, f64)> = res.iter().map(|p| (mpx(p), f(p))).collect();
-            chart
-                .draw_series(LineSeries::new(data.clone(), color.stroke_width(2)))
-                .map_err(plot_err)?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
-            chart
-                .draw_series(
-                    data.iter()
-                        .map(|&(x, y)| Circle::new((x, y), 3, color.filled())),
-                )
-                .map_err(plot_err)?;
+            let data = res.iter().map(|p| (mpx(p), f(p))).collect();
+            draw_line(&mut chart, data, color, Some(name))?;
         }
         chart
             .configure_series_labels()
@@ -283,15 +290,7 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
                     .map(|v| (p.camera_distance as f64, v as f64 / 1e3))
             })
             .collect();
-        chart
-            .draw_series(LineSeries::new(data.clone(), GREEN.stroke_width(2)))
-            .map_err(plot_err)?;
-        chart
-            .draw_series(
-                data.iter()
-                    .map(|&(x, y)| Circle::new((x, y), 3, GREEN.filled())),
-            )
-            .map_err(plot_err)?;
+        draw_line(&mut chart, data, GREEN, None)?;
         root.present().map_err(plot_err)?;
     }
     image::RgbImage::from_raw(w, h, buffer)

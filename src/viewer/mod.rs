@@ -768,7 +768,7 @@ impl Viewer {
         egui_output.textures_delta.clear();
 
         let slot_index = self.slot;
-        self.slots[slot_index].fence.wait_and_reset_keep()?;
+        self.slots[slot_index].fence.wait()?;
         self.finish_slot(slot_index)?;
 
         let swapchain = self.swapchain.as_ref().expect("swapchain");

@@ -159,22 +159,13 @@ impl Fence {
 
     /// Waits until signalled, then resets.
     pub fn wait_and_reset(&self) -> VkResult<()> {
-        // SAFETY: the fence belongs to this device.
-        unsafe {
-            self.device
-                .raw
-                .wait_for_fences(&[self.raw], true, u64::MAX)
-                .check("vkWaitForFences")?;
-            self.device
-                .raw
-                .reset_fences(&[self.raw])
-                .check("vkResetFences")
-        }
+        self.wait()?;
+        self.reset()
     }
 
     /// Waits until signalled, leaving it signalled (reset it with [`Fence::reset`] once work
     /// will certainly be submitted with it).
-    pub fn wait_and_reset_keep(&self) -> VkResult<()> {
+    pub fn wait(&self) -> VkResult<()> {
         // SAFETY: the fence belongs to this device.
         unsafe {
             self.device
