@@ -1,11 +1,7 @@
 #version 450
-// A vertical sky gradient, interpolated in linear light.
-#include "background_push.glsl"
-#include "color.glsl"
-layout(location = 0) in float in_v;
+// The sky gradient, interpolated in linear light (see background.vert).
+layout(location = 0) in vec3 in_color;
 layout(location = 0) out vec4 out_color;
 void main() {
-    vec3 top = unpack_color(bg.top_color);
-    vec3 bottom = unpack_color(bg.bottom_color);
-    out_color = vec4(mix(top, bottom, clamp(in_v, 0.0, 1.0)), 1.0);
+    out_color = vec4(in_color, 1.0);
 }

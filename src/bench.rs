@@ -36,12 +36,19 @@ pub struct BenchReport {
     pub reference_ms: f64,
     /// Median GPU ms per reference frame.
     pub reference_gpu_ms: Option<f64>,
+    /// One crystal frame's primitives after clipping and fragment-shader invocations (pipeline
+    /// statistics; all three variants draw the same geometry), where the device has them.
+    pub statistics: Option<(u64, u64)>,
+    ratio: f64,
+    reference_speedup: f64,
 }
 
 impl BenchReport {
-    /// crystal_ms / flat_ms.
+    /// How many times longer a crystal frame takes than a flat one: the median over rounds of
+    /// crystal / flat, each round timing one frame of each variant back to back (robust to
+    /// the load of a shared machine changing during the run).
     pub fn ratio(&self) -> f64 {
-        self.crystal_ms / self.flat_ms
+        self.ratio
     }
 
     /// The GPU-timestamp ratio, if measured.
@@ -49,10 +56,10 @@ impl BenchReport {
         Some(self.crystal_gpu_ms? / self.flat_gpu_ms?)
     }
 
-    /// How many times faster the default quality is than the reference: reference_ms /
-    /// crystal_ms.
+    /// How many times faster the default quality is than the reference: the median over
+    /// rounds of reference / crystal.
     pub fn reference_speedup(&self) -> f64 {
-        self.reference_ms / self.crystal_ms
+        self.reference_speedup
     }
 
     /// One JSON object.
@@ -71,6 +78,8 @@ impl BenchReport {
             "reference_ms": self.reference_ms,
             "reference_gpu_ms": self.reference_gpu_ms,
             "reference_speedup": self.reference_speedup(),
+            "primitives": self.statistics.map(|s| s.0),
+            "fragment_invocations": self.statistics.map(|s| s.1),
         })
         .to_string()
     }
@@ -97,7 +106,14 @@ impl fmt::Display for BenchReport {
             self.ratio(),
             gpu(self.gpu_ratio())
         )?;
-        writeln!(f, "reference / crystal: {:.2}", self.reference_speedup())
+        writeln!(f, "reference / crystal: {:.2}", self.reference_speedup())?;
+        if let Some((primitives, fragments)) = self.statistics {
+            writeln!(
+                f,
+                "per frame: {primitives} primitives, {fragments} fragment-shader invocations"
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -227,8 +243,13 @@ pub fn run(
     }
     let reference = variants.pop().expect("three variants");
     let flat = variants.pop().expect("three variants");
-    let crystal = variants.pop().expect("three variants");
+    let mut crystal = variants.pop().expect("three variants");
+    let statistics = crystal.statistics(params, options)?;
     let gpu = |v: &Variant| (!v.gpu.is_empty()).then(|| median(v.gpu.clone()));
+    let paired =
+        |a: &Variant, b: &Variant| median(a.wall.iter().zip(&b.wall).map(|(a, b)| a / b).collect());
+    let ratio = paired(&crystal, &flat);
+    let reference_speedup = paired(&reference, &crystal);
     Ok(BenchReport {
         device: device.info().name.clone(),
         width: options.width,
@@ -239,6 +260,9 @@ pub fn run(
         reference_gpu_ms: gpu(&reference),
         crystal_ms: median(crystal.wall),
         flat_ms: median(flat.wall),
+        ratio,
+        reference_speedup,
         reference_ms: median(reference.wall),
+        statistics,
     })
 }

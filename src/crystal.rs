@@ -7,7 +7,7 @@
 use crate::camera::OrbitCamera;
 use crate::error::Error;
 use crate::geometry;
-use crate::params::CrystalParams;
+use crate::params::{ColorMode, CrystalParams};
 use crate::push::{BackgroundPush, PushConstants, View};
 use crate::spirv;
 use crate::vk::{
@@ -164,10 +164,56 @@ pub struct Frame<'a> {
     pub background: bool,
 }
 
+/// The fragment stages' specialisation constant IDs, mirrored from
+/// `shaders/include/crystal_fragment.glsl` (a test checks them against the SPIR-V).
+pub mod spec_id {
+    /// What to show: [`crate::push::View`] as u32.
+    pub const VIEW: u32 = 0;
+    /// How to colour: [`crate::params::ColorMode::index`].
+    pub const COLOR_MODE: u32 = 1;
+}
+
+/// What one set of crystal pipelines is specialised for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct PassKey {
+    geometry: Geometry,
+    view: View,
+    color_mode: u32,
+}
+
+impl PassKey {
+    fn of(frame: &Frame<'_>, shading: Shading) -> Self {
+        // The colour mode only changes the shaded view, and the flat baseline ignores both.
+        let view = if shading == Shading::Flat {
+            View::Shaded
+        } else {
+            frame.view
+        };
+        let color_mode = if view == View::Shaded && shading != Shading::Flat {
+            frame.params.color_mode.index()
+        } else {
+            0
+        };
+        Self {
+            geometry: frame.geometry,
+            view,
+            color_mode,
+        }
+    }
+}
+
+/// The pipelines of one [`PassKey`], in drawing order, with their labels.
 struct Passes {
-    back: Pipeline,
-    front: Pipeline,
-    wire: Option<Pipeline>,
+    key: PassKey,
+    pipelines: Vec<(&'static str, Pipeline)>,
+}
+
+/// The shader modules, kept to make pipelines when a frame first needs them.
+struct Modules {
+    frag: ShaderModule,
+    mesh_vert: ShaderModule,
+    /// Vertex, control and evaluation stages, where the device has tessellation.
+    tessellation: Option<[ShaderModule; 3]>,
 }
 
 struct MeshBuffers {
@@ -183,8 +229,9 @@ pub struct CrystalRenderer {
     format: TargetFormat,
     layout: Arc<PipelineLayout>,
     background_layout: Arc<PipelineLayout>,
-    tessellated: Option<Passes>,
-    mesh: Passes,
+    shading: Shading,
+    modules: Modules,
+    passes: Vec<Passes>,
     background: Pipeline,
     patches: Buffer,
     mesh_buffers: Option<MeshBuffers>,
@@ -219,110 +266,31 @@ impl CrystalRenderer {
         let background_layout = Arc::new(PipelineLayout::new(
             device,
             "background pipeline layout",
-            vk::ShaderStageFlags::FRAGMENT,
+            vk::ShaderStageFlags::VERTEX,
             std::mem::size_of::<BackgroundPush>() as u32,
         )?);
 
-        let frag_src = match shading {
-            Shading::Crystal => ("crystal.frag", spirv::CRYSTAL_FRAG),
-            Shading::Reference => ("crystal_reference.frag", spirv::CRYSTAL_REFERENCE_FRAG),
-            Shading::Flat => ("flat.frag", spirv::FLAT_FRAG),
-        };
-        let frag = ShaderModule::new(device, frag_src.0, frag_src.1)?;
-        let mesh_vert = ShaderModule::new(device, "mesh.vert", spirv::MESH_VERT)?;
-        let label = match shading {
-            Shading::Crystal => "crystal",
-            Shading::Reference => "reference",
-            Shading::Flat => "flat",
-        };
-
-        let passes = |geometry: Geometry,
-                      stage_list: &[(vk::ShaderStageFlags, &ShaderModule)]|
-         -> Result<Passes, Error> {
-            let (topology, control_points) = match geometry {
-                Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
-                Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
-            };
-            let base = GraphicsPipelineDesc {
-                name: "",
-                stages: stage_list,
-                vertex_input: VertexInput::Positions,
-                topology,
-                patch_control_points: control_points,
-                cull_mode: vk::CullModeFlags::FRONT,
-                // Triangles wind counter-clockwise seen from outside (the icosphere's order; the
-                // evaluation stage's `cw` keeps the patches' order), and the y-flipped
-                // projection together with Vulkan's y-down framebuffer keeps that orientation.
-                front_face: vk::FrontFace::COUNTER_CLOCKWISE,
-                polygon_mode: vk::PolygonMode::FILL,
-                depth_test: true,
-                depth_write: true,
-                blend: BlendMode::AlphaOver,
-                samples: format.samples,
-                color_format: format.color,
-                depth_format: format.depth,
-            };
-            let g = geometry.name();
-            let back_name = format!("{label} {g} back faces");
-            let front_name = format!("{label} {g} front faces");
-            let wire_name = format!("{label} {g} wireframe");
-            let back = Pipeline::graphics(
+        let frag = match shading {
+            Shading::Crystal => ShaderModule::new(device, "crystal.frag", spirv::CRYSTAL_FRAG)?,
+            Shading::Reference => ShaderModule::new(
                 device,
-                &layout,
-                &GraphicsPipelineDesc {
-                    name: &back_name,
-                    ..base.clone()
-                },
-            )?;
-            let front = Pipeline::graphics(
-                device,
-                &layout,
-                &GraphicsPipelineDesc {
-                    name: &front_name,
-                    cull_mode: vk::CullModeFlags::BACK,
-                    ..base.clone()
-                },
-            )?;
-            let wire = if device.info().fill_mode_non_solid {
-                Some(Pipeline::graphics(
-                    device,
-                    &layout,
-                    &GraphicsPipelineDesc {
-                        name: &wire_name,
-                        cull_mode: vk::CullModeFlags::BACK,
-                        polygon_mode: vk::PolygonMode::LINE,
-                        blend: BlendMode::Opaque,
-                        ..base.clone()
-                    },
-                )?)
+                "crystal_reference.frag",
+                spirv::CRYSTAL_REFERENCE_FRAG,
+            )?,
+            Shading::Flat => ShaderModule::new(device, "flat.frag", spirv::FLAT_FRAG)?,
+        };
+        let modules = Modules {
+            frag,
+            mesh_vert: ShaderModule::new(device, "mesh.vert", spirv::MESH_VERT)?,
+            tessellation: if info.tessellation {
+                Some([
+                    ShaderModule::new(device, "crystal.vert", spirv::CRYSTAL_VERT)?,
+                    ShaderModule::new(device, "crystal.tesc", spirv::CRYSTAL_TESC)?,
+                    ShaderModule::new(device, "crystal.tese", spirv::CRYSTAL_TESE)?,
+                ])
             } else {
                 None
-            };
-            Ok(Passes { back, front, wire })
-        };
-
-        let mesh = passes(
-            Geometry::Mesh,
-            &[
-                (vk::ShaderStageFlags::VERTEX, &mesh_vert),
-                (vk::ShaderStageFlags::FRAGMENT, &frag),
-            ],
-        )?;
-        let tessellated = if info.tessellation {
-            let vert = ShaderModule::new(device, "crystal.vert", spirv::CRYSTAL_VERT)?;
-            let tesc = ShaderModule::new(device, "crystal.tesc", spirv::CRYSTAL_TESC)?;
-            let tese = ShaderModule::new(device, "crystal.tese", spirv::CRYSTAL_TESE)?;
-            Some(passes(
-                Geometry::Tessellated,
-                &[
-                    (vk::ShaderStageFlags::VERTEX, &vert),
-                    (vk::ShaderStageFlags::TESSELLATION_CONTROL, &tesc),
-                    (vk::ShaderStageFlags::TESSELLATION_EVALUATION, &tese),
-                    (vk::ShaderStageFlags::FRAGMENT, &frag),
-                ],
-            )?)
-        } else {
-            None
+            },
         };
 
         let bg_vert = ShaderModule::new(device, "background.vert", spirv::BACKGROUND_VERT)?;
@@ -336,6 +304,7 @@ impl CrystalRenderer {
                     (vk::ShaderStageFlags::VERTEX, &bg_vert),
                     (vk::ShaderStageFlags::FRAGMENT, &bg_frag),
                 ],
+                fragment_constants: &[],
                 vertex_input: VertexInput::None,
                 topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                 patch_control_points: 0,
@@ -364,12 +333,110 @@ impl CrystalRenderer {
             format,
             layout,
             background_layout,
-            tessellated,
-            mesh,
+            shading,
+            modules,
+            passes: Vec::new(),
             background,
             patches,
             mesh_buffers: None,
         })
+    }
+
+    /// Makes the pipelines of `key`: back faces then front faces, or the wireframe.
+    fn make_passes(&self, key: PassKey) -> Result<Passes, Error> {
+        let stage_list: Vec<(vk::ShaderStageFlags, &ShaderModule)> = match key.geometry {
+            Geometry::Tessellated => {
+                let [vert, tesc, tese] = self.modules.tessellation.as_ref().expect("checked");
+                vec![
+                    (vk::ShaderStageFlags::VERTEX, vert),
+                    (vk::ShaderStageFlags::TESSELLATION_CONTROL, tesc),
+                    (vk::ShaderStageFlags::TESSELLATION_EVALUATION, tese),
+                    (vk::ShaderStageFlags::FRAGMENT, &self.modules.frag),
+                ]
+            }
+            Geometry::Mesh => vec![
+                (vk::ShaderStageFlags::VERTEX, &self.modules.mesh_vert),
+                (vk::ShaderStageFlags::FRAGMENT, &self.modules.frag),
+            ],
+        };
+        let (topology, control_points) = match key.geometry {
+            Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
+            Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
+        };
+        let mut constants = [0u32; 2];
+        constants[spec_id::VIEW as usize] = key.view as u32;
+        constants[spec_id::COLOR_MODE as usize] = key.color_mode;
+        let base = GraphicsPipelineDesc {
+            name: "",
+            stages: &stage_list,
+            fragment_constants: &constants,
+            vertex_input: VertexInput::Positions,
+            topology,
+            patch_control_points: control_points,
+            cull_mode: vk::CullModeFlags::FRONT,
+            // Triangles wind counter-clockwise seen from outside (the icosphere's order; the
+            // evaluation stage's `cw` keeps the patches' order), and the y-flipped projection
+            // together with Vulkan's y-down framebuffer keeps that orientation.
+            front_face: vk::FrontFace::COUNTER_CLOCKWISE,
+            polygon_mode: vk::PolygonMode::FILL,
+            depth_test: true,
+            depth_write: true,
+            blend: BlendMode::AlphaOver,
+            samples: self.format.samples,
+            color_format: self.format.color,
+            depth_format: self.format.depth,
+        };
+        let label = match self.shading {
+            Shading::Crystal => "crystal",
+            Shading::Reference => "reference",
+            Shading::Flat => "flat",
+        };
+        let name = |what: &str| {
+            let mode = ColorMode::ALL
+                .get(key.color_mode as usize)
+                .map_or("?", |m| m.name());
+            format!(
+                "{label} {} {} view {mode} colours {what}",
+                key.geometry.name(),
+                key.view.name()
+            )
+        };
+        let pipelines = if key.view == View::Wireframe {
+            let wire = Pipeline::graphics(
+                &self.device,
+                &self.layout,
+                &GraphicsPipelineDesc {
+                    name: &name("wireframe"),
+                    cull_mode: vk::CullModeFlags::BACK,
+                    polygon_mode: vk::PolygonMode::LINE,
+                    blend: BlendMode::Opaque,
+                    ..base.clone()
+                },
+            )?;
+            vec![("crystal wireframe", wire)]
+        } else {
+            // Back faces first, then front faces: the closed surface blends in order wherever
+            // it is convex.
+            let back = Pipeline::graphics(
+                &self.device,
+                &self.layout,
+                &GraphicsPipelineDesc {
+                    name: &name("back faces"),
+                    ..base.clone()
+                },
+            )?;
+            let front = Pipeline::graphics(
+                &self.device,
+                &self.layout,
+                &GraphicsPipelineDesc {
+                    name: &name("front faces"),
+                    cull_mode: vk::CullModeFlags::BACK,
+                    ..base
+                },
+            )?;
+            vec![("crystal back faces", back), ("crystal front faces", front)]
+        };
+        Ok(Passes { key, pipelines })
     }
 
     /// The target format the pipelines were made for.
@@ -391,7 +458,7 @@ impl CrystalRenderer {
     /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
     /// view.
     pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
-        if frame.geometry == Geometry::Tessellated && self.tessellated.is_none() {
+        if frame.geometry == Geometry::Tessellated && self.modules.tessellation.is_none() {
             return Err(Error::Unsupported(
                 "this device has no tessellation shaders; use --geometry mesh".into(),
             ));
@@ -404,7 +471,7 @@ impl CrystalRenderer {
                 frame.params.tessellation
             )));
         }
-        if frame.view == View::Wireframe && self.mesh.wire.is_none() {
+        if frame.view == View::Wireframe && !self.device.info().fill_mode_non_solid {
             return Err(Error::Unsupported(
                 "the wireframe view needs the fillModeNonSolid feature, which this device lacks"
                     .into(),
@@ -413,11 +480,18 @@ impl CrystalRenderer {
         Ok(())
     }
 
-    /// Builds the mesh path's buffers for the frame's level if they are missing or stale.
-    /// Call outside recording, when no submitted frame uses the old buffers (it waits for the
-    /// device when it must replace them).
+    /// Makes the pipelines the frame's geometry, view and colour mode need, the first time they
+    /// are needed (a pipeline per combination in use: see `crystal_fragment.glsl`), and builds
+    /// the mesh path's buffers for the frame's level if they are missing or stale. Call outside
+    /// recording, when no submitted frame uses the old buffers (it waits for the device when it
+    /// must replace them).
     pub fn prepare(&mut self, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
+        let key = PassKey::of(frame, self.shading);
+        if !self.passes.iter().any(|p| p.key == key) {
+            let passes = self.make_passes(key)?;
+            self.passes.push(passes);
+        }
         if frame.geometry != Geometry::Mesh {
             return Ok(());
         }
@@ -498,21 +572,15 @@ impl CrystalRenderer {
         }
 
         rec.set_guard_band_viewport(frame.extent, guard);
-        let passes = match frame.geometry {
-            Geometry::Tessellated => self.tessellated.as_ref().expect("checked"),
-            Geometry::Mesh => &self.mesh,
+        let key = PassKey::of(frame, self.shading);
+        let Some(passes) = self.passes.iter().find(|p| p.key == key) else {
+            return Err(Error::Usage(
+                "CrystalRenderer::prepare was not called for this frame's geometry, view and \
+                 colour mode"
+                    .into(),
+            ));
         };
-        let pipelines: Vec<(&str, &Pipeline)> = if frame.view == View::Wireframe {
-            vec![("crystal wireframe", passes.wire.as_ref().expect("checked"))]
-        } else {
-            // Back faces first, then front faces: the closed surface blends in order wherever
-            // it is convex.
-            vec![
-                ("crystal back faces", &passes.back),
-                ("crystal front faces", &passes.front),
-            ]
-        };
-        for (label, pipeline) in pipelines {
+        for (label, pipeline) in &passes.pipelines {
             rec.begin_label(label);
             rec.bind_pipeline(pipeline);
             rec.push_constants(&self.layout, push.bytes());

@@ -19,7 +19,7 @@ pub enum ColorMode {
 }
 
 impl ColorMode {
-    /// All modes, in push-constant order.
+    /// All modes, in the order of the shaders' COLOR_MODE values.
     pub const ALL: [ColorMode; 3] = [ColorMode::Blend, ColorMode::Noise, ColorMode::Cells];
 
     /// The name used in presets and `--set`.
@@ -31,7 +31,7 @@ impl ColorMode {
         }
     }
 
-    /// The value the shaders read.
+    /// The value of the fragment stage's COLOR_MODE specialisation constant.
     pub fn index(self) -> u32 {
         self as u32
     }

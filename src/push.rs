@@ -52,8 +52,8 @@ pub struct PushConstants {
     pub light_dir_oct: u32,
     /// Noise seed.
     pub seed: u32,
-    /// Bits 0-7 tessellation level, 8-9 colour mode, 10-11 view.
-    pub flags: u32,
+    /// The highest tessellation level.
+    pub tess_level: u32,
     /// sRGB unorm 4x8.
     pub main_color: u32,
     /// sRGB unorm 4x8.
@@ -123,8 +123,6 @@ impl PushConstants {
         } else {
             params.displacement
         };
-        let flags =
-            (params.tessellation & 0xff) | (params.color_mode.index() << 8) | ((view as u32) << 10);
         Self {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: camera.position().to_array(),
@@ -132,7 +130,7 @@ impl PushConstants {
             displacement,
             light_dir_oct: oct_encode(Vec3::from(params.light_direction).normalize()),
             seed: params.seed,
-            flags,
+            tess_level: params.tessellation,
             main_color: params.main_color.pack(),
             base_color: params.base_color.pack(),
             specular_color: params.specular_color.pack(),

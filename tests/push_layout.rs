@@ -61,7 +61,7 @@ macro_rules! rust_members {
 #[test]
 fn crystal_push_block_matches_rust_struct() {
     let rust = rust_members!(PushConstants: view_proj, camera_pos, cell_density, displacement,
-        light_dir_oct, seed, flags, main_color, base_color, specular_color, light_color,
+        light_dir_oct, seed, tess_level, main_color, base_color, specular_color, light_color,
         ambient_color, blend_transparency, power_translucency, viewport);
     for (stage, spirv) in [
         ("crystal.tesc", vkcrystal::spirv::CRYSTAL_TESC),
@@ -84,7 +84,80 @@ fn crystal_push_block_matches_rust_struct() {
 fn background_push_block_matches_rust_struct() {
     let rust = rust_members!(BackgroundPush: top_color, bottom_color);
     assert_eq!(
-        members(vkcrystal::spirv::BACKGROUND_FRAG, "BackgroundPush"),
+        members(vkcrystal::spirv::BACKGROUND_VERT, "BackgroundPush"),
         rust
     );
+}
+
+/// (name, SpecId) of every specialisation constant in `spirv`.
+fn spec_constants(spirv: &[u8]) -> BTreeMap<String, u32> {
+    let module: Module = rspirv::dr::load_bytes(spirv).expect("parse SPIR-V");
+    let mut out = BTreeMap::new();
+    for a in &module.annotations {
+        if a.class.opcode == Op::Decorate
+            && a.operands[1] == Operand::Decoration(Decoration::SpecId)
+        {
+            let id = a.operands[0].id_ref_any();
+            let name = module
+                .debug_names
+                .iter()
+                .find(|n| n.class.opcode == Op::Name && n.operands[0].id_ref_any() == id)
+                .and_then(|n| match &n.operands[1] {
+                    Operand::LiteralString(s) => Some(s.clone()),
+                    _ => None,
+                })
+                .expect("a named specialisation constant");
+            let Operand::LiteralBit32(spec_id) = a.operands[2] else {
+                panic!("SpecId without a literal")
+            };
+            out.insert(name, spec_id);
+        }
+    }
+    out
+}
+
+#[test]
+fn fragment_specialisation_ids_match_rust() {
+    use vkcrystal::crystal::spec_id;
+    let rust = BTreeMap::from([
+        ("VIEW".to_string(), spec_id::VIEW),
+        ("COLOR_MODE".to_string(), spec_id::COLOR_MODE),
+    ]);
+    for (stage, spirv) in [
+        ("crystal.frag", vkcrystal::spirv::CRYSTAL_FRAG),
+        (
+            "crystal_reference.frag",
+            vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG,
+        ),
+    ] {
+        assert_eq!(spec_constants(spirv), rust, "{stage}");
+    }
+}
+
+#[test]
+fn shader_enums_match_rust() {
+    // The values the fragment stage compares VIEW and COLOR_MODE with.
+    let glsl = include_str!("../shaders/include/crystal_fragment.glsl");
+    let define = |name: &str| -> u32 {
+        let line = glsl
+            .lines()
+            .find(|l| l.starts_with(&format!("#define {name} ")))
+            .unwrap_or_else(|| panic!("no #define {name}"));
+        line.split_whitespace()
+            .nth(2)
+            .unwrap()
+            .trim_end_matches('u')
+            .parse()
+            .unwrap()
+    };
+    use vkcrystal::params::ColorMode;
+    use vkcrystal::push::View;
+    for view in View::ALL {
+        let name = format!("VIEW_{}", view.name().to_uppercase());
+        assert_eq!(define(&name), view as u32, "{name}");
+    }
+    for mode in ColorMode::ALL {
+        let name = format!("COLOR_MODE_{}", mode.name().to_uppercase());
+        assert_eq!(define(&name), mode.index(), "{name}");
+    }
 }

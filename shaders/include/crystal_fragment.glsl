@@ -1,10 +1,16 @@
 // The crystal's fragment stage, in two qualities from one source:
-// - EXACT_NOISE 0 (crystal.frag, the default): the edge distance is recomputed exactly from the
-//   three bisector planes the vertex found nearest (three dot products); only fragments beyond
-//   one of them (in a neighbouring cell) search the vertex's four candidate cells.
+// - EXACT_NOISE 0 (crystal.frag, the default): the edge distance is recomputed from the six
+//   bisector planes between the vertex's four candidate sites (six dot products, no branch):
+//   exact wherever the fragment's nearest site and nearest bisector are among the candidates,
+//   which holds across a triangle a few pixels wide except in rare corners where more cells
+//   meet.
 // - EXACT_NOISE 1 (crystal_reference.frag, `--quality reference`): the original's approach,
 //   the full 27 + 27 cell noise in every fragment.
 // Both take normals from the derivatives of the exact surface at the fragment.
+//
+// What to show and how to colour are specialisation constants, not push constants: a pipeline
+// is made per (view, colour mode) in use, and the driver drops the code of the others. On
+// lavapipe that matters: its SIMD fragment code runs both sides of every branch, uniform or not.
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
 #include "voronoi.glsl"
@@ -12,13 +18,23 @@
 #include "lighting.glsl"
 layout(location = 0) out vec4 out_color;
 
+// Mirrored by `SpecConstant` in src/crystal.rs; a test checks the IDs in the SPIR-V.
+#define VIEW_SHADED 0u
+#define VIEW_NOISE 1u
+#define VIEW_NORMALS 2u
+#define VIEW_WIREFRAME 3u
+layout(constant_id = 0) const uint VIEW = VIEW_SHADED;
+
+#define COLOR_MODE_BLEND 0u
+#define COLOR_MODE_NOISE 1u
+#define COLOR_MODE_CELLS 2u
+layout(constant_id = 1) const uint COLOR_MODE = COLOR_MODE_BLEND;
+
 void main() {
     vec3 sphere_point = normalize(v_sphere);
     vec3 x = sphere_point * pc.cell_density;
-    uint view = pc_view();
-    uint mode = pc_color_mode();
 
-    if (view == VIEW_NOISE) {
+    if (VIEW == VIEW_NOISE) {
         // Figure 2a: grey = F1 (brighter = farther from a site). Written so that the stored
         // sRGB byte is round(255 * F1).
         float f1 = voronoi_nearest(x, pc.seed).f1;
@@ -30,22 +46,27 @@ void main() {
     Voronoi noise = voronoi(x, pc.seed);
     // The candidates go unused here; reading them at no cost keeps the stage interface whole
     // (no unconsumed outputs on devices without maintenance4).
-    float keep = min(abs(float(v_cell.x)) + float(v_neighbours), 0.0)
-        + min(abs(v_plane0.x) + abs(v_plane1.x) + abs(v_plane2.x), 0.0);
+    float keep = min(abs(float(v_cell.x)) + abs(v_values.x), 0.0)
+        + min(abs(v_plane01.x) + abs(v_plane02.x) + abs(v_plane03.x), 0.0)
+        + min(abs(v_plane12.x) + abs(v_plane13.x) + abs(v_plane23.x), 0.0);
     float edge = noise.edge + keep;
     float cell_value = noise.value;
 #else
+    // Signed distances to the six bisectors of the four candidate sites. For each candidate,
+    // the smallest distance to its three bisectors is >= 0 only for the nearest one, where it
+    // is the edge distance: so the edge distance is the largest of the four minima.
     vec3 local = x - vec3(v_cell);
-    float edge = min(min(v_plane0.w - dot(local, v_plane0.xyz),
-                         v_plane1.w - dot(local, v_plane1.xyz)),
-                     v_plane2.w - dot(local, v_plane2.xyz));
-    float cell_value = v_light_value.w;
-    if (edge < 0.0) {
-        // Beyond a bisector: a neighbouring cell is nearer here.
-        Voronoi noise = voronoi_from_candidates(x, pc.seed, v_cell, v_neighbours);
-        edge = noise.edge;
-        cell_value = noise.value;
-    }
+    float d01 = v_plane01.w - dot(local, v_plane01.xyz);
+    float d02 = v_plane02.w - dot(local, v_plane02.xyz);
+    float d03 = v_plane03.w - dot(local, v_plane03.xyz);
+    float d12 = v_plane12.w - dot(local, v_plane12.xyz);
+    float d13 = v_plane13.w - dot(local, v_plane13.xyz);
+    float d23 = v_plane23.w - dot(local, v_plane23.xyz);
+    vec4 minima = vec4(min(min(d01, d02), d03), min(min(-d01, d12), d13),
+                       min(min(-d02, -d12), d23), min(min(-d03, -d13), -d23));
+    float edge = max(max(max(minima.x, minima.y), max(minima.z, minima.w)), 0.0);
+    float cell_value = minima.x >= 0.0 ? v_values.x
+        : minima.y >= 0.0 ? v_values.y : minima.z >= 0.0 ? v_values.z : v_values.w;
 #endif
     vec3 surface = sphere_point * (1.0 + pc.displacement * edge);
 
@@ -60,11 +81,11 @@ void main() {
         N = -N;
     }
 
-    if (view == VIEW_NORMALS) {
+    if (VIEW == VIEW_NORMALS) {
         out_color = vec4(srgb_to_linear(N * 0.5 + 0.5), 1.0);
         return;
     }
-    if (view == VIEW_WIREFRAME) {
+    if (VIEW == VIEW_WIREFRAME) {
         out_color = vec4(v_main_color, 1.0);
         return;
     }
@@ -76,10 +97,10 @@ void main() {
 
     Material m;
     m.specular_color = v_specular_color;
-    if (mode == COLOR_MODE_NOISE) {
+    if (COLOR_MODE == COLOR_MODE_NOISE) {
         // The report's text: brighter where the noise is larger (edge distance 0.5 = full).
         m.albedo = mix(v_base_color, v_main_color, color_blend * clamp(2.0 * edge, 0.0, 1.0));
-    } else if (mode == COLOR_MODE_CELLS) {
+    } else if (COLOR_MODE == COLOR_MODE_CELLS) {
         // A random colour per Voronoi cell; the highlights take the cell colour too.
         vec3 cell_color = hue_color(cell_value, 0.7, 0.95);
         m.albedo = mix(v_base_color, cell_color, color_blend);
@@ -93,7 +114,7 @@ void main() {
     m.edge = edge;
 
     Light l;
-    l.dir = v_light_value.xyz;
+    l.dir = v_light_dir;
     l.color = v_light_color;
     l.ambient = v_ambient_color;
 

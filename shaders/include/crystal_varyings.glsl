@@ -12,19 +12,22 @@
 layout(location = 0) VARYING vec3 v_object;           // displaced surface point
 layout(location = 1) VARYING vec3 v_sphere;           // the undisplaced point on the unit sphere
 layout(location = 3) flat VARYING ivec3 v_cell;       // the vertex's nearest cell
-layout(location = 4) flat VARYING uint v_neighbours;  // its nearest-bisector neighbours (packed)
-// The three nearest bisector planes of that cell (xyz normal towards the neighbour, w offset),
-// relative to v_cell's corner: edge distance = w - dot(x - v_cell, xyz).
-layout(location = 5) flat VARYING vec4 v_plane0;
-layout(location = 6) flat VARYING vec4 v_plane1;
-layout(location = 7) flat VARYING vec4 v_plane2;
+// The six bisector planes between the vertex's four candidate sites (voronoi_candidates),
+// relative to v_cell's corner, and the candidates' cell values.
+layout(location = 4) flat VARYING vec4 v_plane01;
+layout(location = 5) flat VARYING vec4 v_plane02;
+layout(location = 6) flat VARYING vec4 v_plane03;
+layout(location = 7) flat VARYING vec4 v_plane12;
+layout(location = 8) flat VARYING vec4 v_plane13;
+layout(location = 9) flat VARYING vec4 v_plane23;
+layout(location = 10) flat VARYING vec4 v_values;
 // Colours in linear light, decoded once per vertex instead of in every fragment.
-layout(location = 8) flat VARYING vec3 v_main_color;
-layout(location = 9) flat VARYING vec3 v_base_color;
-layout(location = 10) flat VARYING vec3 v_specular_color;
-layout(location = 11) flat VARYING vec3 v_light_color;
-layout(location = 12) flat VARYING vec3 v_ambient_color;
-layout(location = 13) flat VARYING vec4 v_light_value; // xyz towards the light, w cell value
+layout(location = 11) flat VARYING vec3 v_main_color;
+layout(location = 12) flat VARYING vec3 v_base_color;
+layout(location = 13) flat VARYING vec3 v_specular_color;
+layout(location = 14) flat VARYING vec3 v_light_color;
+layout(location = 15) flat VARYING vec3 v_ambient_color;
+layout(location = 16) flat VARYING vec3 v_light_dir;
 
 #ifdef CRYSTAL_VERTEX_STAGE
 #include "push_constants.glsl"
@@ -33,25 +36,28 @@ layout(location = 13) flat VARYING vec4 v_light_value; // xyz towards the light,
 
 // Displaces a point of the unit sphere and writes every varying; returns the surface point.
 vec3 emit_crystal_vertex(vec3 sphere_point) {
-    vec4 planes[3];
+    vec4 planes[6];
+    vec4 values;
     ivec3 cell;
-    uint neighbours;
-    Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, cell,
-                                       neighbours, planes);
+    Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, cell, planes,
+                                       values);
     vec3 object = sphere_point * (1.0 + pc.displacement * noise.edge);
     v_object = object;
     v_sphere = sphere_point;
     v_cell = cell;
-    v_neighbours = neighbours;
-    v_plane0 = planes[0];
-    v_plane1 = planes[1];
-    v_plane2 = planes[2];
+    v_plane01 = planes[0];
+    v_plane02 = planes[1];
+    v_plane03 = planes[2];
+    v_plane12 = planes[3];
+    v_plane13 = planes[4];
+    v_plane23 = planes[5];
+    v_values = values;
     v_main_color = unpack_color(pc.main_color);
     v_base_color = unpack_color(pc.base_color);
     v_specular_color = unpack_color(pc.specular_color);
     v_light_color = unpack_color(pc.light_color);
     v_ambient_color = unpack_color(pc.ambient_color);
-    v_light_value = vec4(pc_light_dir(), noise.value);
+    v_light_dir = pc_light_dir();
     return object;
 }
 #endif

@@ -12,7 +12,7 @@ layout(push_constant, std430) uniform CrystalPush {
     float displacement;      // radii per cell unit of edge distance
     uint light_dir_oct;      // unit vector towards the light, octahedral snorm 2x16
     uint seed;               // moves the noise lattice
-    uint flags;              // bits 0-7 tessellation level, 8-9 colour mode, 10-11 view
+    uint tess_level;         // the highest tessellation level
     uint main_color;         // sRGB unorm 4x8
     uint base_color;
     uint specular_color;
@@ -23,18 +23,7 @@ layout(push_constant, std430) uniform CrystalPush {
     uint viewport;           // render area in pixels: width | height << 16
 } pc;
 
-#define COLOR_MODE_BLEND 0u
-#define COLOR_MODE_NOISE 1u
-#define COLOR_MODE_CELLS 2u
-
-#define VIEW_SHADED 0u
-#define VIEW_NOISE 1u
-#define VIEW_NORMALS 2u
-#define VIEW_WIREFRAME 3u
-
-uint pc_tess_level() { return pc.flags & 0xffu; }
-uint pc_color_mode() { return (pc.flags >> 8) & 0x3u; }
-uint pc_view() { return (pc.flags >> 10) & 0x3u; }
+uint pc_tess_level() { return pc.tess_level; }
 vec2 pc_viewport() { return vec2(float(pc.viewport & 0xffffu), float(pc.viewport >> 16)); }
 
 vec3 oct_decode(vec2 e) {

@@ -90,12 +90,14 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
 }
 
 // The full noise at a vertex, plus what the fragments near it need to recompute the edge
-// distance exactly at a fraction of the cost: the nearest cell and the three neighbours whose
-// bisector planes are nearest, as offsets from it (3 bits per axis, biased by 2).
-// `planes` are those three bisector planes relative to the nearest cell's corner (see
-// crystal_varyings.glsl).
-Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out uint neighbours,
-                           out vec4 planes[3]) {
+// distance exactly at a fraction of the cost: four candidate sites (the nearest and the three
+// whose bisector planes with it are nearest) as the six bisector planes between them, and the
+// four cells' random values. Planes are relative to the nearest cell's corner `nearest`:
+// planes[i] (pairs 01, 02, 03, 12, 13, 23) has xyz the unit normal from the pair's first site
+// towards its second and w the offset, so w - dot(x - nearest, xyz) is the signed distance to
+// the bisector, positive on the first site's side.
+Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out vec4 planes[6],
+                           out vec4 values) {
     vec3 base = floor(x);
     ivec3 cell = ivec3(base);
     vec3 local = x - base;
@@ -140,60 +142,26 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out uint neighb
     }
     ivec3 best_offset = ivec3(best % 3, (best / 3) % 3, best / 9) - 1;
     nearest = cell + best_offset;
-    neighbours = 0u;
     // From coordinates relative to floor(x) to coordinates relative to the nearest cell.
     vec3 shift = local - vec3(best_offset);
-    for (int i = 0; i < 3; ++i) {
-        ivec3 o = ivec3(k[i] % 3, (k[i] / 3) % 3, k[i] / 9) - 1 - best_offset + 2;
-        neighbours |= uint(o.x | (o.y << 3) | (o.z << 6)) << (9 * i);
-        vec3 q = points[k[i]] + shift;
-        vec3 p = m + shift;
-        vec3 n = normalize(q - p);
-        planes[i] = vec4(n, dot(0.5 * (p + q), n));
-    }
-    uvec3 h = pcg3d(cell_hash(nearest, seed));
-    Voronoi result;
-    result.f1 = sqrt(best_d2);
-    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
-    result.edge = max(d[0], 0.0);
-    return result;
-}
-
-// The noise near a vertex from its candidates (see voronoi_candidates): the nearest of the four
-// candidate sites and the edge distance among them. Exact wherever the true nearest site and
-// nearest bisectors are among the candidates, which holds across a triangle a few pixels wide
-// except in rare corners where four or more cells meet.
-Voronoi voronoi_from_candidates(vec3 x, uint seed, ivec3 nearest, uint neighbours) {
     vec3 sites[4];
-    ivec3 cells[4];
-    cells[0] = nearest;
+    int index[4] = int[4](best, k[0], k[1], k[2]);
+    for (int i = 0; i < 4; ++i) {
+        sites[i] = points[index[i]] + shift;
+        ivec3 o = ivec3(index[i] % 3, (index[i] / 3) % 3, index[i] / 9) - 1;
+        values[i] = float(pcg3d(cell_hash(cell + o, seed)).x >> 8u) * (1.0 / 16777216.0);
+    }
+    int p = 0;
     for (int i = 0; i < 3; ++i) {
-        uint o = neighbours >> (9 * i);
-        cells[i + 1] = nearest + ivec3(int(o & 7u), int((o >> 3) & 7u), int((o >> 6) & 7u)) - 2;
-    }
-    vec3 base = vec3(nearest);
-    vec3 local = x - base; // relative to the nearest cell, for precision
-    int best = 0;
-    float best_d2 = 1e30;
-    for (int i = 0; i < 4; ++i) {
-        sites[i] = vec3(cells[i] - nearest) + hash_to_unit(cell_hash(cells[i], seed)) - local;
-        float d2 = dot(sites[i], sites[i]);
-        if (d2 < best_d2) {
-            best_d2 = d2;
-            best = i;
+        for (int j = i + 1; j < 4; ++j) {
+            vec3 n = normalize(sites[j] - sites[i]);
+            planes[p++] = vec4(n, dot(0.5 * (sites[i] + sites[j]), n));
         }
     }
-    float edge = 1e30;
-    for (int i = 0; i < 4; ++i) {
-        if (i != best) {
-            edge = min(edge, dot(0.5 * (sites[best] + sites[i]), normalize(sites[i] - sites[best])));
-        }
-    }
-    uvec3 h = pcg3d(cell_hash(cells[best], seed));
     Voronoi result;
     result.f1 = sqrt(best_d2);
-    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
-    result.edge = max(edge, 0.0);
+    result.value = values[0];
+    result.edge = max(d[0], 0.0);
     return result;
 }
 
