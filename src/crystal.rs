@@ -165,7 +165,7 @@ pub struct Frame<'a> {
 }
 
 /// The fragment stages' specialisation constant IDs, mirrored from
-/// `shaders/include/crystal_fragment.glsl` (a test checks them against the SPIR-V).
+/// `shaders/include/spec_constants.glsl` (a test checks them against the SPIR-V).
 pub mod spec_id {
     /// What to show: [`crate::push::View`] as u32.
     pub const VIEW: u32 = 0;
@@ -183,13 +183,14 @@ struct PassKey {
 
 impl PassKey {
     fn of(frame: &Frame<'_>, shading: Shading) -> Self {
-        // The colour mode only changes the shaded view, and the flat baseline ignores both.
+        // The flat baseline shows no views; the colour mode only changes the shaded view (and,
+        // for the flat baseline, which varyings it consumes: those of the shaded crystal).
         let view = if shading == Shading::Flat {
             View::Shaded
         } else {
             frame.view
         };
-        let color_mode = if view == View::Shaded && shading != Shading::Flat {
+        let color_mode = if view == View::Shaded {
             frame.params.color_mode.index()
         } else {
             0

@@ -132,12 +132,18 @@ fn fragment_specialisation_ids_match_rust() {
     ] {
         assert_eq!(spec_constants(spirv), rust, "{stage}");
     }
+    // The flat baseline uses COLOR_MODE only (the compiler drops the unused VIEW).
+    let flat = spec_constants(vkcrystal::spirv::FLAT_FRAG);
+    assert_eq!(flat.get("COLOR_MODE"), Some(&spec_id::COLOR_MODE));
+    for (name, id) in &flat {
+        assert_eq!(rust.get(name), Some(id), "flat.frag {name}");
+    }
 }
 
 #[test]
 fn shader_enums_match_rust() {
     // The values the fragment stage compares VIEW and COLOR_MODE with.
-    let glsl = include_str!("../shaders/include/crystal_fragment.glsl");
+    let glsl = include_str!("../shaders/include/spec_constants.glsl");
     let define = |name: &str| -> u32 {
         let line = glsl
             .lines()

@@ -7,28 +7,13 @@
 // - EXACT_NOISE 1 (crystal_reference.frag, `--quality reference`): the original's approach,
 //   the full 27 + 27 cell noise in every fragment.
 // Both take normals from the derivatives of the exact surface at the fragment.
-//
-// What to show and how to colour are specialisation constants, not push constants: a pipeline
-// is made per (view, colour mode) in use, and the driver drops the code of the others. On
-// lavapipe that matters: its SIMD fragment code runs both sides of every branch, uniform or not.
+// What to show and how to colour are specialisation constants (spec_constants.glsl).
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
 #include "voronoi.glsl"
 #include "color.glsl"
 #include "lighting.glsl"
 layout(location = 0) out vec4 out_color;
-
-// Mirrored by `SpecConstant` in src/crystal.rs; a test checks the IDs in the SPIR-V.
-#define VIEW_SHADED 0u
-#define VIEW_NOISE 1u
-#define VIEW_NORMALS 2u
-#define VIEW_WIREFRAME 3u
-layout(constant_id = 0) const uint VIEW = VIEW_SHADED;
-
-#define COLOR_MODE_BLEND 0u
-#define COLOR_MODE_NOISE 1u
-#define COLOR_MODE_CELLS 2u
-layout(constant_id = 1) const uint COLOR_MODE = COLOR_MODE_BLEND;
 
 void main() {
     vec3 sphere_point = normalize(v_sphere);
@@ -44,24 +29,18 @@ void main() {
 
 #if EXACT_NOISE
     Voronoi noise = voronoi(x, pc.seed);
-    // The candidates go unused here; reading them at no cost keeps the stage interface whole
-    // (no unconsumed outputs on devices without maintenance4).
-    float keep = min(abs(float(v_cell.x)) + abs(v_values.x), 0.0)
-        + min(abs(v_plane01.x) + abs(v_plane02.x) + abs(v_plane03.x), 0.0)
-        + min(abs(v_plane12.x) + abs(v_plane13.x) + abs(v_plane23.x), 0.0);
-    float edge = noise.edge + keep;
+    float edge = noise.edge + read_candidates();
     float cell_value = noise.value;
 #else
     // Signed distances to the six bisectors of the four candidate sites. For each candidate,
     // the smallest distance to its three bisectors is >= 0 only for the nearest one, where it
     // is the edge distance: so the edge distance is the largest of the four minima.
-    vec3 local = x - vec3(v_cell);
-    float d01 = v_plane01.w - dot(local, v_plane01.xyz);
-    float d02 = v_plane02.w - dot(local, v_plane02.xyz);
-    float d03 = v_plane03.w - dot(local, v_plane03.xyz);
-    float d12 = v_plane12.w - dot(local, v_plane12.xyz);
-    float d13 = v_plane13.w - dot(local, v_plane13.xyz);
-    float d23 = v_plane23.w - dot(local, v_plane23.xyz);
+    float d01 = v_plane01.w - dot(x, v_plane01.xyz);
+    float d02 = v_plane02.w - dot(x, v_plane02.xyz);
+    float d03 = v_plane03.w - dot(x, v_plane03.xyz);
+    float d12 = v_plane12.w - dot(x, v_plane12.xyz);
+    float d13 = v_plane13.w - dot(x, v_plane13.xyz);
+    float d23 = v_plane23.w - dot(x, v_plane23.xyz);
     vec4 minima = vec4(min(min(d01, d02), d03), min(min(-d01, d12), d13),
                        min(min(-d02, -d12), d23), min(min(-d03, -d13), -d23));
     float edge = max(max(max(minima.x, minima.y), max(minima.z, minima.w)), 0.0);
@@ -75,7 +54,7 @@ void main() {
     // points out of the surface.
     vec3 n = cross(dFdyFine(surface), dFdxFine(surface));
     float len = length(n);
-    vec3 V = normalize(pc.camera_pos - v_object);
+    vec3 V = normalize(pc.camera_pos - surface);
     vec3 N = len > 1e-20 ? n / len : V;
     if (!gl_FrontFacing) {
         N = -N;

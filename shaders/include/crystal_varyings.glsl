@@ -9,25 +9,41 @@
 #define VARYING in
 #endif
 
-layout(location = 0) VARYING vec3 v_object;           // displaced surface point
-layout(location = 1) VARYING vec3 v_sphere;           // the undisplaced point on the unit sphere
-layout(location = 3) flat VARYING ivec3 v_cell;       // the vertex's nearest cell
-// The six bisector planes between the vertex's four candidate sites (voronoi_candidates),
-// relative to v_cell's corner, and the candidates' cell values.
-layout(location = 4) flat VARYING vec4 v_plane01;
-layout(location = 5) flat VARYING vec4 v_plane02;
-layout(location = 6) flat VARYING vec4 v_plane03;
-layout(location = 7) flat VARYING vec4 v_plane12;
-layout(location = 8) flat VARYING vec4 v_plane13;
-layout(location = 9) flat VARYING vec4 v_plane23;
-layout(location = 10) flat VARYING vec4 v_values;
+// Every location costs lavapipe setup and binning work per triangle, so the interface is kept
+// small: the fragment stages rebuild the surface point themselves from v_sphere.
+layout(location = 0) VARYING vec3 v_sphere;           // the undisplaced point on the unit sphere
+// The six bisector planes between the vertex's four candidate sites (voronoi_candidates) in
+// noise coordinates (sphere point x cell density): xyz the unit normal from the pair's first
+// site towards its second, w the offset, so w - dot(x, xyz) is the signed distance.
+layout(location = 1) flat VARYING vec4 v_plane01;
+layout(location = 2) flat VARYING vec4 v_plane02;
+layout(location = 3) flat VARYING vec4 v_plane03;
+layout(location = 4) flat VARYING vec4 v_plane12;
+layout(location = 5) flat VARYING vec4 v_plane13;
+layout(location = 6) flat VARYING vec4 v_plane23;
+layout(location = 7) flat VARYING vec4 v_values;      // the four candidates' cell values
 // Colours in linear light, decoded once per vertex instead of in every fragment.
-layout(location = 11) flat VARYING vec3 v_main_color;
-layout(location = 12) flat VARYING vec3 v_base_color;
-layout(location = 13) flat VARYING vec3 v_specular_color;
-layout(location = 14) flat VARYING vec3 v_light_color;
-layout(location = 15) flat VARYING vec3 v_ambient_color;
-layout(location = 16) flat VARYING vec3 v_light_dir;
+layout(location = 8) flat VARYING vec3 v_main_color;
+layout(location = 9) flat VARYING vec3 v_base_color;
+layout(location = 10) flat VARYING vec3 v_specular_color;
+layout(location = 11) flat VARYING vec3 v_light_color;
+layout(location = 12) flat VARYING vec3 v_ambient_color;
+layout(location = 13) flat VARYING vec3 v_light_dir;
+
+#ifndef CRYSTAL_VERTEX_STAGE
+#include "spec_constants.glsl"
+// 0 for every input the displacing stage writes, read at the cost of a few instructions: the
+// fragment stages that do not need the candidates (the reference, the flat baseline) add it
+// so that every variant consumes the varyings the default one does in the same colour mode,
+// and the vertex work stays equal (and no output goes unconsumed on devices without
+// maintenance4).
+float read_candidates() {
+    float planes = abs(v_plane01.x) + abs(v_plane02.x) + abs(v_plane03.x) + abs(v_plane12.x)
+        + abs(v_plane13.x) + abs(v_plane23.x);
+    float values = COLOR_MODE == COLOR_MODE_CELLS ? abs(v_values.x) : 0.0;
+    return min(planes + values, 0.0);
+}
+#endif
 
 #ifdef CRYSTAL_VERTEX_STAGE
 #include "push_constants.glsl"
@@ -38,13 +54,9 @@ layout(location = 16) flat VARYING vec3 v_light_dir;
 vec3 emit_crystal_vertex(vec3 sphere_point) {
     vec4 planes[6];
     vec4 values;
-    ivec3 cell;
-    Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, cell, planes,
-                                       values);
+    Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, planes, values);
     vec3 object = sphere_point * (1.0 + pc.displacement * noise.edge);
-    v_object = object;
     v_sphere = sphere_point;
-    v_cell = cell;
     v_plane01 = planes[0];
     v_plane02 = planes[1];
     v_plane03 = planes[2];

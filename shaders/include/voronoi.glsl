@@ -92,12 +92,11 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
 // The full noise at a vertex, plus what the fragments near it need to recompute the edge
 // distance exactly at a fraction of the cost: four candidate sites (the nearest and the three
 // whose bisector planes with it are nearest) as the six bisector planes between them, and the
-// four cells' random values. Planes are relative to the nearest cell's corner `nearest`:
-// planes[i] (pairs 01, 02, 03, 12, 13, 23) has xyz the unit normal from the pair's first site
-// towards its second and w the offset, so w - dot(x - nearest, xyz) is the signed distance to
-// the bisector, positive on the first site's side.
-Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out vec4 planes[6],
-                           out vec4 values) {
+// four cells' random values. planes[i] (pairs 01, 02, 03, 12, 13, 23) has xyz the unit normal
+// from the pair's first site towards its second and w the offset, so w - dot(x, xyz) is the
+// signed distance to the bisector, positive on the first site's side. They are built relative
+// to the nearest cell's corner for precision and then moved to x's coordinates.
+Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 values) {
     vec3 base = floor(x);
     ivec3 cell = ivec3(base);
     vec3 local = x - base;
@@ -141,7 +140,7 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out vec4 planes
         }
     }
     ivec3 best_offset = ivec3(best % 3, (best / 3) % 3, best / 9) - 1;
-    nearest = cell + best_offset;
+    vec3 corner = vec3(cell + best_offset);
     // From coordinates relative to floor(x) to coordinates relative to the nearest cell.
     vec3 shift = local - vec3(best_offset);
     vec3 sites[4];
@@ -155,7 +154,7 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out ivec3 nearest, out vec4 planes
     for (int i = 0; i < 3; ++i) {
         for (int j = i + 1; j < 4; ++j) {
             vec3 n = normalize(sites[j] - sites[i]);
-            planes[p++] = vec4(n, dot(0.5 * (sites[i] + sites[j]), n));
+            planes[p++] = vec4(n, dot(0.5 * (sites[i] + sites[j]), n) + dot(corner, n));
         }
     }
     Voronoi result;

@@ -1,0 +1,19 @@
+// The fragment stages' specialisation constants: a pipeline is made per (view, colour mode) in
+// use, and the driver drops the code of the others. On lavapipe that matters: its SIMD
+// fragment code runs both sides of every branch, uniform or not. Mirrored by
+// `crystal::spec_id` in Rust; a test checks the IDs in the SPIR-V and these values.
+#ifndef SPEC_CONSTANTS_GLSL
+#define SPEC_CONSTANTS_GLSL
+
+#define VIEW_SHADED 0u
+#define VIEW_NOISE 1u
+#define VIEW_NORMALS 2u
+#define VIEW_WIREFRAME 3u
+layout(constant_id = 0) const uint VIEW = VIEW_SHADED;
+
+#define COLOR_MODE_BLEND 0u
+#define COLOR_MODE_NOISE 1u
+#define COLOR_MODE_CELLS 2u
+layout(constant_id = 1) const uint COLOR_MODE = COLOR_MODE_BLEND;
+
+#endif
