@@ -7,11 +7,15 @@ layout(vertices = 3) out;
 layout(location = 0) in vec3 in_position[];
 layout(location = 0) out vec3 out_position[];
 
+// 1: adaptive levels and culling (the default); 0: every patch uniformly at the highest level,
+// as the original's fixed mesh (the reference). Mirrored by `crystal::spec_id::ADAPTIVE`.
+layout(constant_id = 2) const bool ADAPTIVE = true;
+
 // Target length of a generated edge on screen, in pixels.
-const float TARGET_EDGE_PIXELS = 10.0;
+const float TARGET_EDGE_PIXELS = 8.0;
 // At least this many generated edges per cell unit along a patch edge, so the Voronoi
 // structure is resolved however small the crystal is on screen...
-const float SEGMENTS_PER_CELL = 6.0;
+const float SEGMENTS_PER_CELL = 8.0;
 // ...but never generated edges shorter than this on screen.
 const float MIN_EDGE_PIXELS = 2.0;
 
@@ -51,6 +55,13 @@ void main() {
     out_position[gl_InvocationID] = in_position[gl_InvocationID];
     if (gl_InvocationID == 0) {
         float max_level = float(pc_tess_level());
+        if (!ADAPTIVE) {
+            gl_TessLevelOuter[0] = max_level;
+            gl_TessLevelOuter[1] = max_level;
+            gl_TessLevelOuter[2] = max_level;
+            gl_TessLevelInner[0] = max_level;
+            return;
+        }
         // The crystal lies within 1 + displacement (edge distance stays below 1).
         float radius = 1.0 + pc.displacement;
         vec3 p0 = in_position[0], p1 = in_position[1], p2 = in_position[2];

@@ -171,6 +171,9 @@ pub mod spec_id {
     pub const VIEW: u32 = 0;
     /// How to colour: [`crate::params::ColorMode::index`].
     pub const COLOR_MODE: u32 = 1;
+    /// Tessellation control: 1 adaptive levels and patch culling, 0 every patch at the
+    /// highest level (the reference).
+    pub const ADAPTIVE: u32 = 2;
 }
 
 /// What one set of crystal pipelines is specialised for.
@@ -305,7 +308,7 @@ impl CrystalRenderer {
                     (vk::ShaderStageFlags::VERTEX, &bg_vert),
                     (vk::ShaderStageFlags::FRAGMENT, &bg_frag),
                 ],
-                fragment_constants: &[],
+                constants: &[],
                 vertex_input: VertexInput::None,
                 topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                 patch_control_points: 0,
@@ -364,13 +367,14 @@ impl CrystalRenderer {
             Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
             Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
         };
-        let mut constants = [0u32; 2];
+        let mut constants = [0u32; 3];
         constants[spec_id::VIEW as usize] = key.view as u32;
         constants[spec_id::COLOR_MODE as usize] = key.color_mode;
+        constants[spec_id::ADAPTIVE as usize] = u32::from(self.shading != Shading::Reference);
         let base = GraphicsPipelineDesc {
             name: "",
             stages: &stage_list,
-            fragment_constants: &constants,
+            constants: &constants,
             vertex_input: VertexInput::Positions,
             topology,
             patch_control_points: control_points,

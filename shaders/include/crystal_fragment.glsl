@@ -65,7 +65,7 @@ void main() {
         return;
     }
     if (VIEW == VIEW_WIREFRAME) {
-        out_color = vec4(v_main_color, 1.0);
+        out_color = vec4(v_albedo, 1.0);
         return;
     }
 
@@ -78,15 +78,15 @@ void main() {
     m.specular_color = v_specular_color;
     if (COLOR_MODE == COLOR_MODE_NOISE) {
         // The report's text: brighter where the noise is larger (edge distance 0.5 = full).
-        m.albedo = mix(v_base_color, v_main_color, color_blend * clamp(2.0 * edge, 0.0, 1.0));
+        m.albedo = mix(v_base_color, v_albedo, color_blend * clamp(2.0 * edge, 0.0, 1.0));
     } else if (COLOR_MODE == COLOR_MODE_CELLS) {
         // A random colour per Voronoi cell; the highlights take the cell colour too.
         vec3 cell_color = hue_color(cell_value, 0.7, 0.95);
-        m.albedo = mix(v_base_color, cell_color, color_blend);
+        m.albedo = mix(v_albedo, cell_color, color_blend);
         m.specular_color = mix(m.specular_color, cell_color, color_blend);
     } else {
-        // The original code: a constant blend.
-        m.albedo = mix(v_base_color, v_main_color, color_blend);
+        // The original code: a constant blend (mixed by the vertex stage).
+        m.albedo = v_albedo;
     }
     m.specular_power = power_translucency.x;
     m.translucency = power_translucency.y;

@@ -22,16 +22,19 @@ layout(location = 4) flat VARYING vec4 v_plane12;
 layout(location = 5) flat VARYING vec4 v_plane13;
 layout(location = 6) flat VARYING vec4 v_plane23;
 layout(location = 7) flat VARYING vec4 v_values;      // the four candidates' cell values
-// Colours in linear light, decoded once per vertex instead of in every fragment.
-layout(location = 8) flat VARYING vec3 v_main_color;
+// Colours in linear light, decoded once per vertex instead of in every fragment. v_albedo is
+// the finished albedo in the blend colour mode (base and main colour mixed), the main colour in
+// the noise mode and the base colour in the cells mode; v_base_color is read in the noise mode
+// only.
+layout(location = 8) flat VARYING vec3 v_albedo;
 layout(location = 9) flat VARYING vec3 v_base_color;
 layout(location = 10) flat VARYING vec3 v_specular_color;
 layout(location = 11) flat VARYING vec3 v_light_color;
 layout(location = 12) flat VARYING vec3 v_ambient_color;
 layout(location = 13) flat VARYING vec3 v_light_dir;
 
-#ifndef CRYSTAL_VERTEX_STAGE
 #include "spec_constants.glsl"
+#ifndef CRYSTAL_VERTEX_STAGE
 // 0 for every input the displacing stage writes, read at the cost of a few instructions: the
 // fragment stages that do not need the candidates (the reference, the flat baseline) add it
 // so that every variant consumes the varyings the default one does in the same colour mode,
@@ -64,8 +67,16 @@ vec3 emit_crystal_vertex(vec3 sphere_point) {
     v_plane13 = planes[4];
     v_plane23 = planes[5];
     v_values = values;
-    v_main_color = unpack_color(pc.main_color);
-    v_base_color = unpack_color(pc.base_color);
+    vec3 main_color = unpack_color(pc.main_color);
+    vec3 base_color = unpack_color(pc.base_color);
+    if (COLOR_MODE == COLOR_MODE_BLEND) {
+        v_albedo = mix(base_color, main_color, unpackUnorm2x16(pc.blend_transparency).x);
+    } else if (COLOR_MODE == COLOR_MODE_NOISE) {
+        v_albedo = main_color;
+    } else {
+        v_albedo = base_color;
+    }
+    v_base_color = base_color;
     v_specular_color = unpack_color(pc.specular_color);
     v_light_color = unpack_color(pc.light_color);
     v_ambient_color = unpack_color(pc.ambient_color);

@@ -119,9 +119,9 @@ pub struct GraphicsPipelineDesc<'a> {
     pub name: &'a str,
     /// (stage, module) pairs, entry point "main".
     pub stages: &'a [(vk::ShaderStageFlags, &'a ShaderModule)],
-    /// The fragment stage's specialisation constants: entry i is the u32 value of
-    /// `constant_id = i` (IDs the shader lacks are ignored).
-    pub fragment_constants: &'a [u32],
+    /// Specialisation constants of every stage: entry i is the u32 value of `constant_id = i`
+    /// (IDs a stage lacks are ignored).
+    pub constants: &'a [u32],
     /// Vertex input.
     pub vertex_input: VertexInput,
     /// Primitive topology (PATCH_LIST with tessellation).
@@ -162,14 +162,14 @@ impl Pipeline {
         layout: &Arc<PipelineLayout>,
         desc: &GraphicsPipelineDesc<'_>,
     ) -> VkResult<Self> {
-        let map_entries: Vec<vk::SpecializationMapEntry> = (0..desc.fragment_constants.len())
+        let map_entries: Vec<vk::SpecializationMapEntry> = (0..desc.constants.len())
             .map(|i| vk::SpecializationMapEntry {
                 constant_id: i as u32,
                 offset: (i * 4) as u32,
                 size: 4,
             })
             .collect();
-        let constants: &[u8] = bytemuck::cast_slice(desc.fragment_constants);
+        let constants: &[u8] = bytemuck::cast_slice(desc.constants);
         let specialization = vk::SpecializationInfo::default()
             .map_entries(&map_entries)
             .data(constants);
@@ -181,7 +181,7 @@ impl Pipeline {
                     .stage(*stage)
                     .module(module.raw())
                     .name(c"main");
-                if *stage == vk::ShaderStageFlags::FRAGMENT && !map_entries.is_empty() {
+                if !map_entries.is_empty() {
                     info.specialization_info(&specialization)
                 } else {
                     info
