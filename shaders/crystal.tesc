@@ -15,7 +15,7 @@ layout(constant_id = 2) const bool ADAPTIVE = true;
 const float TARGET_EDGE_PIXELS = 8.0;
 // At least this many generated edges per cell unit along a patch edge, so the Voronoi
 // structure is resolved however small the crystal is on screen...
-const float SEGMENTS_PER_CELL = 8.0;
+const float SEGMENTS_PER_CELL = 10.0;
 // ...but never generated edges shorter than this on screen.
 const float MIN_EDGE_PIXELS = 2.0;
 

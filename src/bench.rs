@@ -13,7 +13,26 @@ use std::time::Instant;
 /// Frames rendered before timing starts (lavapipe compiles shaders at the first draw).
 pub const WARMUP_FRAMES: u32 = 3;
 
-/// The measured medians.
+/// One variant's medians.
+#[derive(Debug, Clone, Copy)]
+pub struct Timing {
+    /// Median wall-clock ms per frame (record, submit, wait).
+    pub wall_ms: f64,
+    /// Median GPU ms per frame (timestamps), if the queue has timestamps.
+    pub gpu_ms: Option<f64>,
+}
+
+/// One frame's pipeline statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Statistics {
+    /// Primitives reaching the clipper.
+    pub primitives: u64,
+    /// Fragment-shader invocations.
+    pub fragment_invocations: u64,
+}
+
+/// The measured medians. All variants draw the same properties and camera; the crystal, the
+/// flat baseline and the reference fragments share the default's adaptive geometry.
 #[derive(Debug, Clone)]
 pub struct BenchReport {
     /// Device name.
@@ -24,23 +43,23 @@ pub struct BenchReport {
     pub height: u32,
     /// Timed frames per variant.
     pub frames: u32,
-    /// Median wall-clock ms per crystal frame (record, submit, wait).
-    pub crystal_ms: f64,
-    /// Median wall-clock ms per flat frame.
-    pub flat_ms: f64,
-    /// Median GPU ms per crystal frame (timestamps), if the queue has timestamps.
-    pub crystal_gpu_ms: Option<f64>,
-    /// Median GPU ms per flat frame.
-    pub flat_gpu_ms: Option<f64>,
-    /// Median wall-clock ms per `--quality reference` frame.
-    pub reference_ms: f64,
-    /// Median GPU ms per reference frame.
-    pub reference_gpu_ms: Option<f64>,
-    /// One crystal frame's primitives after clipping and fragment-shader invocations (pipeline
-    /// statistics; all three variants draw the same geometry), where the device has them.
-    pub statistics: Option<(u64, u64)>,
+    /// The default quality.
+    pub crystal: Timing,
+    /// The flat-shaded baseline with the crystal's geometry.
+    pub flat: Timing,
+    /// `--quality reference`: the original's approach (uniform tessellation, exact noise per
+    /// fragment).
+    pub reference: Timing,
+    /// The reference's fragment stage on the default's geometry.
+    pub reference_fragments: Timing,
+    /// The crystal's pipeline statistics (shared by the flat baseline and the reference
+    /// fragments), where the device has them.
+    pub statistics: Option<Statistics>,
+    /// The reference's pipeline statistics.
+    pub reference_statistics: Option<Statistics>,
     ratio: f64,
     reference_speedup: f64,
+    fragment_speedup: f64,
 }
 
 impl BenchReport {
@@ -51,9 +70,9 @@ impl BenchReport {
         self.ratio
     }
 
-    /// The GPU-timestamp ratio, if measured.
+    /// The GPU-timestamp ratio of the medians, if measured.
     pub fn gpu_ratio(&self) -> Option<f64> {
-        Some(self.crystal_gpu_ms? / self.flat_gpu_ms?)
+        Some(self.crystal.gpu_ms? / self.flat.gpu_ms?)
     }
 
     /// How many times faster the default quality is than the reference: the median over
@@ -62,24 +81,36 @@ impl BenchReport {
         self.reference_speedup
     }
 
+    /// How many times faster the default fragment stage makes a frame than the reference's on
+    /// the same geometry: the median over rounds of reference fragments / crystal.
+    pub fn fragment_speedup(&self) -> f64 {
+        self.fragment_speedup
+    }
+
     /// One JSON object.
     pub fn to_json(&self) -> String {
+        let stats = |s: Option<Statistics>| s.map(|s| (s.primitives, s.fragment_invocations));
         serde_json::json!({
             "device": self.device,
             "width": self.width,
             "height": self.height,
             "frames": self.frames,
-            "crystal_ms": self.crystal_ms,
-            "flat_ms": self.flat_ms,
+            "crystal_ms": self.crystal.wall_ms,
+            "flat_ms": self.flat.wall_ms,
             "ratio": self.ratio(),
-            "crystal_gpu_ms": self.crystal_gpu_ms,
-            "flat_gpu_ms": self.flat_gpu_ms,
+            "crystal_gpu_ms": self.crystal.gpu_ms,
+            "flat_gpu_ms": self.flat.gpu_ms,
             "gpu_ratio": self.gpu_ratio(),
-            "reference_ms": self.reference_ms,
-            "reference_gpu_ms": self.reference_gpu_ms,
+            "reference_ms": self.reference.wall_ms,
+            "reference_gpu_ms": self.reference.gpu_ms,
             "reference_speedup": self.reference_speedup(),
-            "primitives": self.statistics.map(|s| s.0),
-            "fragment_invocations": self.statistics.map(|s| s.1),
+            "reference_fragments_ms": self.reference_fragments.wall_ms,
+            "reference_fragments_gpu_ms": self.reference_fragments.gpu_ms,
+            "fragment_speedup": self.fragment_speedup(),
+            "primitives": stats(self.statistics).map(|s| s.0),
+            "fragment_invocations": stats(self.statistics).map(|s| s.1),
+            "reference_primitives": stats(self.reference_statistics).map(|s| s.0),
+            "reference_fragment_invocations": stats(self.reference_statistics).map(|s| s.1),
         })
         .to_string()
     }
@@ -93,25 +124,42 @@ impl fmt::Display for BenchReport {
             self.device, self.width, self.height, self.frames
         )?;
         let gpu = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or("n/a".into());
-        writeln!(f, "            wall ms   gpu ms")?;
-        let row = |f: &mut fmt::Formatter<'_>, name: &str, wall: f64, g: Option<f64>| {
-            writeln!(f, "{name:<9} {wall:>9.2} {:>8}", gpu(g))
-        };
-        row(f, "crystal", self.crystal_ms, self.crystal_gpu_ms)?;
-        row(f, "flat", self.flat_ms, self.flat_gpu_ms)?;
-        row(f, "reference", self.reference_ms, self.reference_gpu_ms)?;
+        writeln!(f, "                      wall ms   gpu ms")?;
+        for (name, t) in [
+            ("crystal", self.crystal),
+            ("flat", self.flat),
+            ("reference", self.reference),
+            ("reference fragments", self.reference_fragments),
+        ] {
+            writeln!(f, "{name:<19} {:>9.2} {:>8}", t.wall_ms, gpu(t.gpu_ms))?;
+        }
         writeln!(
             f,
-            "crystal / flat:      {:.2} (gpu {})",
+            "crystal / flat:                   {:.2} (gpu {})",
             self.ratio(),
             gpu(self.gpu_ratio())
         )?;
-        writeln!(f, "reference / crystal: {:.2}", self.reference_speedup())?;
-        if let Some((primitives, fragments)) = self.statistics {
-            writeln!(
-                f,
-                "per frame: {primitives} primitives, {fragments} fragment-shader invocations"
-            )?;
+        writeln!(
+            f,
+            "reference / crystal:              {:.2}",
+            self.reference_speedup()
+        )?;
+        writeln!(
+            f,
+            "reference fragments / crystal:    {:.2}",
+            self.fragment_speedup()
+        )?;
+        for (name, s) in [
+            ("crystal", self.statistics),
+            ("reference", self.reference_statistics),
+        ] {
+            if let Some(s) = s {
+                writeln!(
+                    f,
+                    "{name} frame: {} primitives, {} fragment-shader invocations",
+                    s.primitives, s.fragment_invocations
+                )?;
+            }
         }
         Ok(())
     }
@@ -220,49 +268,59 @@ impl Variant {
     }
 }
 
-/// Renders `frames` timed frames of the crystal and of the flat baseline, interleaved, and
-/// reports the medians.
+/// Renders `frames` timed frames of the crystal, the flat baseline, the reference and the
+/// reference fragments, interleaved round by round, and reports the medians.
 pub fn run(
     device: &Arc<Device>,
     params: &CrystalParams,
     options: &RenderOptions,
     frames: u32,
 ) -> Result<BenchReport, Error> {
+    let order = [
+        Shading::Crystal,
+        Shading::Flat,
+        Shading::Reference,
+        Shading::ReferenceFragments,
+    ];
     let mut variants = Vec::new();
-    for (shading, name) in [
-        (Shading::Crystal, "crystal"),
-        (Shading::Flat, "flat"),
-        (Shading::Reference, "reference"),
-    ] {
-        variants.push(Variant::new(device, options, shading, name)?);
+    for shading in order {
+        variants.push(Variant::new(device, options, shading, shading.name())?);
     }
     for i in 0..(WARMUP_FRAMES + frames) {
         for v in &mut variants {
             v.frame(params, options, i >= WARMUP_FRAMES)?;
         }
     }
-    let reference = variants.pop().expect("three variants");
-    let flat = variants.pop().expect("three variants");
-    let mut crystal = variants.pop().expect("three variants");
-    let statistics = crystal.statistics(params, options)?;
-    let gpu = |v: &Variant| (!v.gpu.is_empty()).then(|| median(v.gpu.clone()));
+    let to_stats = |s: Option<(u64, u64)>| {
+        s.map(|(primitives, fragment_invocations)| Statistics {
+            primitives,
+            fragment_invocations,
+        })
+    };
+    let statistics = to_stats(variants[0].statistics(params, options)?);
+    let reference_statistics = to_stats(variants[2].statistics(params, options)?);
+    let timing = |v: &Variant| Timing {
+        wall_ms: median(v.wall.clone()),
+        gpu_ms: (!v.gpu.is_empty()).then(|| median(v.gpu.clone())),
+    };
     let paired =
         |a: &Variant, b: &Variant| median(a.wall.iter().zip(&b.wall).map(|(a, b)| a / b).collect());
-    let ratio = paired(&crystal, &flat);
-    let reference_speedup = paired(&reference, &crystal);
+    let [crystal, flat, reference, fragments] = &variants[..] else {
+        unreachable!("four variants")
+    };
     Ok(BenchReport {
         device: device.info().name.clone(),
         width: options.width,
         height: options.height,
         frames,
-        crystal_gpu_ms: gpu(&crystal),
-        flat_gpu_ms: gpu(&flat),
-        reference_gpu_ms: gpu(&reference),
-        crystal_ms: median(crystal.wall),
-        flat_ms: median(flat.wall),
-        ratio,
-        reference_speedup,
-        reference_ms: median(reference.wall),
+        crystal: timing(crystal),
+        flat: timing(flat),
+        reference: timing(reference),
+        reference_fragments: timing(fragments),
         statistics,
+        reference_statistics,
+        ratio: paired(crystal, flat),
+        reference_speedup: paired(reference, crystal),
+        fragment_speedup: paired(fragments, crystal),
     })
 }

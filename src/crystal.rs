@@ -47,16 +47,33 @@ impl Geometry {
     }
 }
 
-/// Which fragment shader draws the crystal.
+/// Which shaders draw the crystal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Shading {
-    /// The crystal's lighting, with the edge distance interpolated from the vertices (default).
+    /// The default: screen-space adaptive tessellation, the edge distance in each fragment from
+    /// the vertex's candidate bisector planes.
     #[default]
     Crystal,
-    /// The original's approach: the exact noise recomputed in every fragment.
+    /// The original's approach: every patch at the `tessellation` level (a fixed mesh) and the
+    /// exact noise recomputed in every fragment.
     Reference,
-    /// A flat colour with the same geometry and pipeline state: the benchmark's baseline.
+    /// The reference's fragment stage on the default's adaptive tessellation: the benchmark's
+    /// measure of what the fragment stage alone gains.
+    ReferenceFragments,
+    /// A flat colour with the default's geometry and pipeline state: the benchmark's baseline.
     Flat,
+}
+
+impl Shading {
+    /// The name used in object names and the benchmark.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Crystal => "crystal",
+            Shading::Reference => "reference",
+            Shading::ReferenceFragments => "reference fragments",
+            Shading::Flat => "flat",
+        }
+    }
 }
 
 /// Transitions the host's transient attachments (multisampled colour, if any, and depth) from
@@ -121,13 +138,14 @@ pub fn begin_crystal_rendering(
     rec.begin_rendering(extent, color, Some(depth));
 }
 
-/// How exactly the crystal is shaded.
+/// How exactly the crystal is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Quality {
-    /// Edge distance from the vertices, exact noise only where a fragment needs it.
+    /// Adaptive tessellation, the edge distance from the vertices' candidate planes.
     #[default]
     Default,
-    /// The original's approach: the full noise in every fragment.
+    /// The original's approach: uniform tessellation at the `tessellation` level and the full
+    /// noise in every fragment.
     Reference,
 }
 
@@ -276,7 +294,7 @@ impl CrystalRenderer {
 
         let frag = match shading {
             Shading::Crystal => ShaderModule::new(device, "crystal.frag", spirv::CRYSTAL_FRAG)?,
-            Shading::Reference => ShaderModule::new(
+            Shading::Reference | Shading::ReferenceFragments => ShaderModule::new(
                 device,
                 "crystal_reference.frag",
                 spirv::CRYSTAL_REFERENCE_FRAG,
@@ -391,11 +409,7 @@ impl CrystalRenderer {
             color_format: self.format.color,
             depth_format: self.format.depth,
         };
-        let label = match self.shading {
-            Shading::Crystal => "crystal",
-            Shading::Reference => "reference",
-            Shading::Flat => "flat",
-        };
+        let label = self.shading.name();
         let name = |what: &str| {
             let mode = ColorMode::ALL
                 .get(key.color_mode as usize)

@@ -204,6 +204,8 @@ fn bench_runs_clean_under_validation() {
         "ratio",
         "reference_ms",
         "reference_speedup",
+        "reference_fragments_ms",
+        "fragment_speedup",
     ] {
         assert!(
             json[key].as_f64().is_some_and(|v| v > 0.0),

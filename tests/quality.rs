@@ -1,5 +1,8 @@
-//! The default quality (edge distance from the vertices) against the reference quality (the
-//! exact noise in every fragment): close enough that the fast path is the same crystal.
+//! The default quality (adaptive tessellation, the edge distance from the vertices' candidate
+//! planes) against the reference quality (the original's approach: uniform tessellation at the
+//! highest level and the exact noise in every fragment), at issue 4's 1280x720: close enough
+//! that the fast path is the same crystal. The bound covers both the fragment stage's
+//! shortcut and the geometry the adaptive tessellation leaves out.
 
 mod common;
 
@@ -11,11 +14,11 @@ const MAX_MEAN_FLIP: f32 = 0.02;
 
 #[test]
 fn default_quality_matches_reference_within_flip_bound() {
-    for preset in ["seed", "cells", "ice"] {
+    for preset in ["seed", "amethyst", "emerald", "ice", "cells", "backlit"] {
         let params: CrystalParams = vkcrystal::presets::builtin(preset).unwrap().params;
         let fast = RenderOptions {
-            width: 640,
-            height: 360,
+            width: 1280,
+            height: 720,
             ..Default::default()
         };
         let reference = RenderOptions {

@@ -101,14 +101,15 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 value
     ivec3 cell = ivec3(base);
     vec3 local = x - base;
     vec3 points[27];
+    float dist2[27];
     float best_d2 = 1e30;
     int best = 13;
     for (int n = 0; n < 27; ++n) {
         ivec3 offset = ivec3(n % 3, (n / 3) % 3, n / 9) - 1;
         points[n] = vec3(offset) + hash_to_unit(cell_hash(cell + offset, seed)) - local;
-        float d2 = dot(points[n], points[n]);
-        if (d2 < best_d2) {
-            best_d2 = d2;
+        dist2[n] = dot(points[n], points[n]);
+        if (dist2[n] < best_d2) {
+            best_d2 = dist2[n];
             best = n;
         }
     }
@@ -116,10 +117,11 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 value
     float d[3] = float[3](1e30, 1e30, 1e30);
     int k[3] = int[3](best, best, best);
     for (int n = 0; n < 27; ++n) {
-        if (n == best) {
-            continue;
-        }
-        float e = dot(0.5 * (m + points[n]), normalize(points[n] - m));
+        // The distance from x (the origin here) to the bisector of m and q is
+        // dot((m + q) / 2, normalize(q - m)) = (|q|^2 - |m|^2) / (2 |q - m|).
+        vec3 between = points[n] - m;
+        float e = n == best ? 1e30
+                            : (dist2[n] - best_d2) * 0.5 * inversesqrt(dot(between, between));
         if (e < d[2]) {
             if (e < d[1]) {
                 d[2] = d[1];
