@@ -3,6 +3,8 @@
 // the cells it crosses) and depends only on its two endpoints, so patches sharing an edge agree (no cracks). The
 // `tessellation` property is the highest level. Patches wholly outside the view are culled.
 #include "push_constants.glsl"
+#define CRYSTAL_CONSTANTS_OUT
+#include "crystal_constants.glsl"
 layout(vertices = 3) out;
 layout(location = 0) in vec3 in_position[];
 layout(location = 0) out vec3 out_position[];
@@ -54,6 +56,8 @@ bool outside_view(vec3 center, float radius) {
 void main() {
     out_position[gl_InvocationID] = in_position[gl_InvocationID];
     if (gl_InvocationID == 0) {
+        // Decoded once per patch instead of once per generated vertex.
+        write_patch_constants(crystal_constants());
         float max_level = float(pc_tess_level());
         if (!ADAPTIVE) {
             gl_TessLevelOuter[0] = max_level;

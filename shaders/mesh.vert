@@ -4,6 +4,6 @@
 #include "crystal_varyings.glsl"
 layout(location = 0) in vec3 in_position;  // on the unit sphere
 void main() {
-    vec3 object = emit_crystal_vertex(in_position);
+    vec3 object = emit_crystal_vertex(in_position, crystal_constants());
     gl_Position = pc.view_proj * vec4(object, 1.0);
 }

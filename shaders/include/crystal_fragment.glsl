@@ -53,9 +53,9 @@ void main() {
     // cross(dFdy, dFdx) points towards the viewer; back faces get it flipped so that N always
     // points out of the surface.
     vec3 n = cross(dFdyFine(surface), dFdxFine(surface));
-    float len = length(n);
+    float len2 = dot(n, n);
     vec3 V = normalize(pc.camera_pos - surface);
-    vec3 N = len > 1e-20 ? n / len : V;
+    vec3 N = len2 > 1e-30 ? n * inversesqrt(len2) : V;
     if (!gl_FrontFacing) {
         N = -N;
     }

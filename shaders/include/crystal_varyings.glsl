@@ -51,10 +51,10 @@ float read_candidates() {
 #ifdef CRYSTAL_VERTEX_STAGE
 #include "push_constants.glsl"
 #include "voronoi.glsl"
-#include "color.glsl"
+#include "crystal_constants.glsl"
 
 // Displaces a point of the unit sphere and writes every varying; returns the surface point.
-vec3 emit_crystal_vertex(vec3 sphere_point) {
+vec3 emit_crystal_vertex(vec3 sphere_point, CrystalConstants c) {
     vec4 planes[6];
     vec4 values;
     Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, planes, values);
@@ -67,20 +67,12 @@ vec3 emit_crystal_vertex(vec3 sphere_point) {
     v_plane13 = planes[4];
     v_plane23 = planes[5];
     v_values = values;
-    vec3 main_color = unpack_color(pc.main_color);
-    vec3 base_color = unpack_color(pc.base_color);
-    if (COLOR_MODE == COLOR_MODE_BLEND) {
-        v_albedo = mix(base_color, main_color, unpackUnorm2x16(pc.blend_transparency).x);
-    } else if (COLOR_MODE == COLOR_MODE_NOISE) {
-        v_albedo = main_color;
-    } else {
-        v_albedo = base_color;
-    }
-    v_base_color = base_color;
-    v_specular_color = unpack_color(pc.specular_color);
-    v_light_color = unpack_color(pc.light_color);
-    v_ambient_color = unpack_color(pc.ambient_color);
-    v_light_dir = pc_light_dir();
+    v_albedo = c.albedo;
+    v_base_color = c.base_color;
+    v_specular_color = c.specular_color;
+    v_light_color = c.light_color;
+    v_ambient_color = c.ambient_color;
+    v_light_dir = c.light_dir;
     return object;
 }
 #endif

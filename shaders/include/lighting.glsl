@@ -27,20 +27,23 @@ float schlick_phase(float g, float cos_theta) {
     return (1.0 - k * k) / (4.0 * PI * denom * denom);
 }
 
-// N: unit normal out of the surface; V: unit vector towards the viewer.
+// N: unit normal out of the surface; V: unit vector towards the viewer. Everything comes from
+// three dot products (the fragment stage's cost matters on a CPU renderer):
+// - the half vector H = normalize(L + V) gives H.V = sqrt((1 + L.V) / 2);
+// - R = reflect(-L, N) gives R.V = 2 (N.L)(N.V) - L.V.
 vec3 shade_crystal(Material m, Light l, vec3 N, vec3 V) {
-    float n_dot_l = max(dot(N, l.dir), 0.0);
-    vec3 diffuse = m.albedo * (n_dot_l * l.color + l.ambient);
+    float n_dot_l = dot(N, l.dir);
+    float n_dot_v = dot(N, V);
+    float l_dot_v = dot(l.dir, V);
+    vec3 diffuse = m.albedo * (max(n_dot_l, 0.0) * l.color + l.ambient);
 
-    vec3 H = normalize(l.dir + V);
-    float f = 1.0 - max(dot(H, V), 0.0);
+    float f = 1.0 - sqrt(max(0.5 + 0.5 * l_dot_v, 0.0));
     float f2 = f * f;
     float fresnel = f2 * f2 * f; // (1 - H.V)^5
-    vec3 R = reflect(-l.dir, N);
-    float r_dot_v = max(dot(R, V), 0.0);
+    float r_dot_v = max(2.0 * n_dot_l * n_dot_v - l_dot_v, 0.0);
     vec3 specular = l.color * mix(m.specular_color, vec3(1.0), fresnel) * pow(r_dot_v, m.specular_power);
 
-    float cos_theta = dot(-V, l.dir);
+    float cos_theta = -l_dot_v; // dot(-V, L)
     vec3 scatter = schlick_phase(m.translucency, cos_theta) * m.edge * m.albedo * l.color;
 
     return diffuse + specular + scatter;
