@@ -227,8 +227,21 @@ impl PassKey {
 /// The pipelines of one [`PassKey`], in drawing order, with their labels.
 struct Passes {
     key: PassKey,
-    pipelines: Vec<(&'static str, Pipeline)>,
+    /// One pipeline for every draw of the key (the cull mode is dynamic): one set of shaders
+    /// for the driver to compile.
+    pipeline: Pipeline,
+    /// (label, cull mode) of each draw, in order.
+    draws: &'static [(&'static str, vk::CullModeFlags)],
 }
+
+/// Back faces first, then front faces: the closed surface blends in order wherever it is
+/// convex.
+const SHADED_DRAWS: &[(&str, vk::CullModeFlags)] = &[
+    ("crystal back faces", vk::CullModeFlags::FRONT),
+    ("crystal front faces", vk::CullModeFlags::BACK),
+];
+const WIREFRAME_DRAWS: &[(&str, vk::CullModeFlags)] =
+    &[("crystal wireframe", vk::CullModeFlags::BACK)];
 
 /// The shader modules, kept to make pipelines when a frame first needs them.
 struct Modules {
@@ -331,6 +344,7 @@ impl CrystalRenderer {
                 topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                 patch_control_points: 0,
                 cull_mode: vk::CullModeFlags::NONE,
+                dynamic_cull_mode: false,
                 front_face: vk::FrontFace::CLOCKWISE,
                 polygon_mode: vk::PolygonMode::FILL,
                 depth_test: false,
@@ -396,7 +410,8 @@ impl CrystalRenderer {
             vertex_input: VertexInput::Positions,
             topology,
             patch_control_points: control_points,
-            cull_mode: vk::CullModeFlags::FRONT,
+            cull_mode: vk::CullModeFlags::NONE,
+            dynamic_cull_mode: true,
             // Triangles wind counter-clockwise seen from outside (the icosphere's order; the
             // evaluation stage's `cw` keeps the patches' order), and the y-flipped projection
             // together with Vulkan's y-down framebuffer keeps that orientation.
@@ -420,42 +435,34 @@ impl CrystalRenderer {
                 key.view.name()
             )
         };
-        let pipelines = if key.view == View::Wireframe {
+        let (pipeline, draws) = if key.view == View::Wireframe {
             let wire = Pipeline::graphics(
                 &self.device,
                 &self.layout,
                 &GraphicsPipelineDesc {
                     name: &name("wireframe"),
-                    cull_mode: vk::CullModeFlags::BACK,
                     polygon_mode: vk::PolygonMode::LINE,
                     blend: BlendMode::Opaque,
-                    ..base.clone()
-                },
-            )?;
-            vec![("crystal wireframe", wire)]
-        } else {
-            // Back faces first, then front faces: the closed surface blends in order wherever
-            // it is convex.
-            let back = Pipeline::graphics(
-                &self.device,
-                &self.layout,
-                &GraphicsPipelineDesc {
-                    name: &name("back faces"),
-                    ..base.clone()
-                },
-            )?;
-            let front = Pipeline::graphics(
-                &self.device,
-                &self.layout,
-                &GraphicsPipelineDesc {
-                    name: &name("front faces"),
-                    cull_mode: vk::CullModeFlags::BACK,
                     ..base
                 },
             )?;
-            vec![("crystal back faces", back), ("crystal front faces", front)]
+            (wire, WIREFRAME_DRAWS)
+        } else {
+            let shaded = Pipeline::graphics(
+                &self.device,
+                &self.layout,
+                &GraphicsPipelineDesc {
+                    name: &name("back and front faces"),
+                    ..base
+                },
+            )?;
+            (shaded, SHADED_DRAWS)
         };
-        Ok(Passes { key, pipelines })
+        Ok(Passes {
+            key,
+            pipeline,
+            draws,
+        })
     }
 
     /// The target format the pipelines were made for.
@@ -599,10 +606,11 @@ impl CrystalRenderer {
                     .into(),
             ));
         };
-        for (label, pipeline) in &passes.pipelines {
+        rec.bind_pipeline(&passes.pipeline);
+        rec.push_constants(&self.layout, push.bytes());
+        for (label, cull_mode) in passes.draws {
             rec.begin_label(label);
-            rec.bind_pipeline(pipeline);
-            rec.push_constants(&self.layout, push.bytes());
+            rec.set_cull_mode(*cull_mode);
             match frame.geometry {
                 Geometry::Tessellated => {
                     rec.bind_vertex_buffer(&self.patches);

@@ -463,6 +463,13 @@ impl<'a> Recorder<'a> {
         };
     }
 
+    /// Sets the cull mode of a pipeline made with `dynamic_cull_mode`.
+    pub fn set_cull_mode(&mut self, mode: vk::CullModeFlags) {
+        // SAFETY: a recording command buffer; the cull mode is dynamic state of the bound
+        // pipeline (core in Vulkan 1.3).
+        unsafe { self.device.raw.cmd_set_cull_mode(self.cmd, mode) };
+    }
+
     /// Pushes `bytes` at offset 0 of the layout's push-constant range.
     pub fn push_constants(&mut self, layout: &PipelineLayout, bytes: &[u8]) {
         // SAFETY: the layout's single range starts at 0 and covers `bytes` (checked by callers'

@@ -130,6 +130,8 @@ pub struct GraphicsPipelineDesc<'a> {
     pub patch_control_points: u32,
     /// Face culling.
     pub cull_mode: vk::CullModeFlags,
+    /// The cull mode is dynamic state (`Recorder::set_cull_mode`); `cull_mode` is ignored.
+    pub dynamic_cull_mode: bool,
     /// Which winding is front-facing.
     pub front_face: vk::FrontFace,
     /// Fill or lines.
@@ -242,7 +244,10 @@ impl Pipeline {
         };
         let attachments = [attachment];
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let mut dynamic_states = vec![vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        if desc.dynamic_cull_mode {
+            dynamic_states.push(vk::DynamicState::CULL_MODE);
+        }
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let color_formats = [desc.color_format];
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
