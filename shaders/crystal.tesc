@@ -1,7 +1,8 @@
 #version 450
 // Screen-space adaptive tessellation: each edge's level comes from its projected length (and
-// the cells it crosses) and depends only on its two endpoints, so patches sharing an edge agree (no cracks). The
-// `tessellation` property is the highest level. Patches wholly outside the view are culled.
+// the cells it crosses) and depends only on its two endpoints, so patches sharing an edge
+// agree (no cracks). The `tessellation` property is the highest level. Patches wholly outside
+// the view are culled. Also decodes the draw's colours once per patch (crystal_constants.glsl).
 #include "push_constants.glsl"
 #define CRYSTAL_CONSTANTS_OUT
 #include "crystal_constants.glsl"

@@ -132,6 +132,15 @@ fn fragment_specialisation_ids_match_rust() {
     ] {
         assert_eq!(spec_constants(spirv), rust, "{stage}");
     }
+    // The control stage's switch between adaptive and uniform (reference) tessellation, and
+    // the colour mode the control stage mixes the albedo for.
+    let tesc = spec_constants(vkcrystal::spirv::CRYSTAL_TESC);
+    assert_eq!(tesc.get("ADAPTIVE"), Some(&spec_id::ADAPTIVE), "{tesc:?}");
+    assert_eq!(
+        tesc.get("COLOR_MODE"),
+        Some(&spec_id::COLOR_MODE),
+        "{tesc:?}"
+    );
     // The flat baseline uses COLOR_MODE only (the compiler drops the unused VIEW).
     let flat = spec_constants(vkcrystal::spirv::FLAT_FRAG);
     assert_eq!(flat.get("COLOR_MODE"), Some(&spec_id::COLOR_MODE));

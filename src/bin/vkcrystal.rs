@@ -53,8 +53,9 @@ struct Style {
     /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
     #[arg(long, value_enum)]
     geometry: Option<GeometryArg>,
-    /// default: edge distance from the vertices; reference: the original's exact noise in
-    /// every fragment (slower).
+    /// default: adaptive tessellation, edge distance from the vertices; reference: the
+    /// original's approach, a uniformly tessellated mesh and the exact noise in every fragment
+    /// (slower).
     #[arg(long, value_enum, default_value = "default")]
     quality: QualityArg,
 }
