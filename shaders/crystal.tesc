@@ -58,7 +58,7 @@ void main() {
     out_position[gl_InvocationID] = in_position[gl_InvocationID];
     if (gl_InvocationID == 0) {
         // Decoded once per patch instead of once per generated vertex.
-        write_patch_constants(crystal_constants());
+        p_constants = crystal_constants();
         float max_level = float(pc_tess_level());
         if (!ADAPTIVE) {
             gl_TessLevelOuter[0] = max_level;

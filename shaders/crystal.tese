@@ -11,6 +11,6 @@ void main() {
     // `precise` keeps the sum's rounding the same on both patches that share an edge.
     precise vec3 flat_point = gl_TessCoord.x * in_position[0] + gl_TessCoord.y * in_position[1]
         + gl_TessCoord.z * in_position[2];
-    vec3 object = emit_crystal_vertex(normalize(flat_point), read_patch_constants());
+    vec3 object = emit_crystal_vertex(normalize(flat_point), p_constants);
     gl_Position = pc.view_proj * vec4(object, 1.0);
 }

@@ -42,37 +42,8 @@ CrystalConstants crystal_constants() {
 #define PATCH_VARYING patch in
 #endif
 #ifdef PATCH_VARYING
-// Location 0 is the control points' position.
-layout(location = 1) PATCH_VARYING vec3 p_albedo;
-layout(location = 2) PATCH_VARYING vec3 p_base_color;
-layout(location = 3) PATCH_VARYING vec3 p_specular_color;
-layout(location = 4) PATCH_VARYING vec3 p_light_color;
-layout(location = 5) PATCH_VARYING vec3 p_ambient_color;
-layout(location = 6) PATCH_VARYING vec3 p_light_dir;
-#endif
-
-#ifdef CRYSTAL_CONSTANTS_OUT
-void write_patch_constants(CrystalConstants c) {
-    p_albedo = c.albedo;
-    p_base_color = c.base_color;
-    p_specular_color = c.specular_color;
-    p_light_color = c.light_color;
-    p_ambient_color = c.ambient_color;
-    p_light_dir = c.light_dir;
-}
-#endif
-
-#ifdef CRYSTAL_CONSTANTS_IN
-CrystalConstants read_patch_constants() {
-    CrystalConstants c;
-    c.albedo = p_albedo;
-    c.base_color = p_base_color;
-    c.specular_color = p_specular_color;
-    c.light_color = p_light_color;
-    c.ambient_color = p_ambient_color;
-    c.light_dir = p_light_dir;
-    return c;
-}
+// Locations 1 to 6 (location 0 is the control points' position).
+layout(location = 1) PATCH_VARYING CrystalConstants p_constants;
 #endif
 
 #endif
