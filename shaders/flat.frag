@@ -6,9 +6,10 @@ layout(location = 0) out vec4 out_color;
 void main() {
     // `keep` is 0 (every input read is >= 0 or finite); it consumes the varyings the default
     // crystal stage consumes in the same colour mode, so the vertex work is the crystal's own.
-    float keep = min(abs(v_sphere.x), 0.0) + read_candidates()
-        + min(v_specular_color.x + v_light_color.x + v_ambient_color.x, 0.0)
-        + (COLOR_MODE == COLOR_MODE_NOISE ? min(v_base_color.x, 0.0) : 0.0)
-        + min(abs(v_light_dir.x), 0.0);
+    float keep = min(sum_abs(v_sphere), 0.0) + read_candidates()
+        + min(sum_abs(v_specular_color) + sum_abs(v_light_color) + sum_abs(v_ambient_color)
+                  + sum_abs(v_light_dir),
+              0.0)
+        + (COLOR_MODE == COLOR_MODE_NOISE ? min(sum_abs(v_base_color), 0.0) : 0.0);
     out_color = vec4(v_albedo, 0.8 + keep);
 }

@@ -40,10 +40,13 @@ layout(location = 13) flat VARYING vec3 v_light_dir;
 // so that every variant consumes the varyings the default one does in the same colour mode,
 // and the vertex work stays equal (and no output goes unconsumed on devices without
 // maintenance4).
+// Every component is read: a driver may drop the vertex work behind components nobody reads.
+float sum_abs(vec3 v) { return abs(v.x) + abs(v.y) + abs(v.z); }
+float sum_abs(vec4 v) { return abs(v.x) + abs(v.y) + abs(v.z) + abs(v.w); }
 float read_candidates() {
-    float planes = abs(v_plane01.x) + abs(v_plane02.x) + abs(v_plane03.x) + abs(v_plane12.x)
-        + abs(v_plane13.x) + abs(v_plane23.x);
-    float values = COLOR_MODE == COLOR_MODE_CELLS ? abs(v_values.x) : 0.0;
+    float planes = sum_abs(v_plane01) + sum_abs(v_plane02) + sum_abs(v_plane03)
+        + sum_abs(v_plane12) + sum_abs(v_plane13) + sum_abs(v_plane23);
+    float values = COLOR_MODE == COLOR_MODE_CELLS ? sum_abs(v_values) : 0.0;
     return min(planes + values, 0.0);
 }
 #endif
