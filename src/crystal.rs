@@ -182,8 +182,9 @@ pub struct Frame<'a> {
     pub background: bool,
 }
 
-/// The fragment stages' specialisation constant IDs, mirrored from
-/// `shaders/include/spec_constants.glsl` (a test checks them against the SPIR-V).
+/// The shaders' specialisation constant IDs, mirrored from
+/// `shaders/include/spec_constants.glsl` and `shaders/crystal.tesc` (a test checks them
+/// against the SPIR-V). Every crystal pipeline passes all of them to every stage.
 pub mod spec_id {
     /// What to show: [`crate::push::View`] as u32.
     pub const VIEW: u32 = 0;
@@ -224,7 +225,7 @@ impl PassKey {
     }
 }
 
-/// The pipelines of one [`PassKey`], in drawing order, with their labels.
+/// The pipeline of one [`PassKey`] and its draws.
 struct Passes {
     key: PassKey,
     /// One pipeline for every draw of the key (the cull mode is dynamic): one set of shaders
