@@ -8,6 +8,7 @@ use crate::headless::RenderOptions;
 use crate::params::{CrystalParams, Value};
 use crate::vk::Device;
 use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Arc;
@@ -154,6 +155,58 @@ fn draw_line(
     Ok(())
 }
 
+/// One panel: its caption, axes from 0 to a little beyond the largest values, and their labels.
+fn panel<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    caption: &str,
+    (x_max, x_desc): (f64, &str),
+    (y_max, y_desc): (f64, &str),
+) -> Result<Chart<'a, 'b>, Error> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(52)
+        .build_cartesian_2d(0.0..x_max * 1.05, 0.0..y_max)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(plot_err)?;
+    Ok(chart)
+}
+
+/// The crystal's and the flat baseline's ms per frame against `x`, with their legend.
+fn draw_crystal_and_flat<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    points: &[&SweepPoint],
+    x: impl Fn(&SweepPoint) -> f64,
+    legend: SeriesLabelPosition,
+) -> Result<(), Error> {
+    let crystal = points.iter().map(|p| (x(p), p.crystal_ms)).collect();
+    draw_line(chart, crystal, RED, Some("crystal"))?;
+    let flat = points.iter().map(|p| (x(p), p.flat_ms)).collect();
+    draw_line(chart, flat, BLUE, Some("flat"))?;
+    chart
+        .configure_series_labels()
+        .position(legend)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(())
+}
+
+/// The largest ms per frame of either variant.
+fn max_ms(points: &[&SweepPoint]) -> f64 {
+    points
+        .iter()
+        .map(|p| p.crystal_ms.max(p.flat_ms))
+        .fold(1.0, f64::max)
+}
+
 /// Draws the three sweeps side by side into a PNG.
 pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error> {
     let _ = plotters::style::register_font(
@@ -172,63 +225,30 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
 
         // Tessellation level.
         let tess = select("tessellation");
-        let max_ms = tess
-            .iter()
-            .map(|p| p.crystal_ms.max(p.flat_ms))
-            .fold(1.0, f64::max);
         let max_level = tess.iter().map(|p| p.tessellation).max().unwrap_or(64) as f64;
-        let mut chart = ChartBuilder::on(&panels[0])
-            .caption("ms per frame vs tessellation cap", ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(0.0..max_level * 1.05, 0.0..max_ms * 1.1)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("tessellation")
-            .y_desc("ms")
-            .draw()
-            .map_err(plot_err)?;
-        for (name, color, f) in [
-            (
-                "crystal",
-                RED,
-                (|p: &SweepPoint| p.crystal_ms) as fn(&SweepPoint) -> f64,
-            ),
-            ("flat", BLUE, |p: &SweepPoint| p.flat_ms),
-        ] {
-            let data = tess.iter().map(|p| (p.tessellation as f64, f(p))).collect();
-            draw_line(&mut chart, data, color, Some(name))?;
-        }
-        chart
-            .configure_series_labels()
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()
-            .map_err(plot_err)?;
+        let mut chart = panel(
+            &panels[0],
+            "ms per frame vs tessellation cap",
+            (max_level, "tessellation"),
+            (max_ms(&tess) * 1.1, "ms"),
+        )?;
+        draw_crystal_and_flat(
+            &mut chart,
+            &tess,
+            |p| p.tessellation as f64,
+            SeriesLabelPosition::MiddleRight,
+        )?;
 
         // Resolution, with the pixel-proportional line through the smallest size.
         let res = select("resolution");
         let mpx = |p: &SweepPoint| p.width as f64 * p.height as f64 / 1e6;
         let max_x = res.iter().map(|p| mpx(p)).fold(0.1, f64::max);
-        let max_ms = res
-            .iter()
-            .map(|p| p.crystal_ms.max(p.flat_ms))
-            .fold(1.0, f64::max);
-        let mut chart = ChartBuilder::on(&panels[1])
-            .caption("ms per frame vs pixels", ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(0.0..max_x * 1.05, 0.0..max_ms * 1.2)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("megapixels")
-            .y_desc("ms")
-            .draw()
-            .map_err(plot_err)?;
+        let mut chart = panel(
+            &panels[1],
+            "ms per frame vs pixels",
+            (max_x, "megapixels"),
+            (max_ms(&res) * 1.2, "ms"),
+        )?;
         if let Some(first) = res.first() {
             let slope = first.crystal_ms / mpx(first);
             chart
@@ -240,24 +260,7 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
                 .label("proportional to pixels")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.mix(0.4)));
         }
-        for (name, color, f) in [
-            (
-                "crystal",
-                RED,
-                (|p: &SweepPoint| p.crystal_ms) as fn(&SweepPoint) -> f64,
-            ),
-            ("flat", BLUE, |p: &SweepPoint| p.flat_ms),
-        ] {
-            let data = res.iter().map(|p| (mpx(p), f(p))).collect();
-            draw_line(&mut chart, data, color, Some(name))?;
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()
-            .map_err(plot_err)?;
+        draw_crystal_and_flat(&mut chart, &res, mpx, SeriesLabelPosition::UpperLeft)?;
 
         // Triangles against camera distance (zoom).
         let dist = select("distance");
@@ -270,19 +273,12 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
             .iter()
             .map(|p| p.camera_distance as f64)
             .fold(1.0, f64::max);
-        let mut chart = ChartBuilder::on(&panels[2])
-            .caption("triangles drawn vs camera distance", ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(0.0..max_d * 1.05, 0.0..max_k * 1.2)
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("camera distance (radii)")
-            .y_desc("thousand triangles")
-            .draw()
-            .map_err(plot_err)?;
+        let mut chart = panel(
+            &panels[2],
+            "triangles drawn vs camera distance",
+            (max_d, "camera distance (radii)"),
+            (max_k * 1.2, "thousand triangles"),
+        )?;
         let data: Vec<(f64, f64)> = dist
             .iter()
             .filter_map(|p| {
