@@ -116,7 +116,8 @@ pub fn voronoi(x: [f32; 3], seed: u32) -> Voronoi {
     }
 }
 
-/// The crystal's surface point for a point of the unit sphere (as `crystal_surface` in GLSL).
+/// The crystal's surface point for a point of the unit sphere (what `emit_crystal_vertex` in
+/// `shaders/include/crystal_varyings.glsl` displaces a vertex to).
 pub fn crystal_surface(
     sphere_point: [f32; 3],
     cell_density: f32,

@@ -12,29 +12,49 @@ struct Voronoi {
     float edge;   // distance to the nearest cell border
 };
 
-Voronoi voronoi(vec3 x, uint seed) {
-    vec3 base = floor(x);
-    ivec3 cell = ivec3(base);
-    vec3 local = x - base;
+// The cell's random value in [0, 1): the top 24 bits of a second hash round.
+float cell_value(ivec3 cell, uint seed) {
+    return float(pcg3d(cell_hash(cell, seed)).x >> 8u) * (1.0 / 16777216.0);
+}
 
-    // First pass: the nearest feature point over the 3x3x3 cells around floor(x).
-    float best_d2 = 1e30;
-    ivec3 best_offset = ivec3(0);
-    vec3 best_vec = vec3(0.0);
+// The nearest feature point over the 3x3x3 cells around floor(x).
+struct NearestSite {
+    ivec3 cell;     // floor(x)
+    vec3 local;     // x - floor(x)
+    ivec3 offset;   // the nearest site's cell, relative to `cell`
+    vec3 to_point;  // from x to the nearest site
+    float d2;       // its squared distance
+};
+
+NearestSite nearest_site(vec3 x, uint seed) {
+    vec3 base = floor(x);
+    NearestSite s;
+    s.cell = ivec3(base);
+    s.local = x - base;
+    s.d2 = 1e30;
+    s.offset = ivec3(0);
+    s.to_point = vec3(0.0);
     for (int k = -1; k <= 1; ++k) {
         for (int j = -1; j <= 1; ++j) {
             for (int i = -1; i <= 1; ++i) {
                 ivec3 offset = ivec3(i, j, k);
-                vec3 to_point = vec3(offset) + hash_to_unit(cell_hash(cell + offset, seed)) - local;
+                vec3 to_point =
+                    vec3(offset) + hash_to_unit(cell_hash(s.cell + offset, seed)) - s.local;
                 float d2 = dot(to_point, to_point);
-                if (d2 < best_d2) {
-                    best_d2 = d2;
-                    best_offset = offset;
-                    best_vec = to_point;
+                if (d2 < s.d2) {
+                    s.d2 = d2;
+                    s.offset = offset;
+                    s.to_point = to_point;
                 }
             }
         }
     }
+    return s;
+}
+
+Voronoi voronoi(vec3 x, uint seed) {
+    // First pass: the nearest feature point.
+    NearestSite m = nearest_site(x, seed);
 
     // Second pass: the distance to the bisector plane between the nearest point and each other.
     float edge = 1e30;
@@ -42,20 +62,20 @@ Voronoi voronoi(vec3 x, uint seed) {
         for (int j = -1; j <= 1; ++j) {
             for (int i = -1; i <= 1; ++i) {
                 ivec3 offset = ivec3(i, j, k);
-                if (offset == best_offset) {
+                if (offset == m.offset) {
                     continue;
                 }
-                vec3 to_point = vec3(offset) + hash_to_unit(cell_hash(cell + offset, seed)) - local;
-                vec3 between = to_point - best_vec;
-                edge = min(edge, dot(0.5 * (best_vec + to_point), normalize(between)));
+                vec3 to_point =
+                    vec3(offset) + hash_to_unit(cell_hash(m.cell + offset, seed)) - m.local;
+                vec3 between = to_point - m.to_point;
+                edge = min(edge, dot(0.5 * (m.to_point + to_point), normalize(between)));
             }
         }
     }
 
-    uvec3 h = pcg3d(cell_hash(cell + best_offset, seed));
     Voronoi result;
-    result.f1 = sqrt(best_d2);
-    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
+    result.f1 = sqrt(m.d2);
+    result.value = cell_value(m.cell + m.offset, seed);
     result.edge = max(edge, 0.0);
     return result;
 }
@@ -63,28 +83,10 @@ Voronoi voronoi(vec3 x, uint seed) {
 // The nearest feature point only (the first pass): F1 and the nearest cell's value, exact,
 // at half the cost of voronoi().
 Voronoi voronoi_nearest(vec3 x, uint seed) {
-    vec3 base = floor(x);
-    ivec3 cell = ivec3(base);
-    vec3 local = x - base;
-    float best_d2 = 1e30;
-    ivec3 best_offset = ivec3(0);
-    for (int k = -1; k <= 1; ++k) {
-        for (int j = -1; j <= 1; ++j) {
-            for (int i = -1; i <= 1; ++i) {
-                ivec3 offset = ivec3(i, j, k);
-                vec3 to_point = vec3(offset) + hash_to_unit(cell_hash(cell + offset, seed)) - local;
-                float d2 = dot(to_point, to_point);
-                if (d2 < best_d2) {
-                    best_d2 = d2;
-                    best_offset = offset;
-                }
-            }
-        }
-    }
-    uvec3 h = pcg3d(cell_hash(cell + best_offset, seed));
+    NearestSite m = nearest_site(x, seed);
     Voronoi result;
-    result.f1 = sqrt(best_d2);
-    result.value = float(h.x >> 8u) * (1.0 / 16777216.0);
+    result.f1 = sqrt(m.d2);
+    result.value = cell_value(m.cell + m.offset, seed);
     result.edge = 0.0;
     return result;
 }
@@ -150,7 +152,7 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 value
     for (int i = 0; i < 4; ++i) {
         sites[i] = points[index[i]] + shift;
         ivec3 o = ivec3(index[i] % 3, (index[i] / 3) % 3, index[i] / 9) - 1;
-        values[i] = float(pcg3d(cell_hash(cell + o, seed)).x >> 8u) * (1.0 / 16777216.0);
+        values[i] = cell_value(cell + o, seed);
     }
     int p = 0;
     for (int i = 0; i < 3; ++i) {
@@ -164,14 +166,6 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 value
     result.value = values[0];
     result.edge = max(d[0], 0.0);
     return result;
-}
-
-// The crystal's surface: a point of the unit sphere pushed out along its normal by
-// displacement x edge distance. Shared by the tessellation and the mesh paths.
-vec3 crystal_surface(vec3 sphere_point, float cell_density, float displacement, uint seed,
-                     out float edge) {
-    edge = voronoi(sphere_point * cell_density, seed).edge;
-    return sphere_point * (1.0 + displacement * edge);
 }
 
 #endif
