@@ -76,6 +76,47 @@ impl Shading {
     }
 }
 
+/// Creates the transient attachments [`begin_crystal_rendering`] renders into for `format`:
+/// the multisampled colour image (none with one sample) and the depth image, named after
+/// `label`.
+pub fn transient_attachments(
+    device: &Arc<Device>,
+    label: &str,
+    extent: vk::Extent2D,
+    format: TargetFormat,
+) -> Result<(Option<crate::vk::Image>, crate::vk::Image), Error> {
+    use crate::vk::{Image, ImageDesc};
+    let msaa = if format.samples != vk::SampleCountFlags::TYPE_1 {
+        Some(Image::new(
+            device,
+            &format!("{label} colour (multisampled)"),
+            ImageDesc {
+                extent,
+                format: format.color,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+                samples: format.samples,
+                aspect: vk::ImageAspectFlags::COLOR,
+            },
+        )?)
+    } else {
+        None
+    };
+    let depth = Image::new(
+        device,
+        &format!("{label} depth"),
+        ImageDesc {
+            extent,
+            format: format.depth,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
+            samples: format.samples,
+            aspect: vk::ImageAspectFlags::DEPTH,
+        },
+    )?;
+    Ok((msaa, depth))
+}
+
 /// Transitions the host's transient attachments (multisampled colour, if any, and depth) from
 /// UNDEFINED and begins dynamic rendering into them, resolving into `target` (or rendering
 /// straight into it without MSAA), cleared to `clear` (linear RGBA) and depth 1. The host has

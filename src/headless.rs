@@ -116,6 +116,14 @@ fn sample_flags(samples: u32) -> Result<vk::SampleCountFlags, Error> {
     }
 }
 
+fn target_format(samples: vk::SampleCountFlags) -> TargetFormat {
+    TargetFormat {
+        color: COLOR_FORMAT,
+        depth: DEPTH_FORMAT,
+        samples,
+    }
+}
+
 impl OffscreenTarget {
     /// Checks the size against the device before allocating anything, then allocates.
     pub fn new(device: &Arc<Device>, width: u32, height: u32, samples: u32) -> Result<Self, Error> {
@@ -135,22 +143,12 @@ impl OffscreenTarget {
             )));
         }
         let extent = vk::Extent2D { width, height };
-        let color_msaa = if samples != vk::SampleCountFlags::TYPE_1 {
-            Some(Image::new(
-                device,
-                "offscreen colour (multisampled)",
-                ImageDesc {
-                    extent,
-                    format: COLOR_FORMAT,
-                    usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
-                        | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                    samples,
-                    aspect: vk::ImageAspectFlags::COLOR,
-                },
-            )?)
-        } else {
-            None
-        };
+        let (color_msaa, depth) = crate::crystal::transient_attachments(
+            device,
+            "offscreen",
+            extent,
+            target_format(samples),
+        )?;
         let resolve = Image::new(
             device,
             "offscreen colour",
@@ -160,18 +158,6 @@ impl OffscreenTarget {
                 usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
                 samples: vk::SampleCountFlags::TYPE_1,
                 aspect: vk::ImageAspectFlags::COLOR,
-            },
-        )?;
-        let depth = Image::new(
-            device,
-            "offscreen depth",
-            ImageDesc {
-                extent,
-                format: DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                samples,
-                aspect: vk::ImageAspectFlags::DEPTH,
             },
         )?;
         let readback = Buffer::new(
@@ -193,11 +179,7 @@ impl OffscreenTarget {
 
     /// The formats the crystal's pipelines must match.
     pub fn format(&self) -> TargetFormat {
-        TargetFormat {
-            color: COLOR_FORMAT,
-            depth: DEPTH_FORMAT,
-            samples: self.samples,
-        }
+        target_format(self.samples)
     }
 
     /// The size.

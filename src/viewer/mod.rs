@@ -9,7 +9,7 @@ use crate::params::CrystalParams;
 use crate::push::View;
 use crate::vk::{
     vk, window_extensions, Acquired, Attachment, Buffer, CommandPool, Device, Fence, Image,
-    ImageDesc, Instance, InstanceOptions, MemoryLocation, Semaphore, Surface, Swapchain,
+    Instance, InstanceOptions, MemoryLocation, Semaphore, Surface, Swapchain,
 };
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,7 +24,6 @@ use winit::window::{Window, WindowId};
 
 /// Frames the CPU may record ahead of the GPU.
 pub const FRAMES_IN_FLIGHT: usize = 2;
-const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
 /// How to start the viewer.
 #[derive(Debug, Clone)]
@@ -192,7 +191,6 @@ struct Viewer {
     preset: String,
     view: View,
     geometry: Geometry,
-    samples: vk::SampleCountFlags,
     present_mode: vk::PresentModeKHR,
     panel_visible: bool,
     message: Option<(bool, String)>,
@@ -292,7 +290,7 @@ impl Viewer {
         );
         let format = TargetFormat {
             color: swapchain.format(),
-            depth: DEPTH_FORMAT,
+            depth: crate::headless::DEPTH_FORMAT,
             samples,
         };
         let renderer = CrystalRenderer::new(&device, format, o.quality.shading())?;
@@ -354,7 +352,6 @@ impl Viewer {
             preset: o.preset.clone(),
             view: o.view,
             geometry,
-            samples,
             present_mode: o.present_mode,
             panel_visible: !o.hide_panel,
             message: None,
@@ -391,33 +388,11 @@ impl Viewer {
 
     fn make_targets(&mut self) -> Result<(), Error> {
         let extent = self.swapchain.as_ref().expect("swapchain").extent();
-        let msaa = if self.samples != vk::SampleCountFlags::TYPE_1 {
-            Some(Image::new(
-                &self.device,
-                "window colour (multisampled)",
-                ImageDesc {
-                    extent,
-                    format: self.swapchain.as_ref().expect("swapchain").format(),
-                    usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
-                        | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                    samples: self.samples,
-                    aspect: vk::ImageAspectFlags::COLOR,
-                },
-            )?)
-        } else {
-            None
-        };
-        let depth = Image::new(
+        let (msaa, depth) = crate::crystal::transient_attachments(
             &self.device,
-            "window depth",
-            ImageDesc {
-                extent,
-                format: DEPTH_FORMAT,
-                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                samples: self.samples,
-                aspect: vk::ImageAspectFlags::DEPTH,
-            },
+            "window",
+            extent,
+            self.renderer.format(),
         )?;
         self.targets = Some(Targets { msaa, depth });
         Ok(())
