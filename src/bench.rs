@@ -89,7 +89,6 @@ impl BenchReport {
 
     /// One JSON object.
     pub fn to_json(&self) -> String {
-        let stats = |s: Option<Statistics>| s.map(|s| (s.primitives, s.fragment_invocations));
         serde_json::json!({
             "device": self.device,
             "width": self.width,
@@ -107,10 +106,11 @@ impl BenchReport {
             "reference_fragments_ms": self.reference_fragments.wall_ms,
             "reference_fragments_gpu_ms": self.reference_fragments.gpu_ms,
             "fragment_speedup": self.fragment_speedup(),
-            "primitives": stats(self.statistics).map(|s| s.0),
-            "fragment_invocations": stats(self.statistics).map(|s| s.1),
-            "reference_primitives": stats(self.reference_statistics).map(|s| s.0),
-            "reference_fragment_invocations": stats(self.reference_statistics).map(|s| s.1),
+            "primitives": self.statistics.map(|s| s.primitives),
+            "fragment_invocations": self.statistics.map(|s| s.fragment_invocations),
+            "reference_primitives": self.reference_statistics.map(|s| s.primitives),
+            "reference_fragment_invocations":
+                self.reference_statistics.map(|s| s.fragment_invocations),
         })
         .to_string()
     }
@@ -212,14 +212,14 @@ impl Variant {
         &mut self,
         params: &CrystalParams,
         options: &RenderOptions,
-    ) -> Result<Option<(u64, u64)>, Error> {
+    ) -> Result<Option<Statistics>, Error> {
         let device = self.renderer.device().clone();
         if !device.info().pipeline_statistics {
             return Ok(None);
         }
         let pool = QueryPool::statistics(
             &device,
-            "sweep statistics",
+            "pipeline statistics",
             1,
             vk::QueryPipelineStatisticFlags::CLIPPING_PRIMITIVES
                 | vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS,
@@ -233,7 +233,10 @@ impl Variant {
             }
         })?;
         let r = pool.results()?;
-        Ok(Some((r[0], r[1])))
+        Ok(Some(Statistics {
+            primitives: r[0],
+            fragment_invocations: r[1],
+        }))
     }
 
     pub(crate) fn frame(
@@ -291,14 +294,8 @@ pub fn run(
             v.frame(params, options, i >= WARMUP_FRAMES)?;
         }
     }
-    let to_stats = |s: Option<(u64, u64)>| {
-        s.map(|(primitives, fragment_invocations)| Statistics {
-            primitives,
-            fragment_invocations,
-        })
-    };
-    let statistics = to_stats(variants[0].statistics(params, options)?);
-    let reference_statistics = to_stats(variants[2].statistics(params, options)?);
+    let statistics = variants[0].statistics(params, options)?;
+    let reference_statistics = variants[2].statistics(params, options)?;
     let timing = |v: &Variant| Timing {
         wall_ms: median(v.wall.clone()),
         gpu_ms: (!v.gpu.is_empty()).then(|| median(v.gpu.clone())),

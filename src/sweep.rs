@@ -58,8 +58,8 @@ fn measure(
         camera_distance: params.camera_distance,
         crystal_ms: median(crystal.wall.clone()),
         flat_ms: median(flat.wall.clone()),
-        primitives: stats.map(|s| s.0),
-        fragments: stats.map(|s| s.1),
+        primitives: stats.map(|s| s.primitives),
+        fragments: stats.map(|s| s.fragment_invocations),
     };
     log::info!("{point:?}");
     Ok(point)

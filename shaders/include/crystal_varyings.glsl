@@ -38,8 +38,7 @@ layout(location = 13) flat VARYING vec3 v_light_dir;
 // 0 for every input the displacing stage writes, read at the cost of a few instructions: the
 // fragment stages that do not need the candidates (the reference, the flat baseline) add it
 // so that every variant consumes the varyings the default one does in the same colour mode,
-// and the vertex work stays equal (and no output goes unconsumed on devices without
-// maintenance4).
+// and the vertex work stays equal.
 // Every component is read: a driver may drop the vertex work behind components nobody reads.
 float sum_abs(vec3 v) { return abs(v.x) + abs(v.y) + abs(v.z); }
 float sum_abs(vec4 v) { return abs(v.x) + abs(v.y) + abs(v.z) + abs(v.w); }

@@ -195,8 +195,9 @@ impl Device {
         let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13_supported);
         // SAFETY: the chain holds only a core 1.3 struct; the device supports 1.3.
         unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
-        // maintenance4 relaxes interface matching: the reference shader may leave varyings
-        // unread.
+        // maintenance4 where offered (it relaxes some interface rules; nothing here needs more:
+        // fragment stages leaving some of the displacing stage's outputs unread is valid
+        // either way, and `tests/embed.rs` renders on a device without it).
         let maintenance4 = f13_supported.maintenance4 == vk::TRUE;
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
