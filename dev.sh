@@ -4,10 +4,16 @@
 #   ./dev.sh view [ARGS...]     install what is missing, build, open the viewer
 #   ./dev.sh test               install what is missing, run the whole test suite on lavapipe
 #                               (the viewer's tests start their own Xvfb)
+#   ./dev.sh spirv              recompile shaders/ and refresh the committed shaders/spirv/
+#                               (what crates depending on vkcrystal build with)
 # Each installs the Vulkan loader, Mesa's lavapipe, the validation layers and the glslang /
 # shaderc libraries with apt-get when they are missing (as root, or through sudo).
 set -euo pipefail
 cd "$(dirname "$0")"
+
+# This repository compiles shaders/ with shaderc (Debian's libshaderc, linked as
+# .cargo/config.toml says); crates that depend on vkcrystal use the committed SPIR-V.
+FEATURES=(--features shader-compiler)
 
 PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev glslang-dev
   spirv-tools)
@@ -46,19 +52,24 @@ cmd="${1:-}"
 case "$cmd" in
   render)
     install_missing
-    cargo run --release --quiet -- render "$@"
+    cargo run --release --quiet "${FEATURES[@]}" -- render "$@"
     ;;
   view)
     install_missing "${VIEWER_PACKAGES[@]}"
-    cargo run --release --quiet -- view "$@"
+    cargo run --release --quiet "${FEATURES[@]}" -- view "$@"
     ;;
   test)
     install_missing "${VIEWER_PACKAGES[@]}"
     lavapipe_env
-    cargo test --no-fail-fast "$@"
+    cargo test --no-fail-fast "${FEATURES[@]}" "$@"
+    ;;
+  spirv)
+    install_missing
+    VKCRYSTAL_BLESS=1 cargo test --quiet "${FEATURES[@]}" --test spirv
+    git status --short shaders/spirv
     ;;
   *)
-    echo "usage: ./dev.sh render [ARGS...] | ./dev.sh view [ARGS...] | ./dev.sh test" >&2
+    echo "usage: ./dev.sh render [ARGS...] | ./dev.sh view [ARGS...] | ./dev.sh test | ./dev.sh spirv" >&2
     exit 2
     ;;
 esac

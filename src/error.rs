@@ -1,6 +1,6 @@
 //! The crate's error type and its exit codes.
 
-use crate::params::ParamError;
+use crate::core::params::ParamError;
 use crate::vk::VkError;
 
 /// Anything that can go wrong, split by who must act: bad input (exit code 2) or a runtime
@@ -31,6 +31,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// Encoding the PNG failed.
+    #[cfg(feature = "headless")]
     #[error("{path}: PNG encoding failed: {source}")]
     Png {
         /// The file.

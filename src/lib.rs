@@ -4,45 +4,51 @@
 //! flat-faced convex spikes, then lit with Lambert + ambient sky, Phong specular with a Fresnel
 //! weight, alpha transparency and Henyey-Greenstein scattering.
 //!
-//! Data flows one way: [`params::CrystalParams`] (presets, `--set`) →
-//! [`push::PushConstants`] (128 bytes) → [`crystal::CrystalRenderer::record`], which draws into
-//! a command buffer its host owns. [`headless`] is one host (offscreen, PNG); another program
-//! can be a host through [`vk::Recorder::from_raw`].
+//! Data flows one way: [`CrystalParams`] (presets, `--set`) → [`PushConstants`] (128 bytes) →
+//! [`CrystalRenderer`], which records into a command buffer its host owns.
 //!
 //! ```no_run
+//! # #[cfg(feature = "headless")] {
 //! let params = vkcrystal::CrystalParams::default();
-//! let image = vkcrystal::headless::render(&params, &Default::default(), false)?;
+//! let image = vkcrystal::host::headless::render(&params, &Default::default(), false)?;
 //! image.save("crystal.png").unwrap();
+//! # }
 //! # Ok::<(), vkcrystal::Error>(())
 //! ```
 
 #![warn(missing_docs)]
 
-pub mod bench;
-pub mod camera;
-pub mod color;
-pub mod crystal;
+pub mod core;
 mod error;
-pub mod geometry;
-pub mod headless;
-pub mod noise;
-pub mod params;
-pub mod presets;
-pub mod push;
-pub mod sweep;
-pub mod viewer;
+pub mod host;
+#[cfg(feature = "bench")]
+pub mod tools;
 pub mod vk;
 
-pub use crystal::{CrystalRenderer, Frame, Geometry, Quality, Shading, TargetFormat};
+pub use crate::core::params::{ColorMode, CrystalParams, ParamError};
+pub use crate::core::push::{PushConstants, View};
+pub use crate::core::renderer::{CrystalRenderer, Frame, Geometry, Quality, TargetFormat};
+pub use ash;
 pub use error::Error;
-pub use params::{ColorMode, CrystalParams, ParamError};
-pub use push::{PushConstants, View};
 
-/// The compiled SPIR-V of every shader (built from `shaders/` by `build.rs`).
+/// The compiled SPIR-V of every shader: `shaders/spirv/*.spv` as committed, or, with the
+/// repository-internal `shader-compiler` feature, what `build.rs` compiled from `shaders/`.
 pub mod spirv {
+    #[cfg(feature = "shader-compiler")]
     macro_rules! spv {
         ($name:literal) => {
             include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))
+        };
+    }
+    #[cfg(not(feature = "shader-compiler"))]
+    macro_rules! spv {
+        ($name:literal) => {
+            include_bytes!(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/shaders/spirv/",
+                $name,
+                ".spv"
+            ))
         };
     }
     /// Tessellated path: vertex stage.
@@ -63,4 +69,17 @@ pub mod spirv {
     pub const BACKGROUND_VERT: &[u8] = spv!("background.vert");
     /// Background: fragment stage.
     pub const BACKGROUND_FRAG: &[u8] = spv!("background.frag");
+
+    /// Every shader: (source file name under `shaders/`, SPIR-V).
+    pub const ALL: &[(&str, &[u8])] = &[
+        ("background.frag", BACKGROUND_FRAG),
+        ("background.vert", BACKGROUND_VERT),
+        ("crystal.frag", CRYSTAL_FRAG),
+        ("crystal.tesc", CRYSTAL_TESC),
+        ("crystal.tese", CRYSTAL_TESE),
+        ("crystal.vert", CRYSTAL_VERT),
+        ("crystal_reference.frag", CRYSTAL_REFERENCE_FRAG),
+        ("flat.frag", FLAT_FRAG),
+        ("mesh.vert", MESH_VERT),
+    ];
 }

@@ -173,7 +173,7 @@ fn presets_command_lists_every_preset() {
     let out = vkcrystal(&["presets"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for (name, _) in vkcrystal::presets::BUILTIN {
+    for (name, _) in vkcrystal::core::presets::BUILTIN {
         assert!(
             text.lines().any(|l| l.starts_with(name)),
             "{name} missing: {text}"

@@ -7,8 +7,8 @@ mod common;
 
 use ash::vk;
 use std::sync::Arc;
-use vkcrystal::crystal::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};
-use vkcrystal::headless::RenderOptions;
+use vkcrystal::core::renderer::{CrystalRenderer, Frame, Geometry, Shading, TargetFormat};
+use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::vk::{
     Attachment, Buffer, Device, ExternalFeatures, Image, ImageDesc, Instance, InstanceOptions,
     MemoryLocation, Recorder,

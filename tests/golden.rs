@@ -6,7 +6,7 @@
 mod common;
 
 use std::path::PathBuf;
-use vkcrystal::presets::{builtin, BUILTIN};
+use vkcrystal::core::presets::{builtin, BUILTIN};
 
 /// Mean FLIP error allowed between a render and its reference.
 const MAX_MEAN_FLIP: f32 = 0.01;

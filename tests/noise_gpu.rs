@@ -3,9 +3,9 @@
 mod common;
 
 use glam::{Vec3, Vec4};
-use vkcrystal::camera::OrbitCamera;
-use vkcrystal::headless::RenderOptions;
-use vkcrystal::push::crystal_radius;
+use vkcrystal::core::camera::OrbitCamera;
+use vkcrystal::core::push::crystal_radius;
+use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{CrystalParams, Geometry, View};
 
 fn check(geometry: Geometry, sets: &[&str]) {
@@ -44,7 +44,8 @@ fn check(geometry: Geometry, sets: &[&str]) {
             }
             let p = hit.normalize();
             let f1 =
-                vkcrystal::noise::voronoi((p * params.cell_density).to_array(), params.seed).f1;
+                vkcrystal::core::noise::voronoi((p * params.cell_density).to_array(), params.seed)
+                    .f1;
             let expected = (f1.clamp(0.0, 1.0) * 255.0).round() as i32;
             let actual = image.get_pixel(px, py)[0] as i32;
             let err = (actual - expected).abs();

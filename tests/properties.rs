@@ -3,7 +3,7 @@
 mod common;
 
 use image::RgbaImage;
-use vkcrystal::headless::RenderOptions;
+use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{CrystalParams, Geometry};
 
 fn with(params: &CrystalParams, sets: &[&str]) -> CrystalParams {
@@ -221,7 +221,7 @@ fn mesh_and_tessellated_paths_agree() {
 
 #[test]
 fn two_renders_of_one_input_are_bit_identical() {
-    let params = vkcrystal::presets::builtin("cells").unwrap().params;
+    let params = vkcrystal::core::presets::builtin("cells").unwrap().params;
     let a = common::render(&params, &common::small(200));
     let b = common::render(&params, &common::small(200));
     assert!(a.as_raw() == b.as_raw(), "two renders differ");

@@ -4,7 +4,7 @@ use rspirv::dr::{Module, Operand};
 use rspirv::spirv::{Decoration, Op};
 use std::collections::BTreeMap;
 use std::mem::offset_of;
-use vkcrystal::push::{BackgroundPush, PushConstants};
+use vkcrystal::core::push::{BackgroundPush, PushConstants};
 
 /// (member name, offset) of the struct type named `block` in `spirv`.
 fn members(spirv: &[u8], block: &str) -> Vec<(String, u32)> {
@@ -118,7 +118,7 @@ fn spec_constants(spirv: &[u8]) -> BTreeMap<String, u32> {
 
 #[test]
 fn fragment_specialisation_ids_match_rust() {
-    use vkcrystal::crystal::spec_id;
+    use vkcrystal::core::renderer::spec_id;
     let rust = BTreeMap::from([
         ("VIEW".to_string(), spec_id::VIEW),
         ("COLOR_MODE".to_string(), spec_id::COLOR_MODE),
@@ -165,8 +165,8 @@ fn shader_enums_match_rust() {
             .parse()
             .unwrap()
     };
-    use vkcrystal::params::ColorMode;
-    use vkcrystal::push::View;
+    use vkcrystal::core::params::ColorMode;
+    use vkcrystal::core::push::View;
     for view in View::ALL {
         let name = format!("VIEW_{}", view.name().to_uppercase());
         assert_eq!(define(&name), view as u32, "{name}");

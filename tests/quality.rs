@@ -6,7 +6,7 @@
 
 mod common;
 
-use vkcrystal::headless::RenderOptions;
+use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{CrystalParams, Quality};
 
 /// The largest mean FLIP allowed between the two qualities (issue 4).
@@ -15,7 +15,7 @@ const MAX_MEAN_FLIP: f32 = 0.02;
 #[test]
 fn default_quality_matches_reference_within_flip_bound() {
     for preset in ["seed", "amethyst", "emerald", "ice", "cells", "backlit"] {
-        let params: CrystalParams = vkcrystal::presets::builtin(preset).unwrap().params;
+        let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
         let fast = RenderOptions {
             width: 1280,
             height: 720,

@@ -697,3 +697,39 @@ impl<'a> Recorder<'a> {
         }
     }
 }
+
+/// A binary semaphore.
+pub struct Semaphore {
+    device: Arc<Device>,
+    raw: vk::Semaphore,
+}
+
+impl Semaphore {
+    /// Creates a semaphore.
+    pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
+        // SAFETY: a default create info on a live device.
+        let raw = unsafe {
+            device
+                .raw
+                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+        }
+        .check("vkCreateSemaphore")?;
+        device.name(raw, name);
+        Ok(Self {
+            device: device.clone(),
+            raw,
+        })
+    }
+
+    /// The handle.
+    pub fn raw(&self) -> vk::Semaphore {
+        self.raw
+    }
+}
+
+impl Drop for Semaphore {
+    fn drop(&mut self) {
+        // SAFETY: owners wait for the device before dropping semaphores in use.
+        unsafe { self.device.raw.destroy_semaphore(self.raw, None) };
+    }
+}

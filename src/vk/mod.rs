@@ -13,11 +13,12 @@ mod device;
 mod instance;
 mod memory;
 mod pipeline;
+#[cfg(feature = "window")]
 mod swapchain;
 
 pub use ash::vk;
 pub use cache::default_cache_path;
-pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder};
+pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder, Semaphore};
 pub use debug::MessageCounts;
 pub use device::{Device, DeviceInfo, ExternalFeatures};
 pub use instance::{Instance, InstanceOptions};
@@ -25,7 +26,8 @@ pub use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub use pipeline::{
     BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, ShaderModule, VertexInput,
 };
-pub use swapchain::{window_extensions, Acquired, Semaphore, Surface, SurfaceWindow, Swapchain};
+#[cfg(feature = "window")]
+pub use swapchain::{window_extensions, Acquired, Surface, SurfaceWindow, Swapchain};
 
 /// A failure in the Vulkan layer, with what was being done.
 #[derive(Debug, thiserror::Error)]

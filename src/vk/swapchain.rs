@@ -2,7 +2,7 @@
 
 use super::device::Device;
 use super::instance::Instance;
-use super::{Check, VkError, VkResult};
+use super::{Check, Semaphore, VkError, VkResult};
 use ash::vk;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle, RawDisplayHandle};
 use std::ffi::CStr;
@@ -74,42 +74,6 @@ impl Drop for Surface {
         // SAFETY: swapchains hold an Arc<Surface>, so none is alive.
         unsafe { self.loader.destroy_surface(self.raw, None) };
         let _ = &self.instance;
-    }
-}
-
-/// A binary semaphore.
-pub struct Semaphore {
-    device: Arc<Device>,
-    raw: vk::Semaphore,
-}
-
-impl Semaphore {
-    /// Creates a semaphore.
-    pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
-        // SAFETY: a default create info on a live device.
-        let raw = unsafe {
-            device
-                .raw
-                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
-        }
-        .check("vkCreateSemaphore")?;
-        device.name(raw, name);
-        Ok(Self {
-            device: device.clone(),
-            raw,
-        })
-    }
-
-    /// The handle.
-    pub fn raw(&self) -> vk::Semaphore {
-        self.raw
-    }
-}
-
-impl Drop for Semaphore {
-    fn drop(&mut self) {
-        // SAFETY: owners wait for the device before dropping semaphores in use.
-        unsafe { self.device.raw.destroy_semaphore(self.raw, None) };
     }
 }
 
@@ -261,7 +225,7 @@ impl Swapchain {
         // waited on before reuse).
         match unsafe {
             self.loader
-                .acquire_next_image(self.raw, u64::MAX, signal.raw, vk::Fence::null())
+                .acquire_next_image(self.raw, u64::MAX, signal.raw(), vk::Fence::null())
         } {
             Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
@@ -275,7 +239,7 @@ impl Swapchain {
     /// Presents image `index` once its render-finished semaphore is signalled. Returns true
     /// when the swapchain should be recreated (suboptimal or out of date).
     pub fn present(&self, index: u32) -> VkResult<bool> {
-        let waits = [self.render_finished[index as usize].raw];
+        let waits = [self.render_finished[index as usize].raw()];
         let swapchains = [self.raw];
         let indices = [index];
         let info = vk::PresentInfoKHR::default()

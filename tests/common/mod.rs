@@ -4,7 +4,7 @@
 
 use image::RgbaImage;
 use std::path::PathBuf;
-use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::CrystalParams;
 
 /// A context with the validation layer on. Panics (fails the test) without a device: tests

@@ -3,10 +3,10 @@
 
 pub mod panel;
 
-use crate::crystal::{CrystalRenderer, Frame, Geometry, TargetFormat};
+use crate::core::params::CrystalParams;
+use crate::core::push::View;
+use crate::core::renderer::{CrystalRenderer, Frame, Geometry, TargetFormat};
 use crate::error::Error;
-use crate::params::CrystalParams;
-use crate::push::View;
 use crate::vk::{
     vk, window_extensions, Acquired, Attachment, Buffer, CommandPool, Device, Fence, Image,
     Instance, InstanceOptions, MemoryLocation, Semaphore, Surface, Swapchain,
@@ -57,7 +57,7 @@ pub struct ViewerOptions {
     /// Screenshots include the panel (for documentation).
     pub screenshot_with_panel: bool,
     /// Shading quality.
-    pub quality: crate::crystal::Quality,
+    pub quality: crate::core::renderer::Quality,
 }
 
 /// Runs the viewer until the window closes. Returns the validation message count.
@@ -290,7 +290,7 @@ impl Viewer {
         );
         let format = TargetFormat {
             color: swapchain.format(),
-            depth: crate::headless::DEPTH_FORMAT,
+            depth: crate::host::headless::DEPTH_FORMAT,
             samples,
         };
         let renderer = CrystalRenderer::new(&device, format, o.quality.shading())?;
@@ -388,7 +388,7 @@ impl Viewer {
 
     fn make_targets(&mut self) -> Result<(), Error> {
         let extent = self.swapchain.as_ref().expect("swapchain").extent();
-        let (msaa, depth) = crate::crystal::transient_attachments(
+        let (msaa, depth) = crate::host::target::transient_attachments(
             &self.device,
             "window",
             extent,
@@ -491,7 +491,7 @@ impl Viewer {
                     (self.params.camera_distance as f64 * 1.1f64.powf(-steps)).clamp(1.05, 1000.0);
                 let _ = self
                     .params
-                    .apply("camera_distance", &crate::params::Value::Number(d));
+                    .apply("camera_distance", &crate::core::params::Value::Number(d));
             }
             _ => {}
         }
@@ -504,7 +504,7 @@ impl Viewer {
     }
 
     fn orbit(&mut self, dx: f32, dy: f32) {
-        use crate::params::Value;
+        use crate::core::params::Value;
         let yaw = (self.params.camera_yaw - dx * 0.4 + 540.0).rem_euclid(360.0) - 180.0;
         let pitch = (self.params.camera_pitch + dy * 0.4).clamp(-89.0, 89.0);
         let _ = self.params.apply("camera_yaw", &Value::Number(yaw as f64));
@@ -519,7 +519,8 @@ impl Viewer {
         let right = glam::Vec3::Y.cross(d).normalize_or(glam::Vec3::X);
         let pitch = glam::Quat::from_axis_angle(right, (-dy * 0.5).to_radians());
         let n = (pitch * yaw * d).normalize();
-        let value = crate::params::Value::List(n.to_array().iter().map(|&c| c as f64).collect());
+        let value =
+            crate::core::params::Value::List(n.to_array().iter().map(|&c| c as f64).collect());
         let _ = self.params.apply("light_direction", &value);
     }
 
@@ -542,7 +543,7 @@ impl Viewer {
             return;
         }
         let path = path.clone();
-        match crate::params::load_preset_file(&path, &CrystalParams::default()) {
+        match crate::core::presets::load_preset_file(&path, &CrystalParams::default()) {
             Ok(preset) => {
                 eprintln!("vkcrystal view: reloaded {}", path.display());
                 self.params = preset.params.clone();
@@ -628,7 +629,7 @@ impl Viewer {
                         egui::ComboBox::from_label("preset")
                             .selected_text(&preset_name)
                             .show_ui(ui, |ui| {
-                                for (name, _) in crate::presets::BUILTIN {
+                                for (name, _) in crate::core::presets::BUILTIN {
                                     if ui.selectable_label(preset_name == *name, *name).clicked() {
                                         preset_choice = Some(name.to_string());
                                     }
@@ -688,7 +689,7 @@ impl Viewer {
             self.message = Some((true, e));
         }
         if let Some(name) = preset_choice {
-            if let Some(p) = crate::presets::builtin(&name) {
+            if let Some(p) = crate::core::presets::builtin(&name) {
                 self.params = p.params.clone();
                 self.preset_params = p.params;
                 self.preset = name;
@@ -820,7 +821,7 @@ impl Viewer {
             );
             let [r, g, b] = self.params.background_bottom.to_linear();
             rec.begin_label("crystal");
-            crate::crystal::begin_crystal_rendering(
+            crate::host::target::begin_crystal_rendering(
                 &mut rec,
                 extent,
                 targets.msaa.as_ref(),

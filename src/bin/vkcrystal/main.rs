@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
-use vkcrystal::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::{CrystalParams, Error, Geometry, Quality, View};
 
 #[derive(Parser)]
@@ -203,7 +203,7 @@ fn main() -> ExitCode {
 }
 
 fn params_of(style: &Style) -> Result<CrystalParams, Error> {
-    let mut params = vkcrystal::presets::resolve(&style.preset)?.params;
+    let mut params = vkcrystal::core::presets::resolve(&style.preset)?.params;
     for assignment in &style.set {
         params.apply_assignment(assignment)?;
     }
@@ -335,10 +335,10 @@ fn run(cli: Cli) -> Result<(), Error> {
             screenshot_with_panel,
         } => {
             let params = params_of(&style)?;
-            let watch = vkcrystal::presets::builtin(&style.preset)
+            let watch = vkcrystal::core::presets::builtin(&style.preset)
                 .is_none()
                 .then(|| PathBuf::from(&style.preset));
-            let messages = vkcrystal::viewer::run(vkcrystal::viewer::ViewerOptions {
+            let messages = vkcrystal::host::viewer::run(vkcrystal::host::viewer::ViewerOptions {
                 params,
                 preset: style.preset.clone(),
                 watch,
@@ -368,8 +368,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Presets => {
-            for (name, _) in vkcrystal::presets::BUILTIN {
-                let preset = vkcrystal::presets::builtin(name).expect("built in");
+            for (name, _) in vkcrystal::core::presets::BUILTIN {
+                let preset = vkcrystal::core::presets::builtin(name).expect("built in");
                 println!("{name:<10} {}", preset.description);
             }
             Ok(())
@@ -409,21 +409,21 @@ fn run(cli: Cli) -> Result<(), Error> {
             let params = params_of(&look.style)?;
             let points = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
-                vkcrystal::sweep::run(&ctx.device, &params, &options, frames)
+                vkcrystal::tools::sweep::run(&ctx.device, &params, &options, frames)
             })?;
             std::fs::create_dir_all(&sweep_dir).map_err(|source| Error::Io {
                 path: sweep_dir.display().to_string(),
                 source,
             })?;
             let csv = sweep_dir.join("bench-sweep.csv");
-            std::fs::write(&csv, vkcrystal::sweep::to_csv(&points)).map_err(|source| {
+            std::fs::write(&csv, vkcrystal::tools::sweep::to_csv(&points)).map_err(|source| {
                 Error::Io {
                     path: csv.display().to_string(),
                     source,
                 }
             })?;
             let png = sweep_dir.join("bench-sweep.png");
-            vkcrystal::sweep::plot(
+            vkcrystal::tools::sweep::plot(
                 &points,
                 &format!(
                     "vkcrystal bench --sweep ({} frames per point, {}x{} base, 4x MSAA)",
@@ -431,7 +431,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 ),
                 &png,
             )?;
-            print!("{}", vkcrystal::sweep::to_csv(&points));
+            print!("{}", vkcrystal::tools::sweep::to_csv(&points));
             println!("{}\n{}", csv.display(), png.display());
             Ok(())
         }
@@ -441,7 +441,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let params = params_of(&look.style)?;
             let report = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
-                vkcrystal::bench::run(&ctx.device, &params, &options, frames)
+                vkcrystal::tools::bench::run(&ctx.device, &params, &options, frames)
             })?;
             if json {
                 println!("{}", report.to_json());

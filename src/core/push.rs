@@ -2,8 +2,8 @@
 //! `shaders/include/background_push.glsl`. A test checks these offsets against the compiled
 //! SPIR-V.
 
-use crate::camera::OrbitCamera;
-use crate::params::CrystalParams;
+use crate::core::camera::OrbitCamera;
+use crate::core::params::CrystalParams;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
@@ -179,9 +179,41 @@ pub fn pack_unorm2x16(a: f32, b: f32) -> u32 {
     q(a) | (q(b) << 16)
 }
 
+/// IEEE 754 binary16 bits of `v`, rounded to nearest even (as GLSL `packHalf2x16` converts):
+/// overflow gives infinity, NaN stays NaN, small values become subnormals or zero.
+pub fn f16_bits(v: f32) -> u16 {
+    let x = v.to_bits();
+    let sign = ((x >> 16) & 0x8000) as u16;
+    let exp = ((x >> 23) & 0xff) as i32;
+    let mantissa = x & 0x7f_ffff;
+    if exp == 0xff {
+        return sign | 0x7c00 | if mantissa != 0 { 0x200 } else { 0 };
+    }
+    let e = exp - 127 + 15;
+    if e >= 0x1f {
+        return sign | 0x7c00;
+    }
+    // Keep `shift` low bits off `m`, rounding to nearest even; a carry out of the mantissa
+    // correctly bumps the exponent (up to infinity).
+    let round = |m: u32, shift: u32| {
+        let kept = m >> shift;
+        let rest = m & ((1 << shift) - 1);
+        let halfway = 1 << (shift - 1);
+        kept + u32::from(rest > halfway || (rest == halfway && kept & 1 == 1))
+    };
+    if e <= 0 {
+        if e < -10 {
+            return sign;
+        }
+        // Subnormal: the implicit bit joins the mantissa.
+        return sign | round(mantissa | 0x80_0000, (14 - e) as u32) as u16;
+    }
+    sign | round(((e as u32) << 23) | mantissa, 13) as u16
+}
+
 /// As GLSL `packHalf2x16`.
 pub fn pack_half2x16(a: f32, b: f32) -> u32 {
-    half::f16::from_f32(a).to_bits() as u32 | ((half::f16::from_f32(b).to_bits() as u32) << 16)
+    f16_bits(a) as u32 | ((f16_bits(b) as u32) << 16)
 }
 
 #[cfg(test)]
@@ -197,6 +229,39 @@ mod tests {
             v = Vec3::new((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y), v.z);
         }
         v.normalize()
+    }
+
+    #[test]
+    fn half_conversion_matches_the_half_crate() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            3.11,
+            0.871,
+            65504.0,
+            65520.0,
+            1e9,
+            -1e9,
+            6.1e-5,
+            5.96e-8,
+            2.98e-8,
+            1e-10,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+        ];
+        // A sweep over exponents and mantissas, ties included.
+        let mut bits: u32 = 0x3000_0000;
+        while bits < 0x4800_0000 {
+            values.push(f32::from_bits(bits));
+            values.push(-f32::from_bits(bits + 0x1000));
+            bits += 0x0000_0fff;
+        }
+        for v in values {
+            assert_eq!(f16_bits(v), half::f16::from_f32(v).to_bits(), "{v:e}");
+        }
+        assert!(half::f16::from_bits(f16_bits(f32::NAN)).is_nan());
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! The property panel: one widget per row of [`PROPERTIES`], with the ranges validation uses.
 //! Every edit goes through [`CrystalParams::apply`], the same path as presets and `--set`.
 
-use crate::color::Srgb8;
-use crate::params::{ColorMode, CrystalParams, Kind, Property, Value, PROPERTIES};
+use crate::core::color::Srgb8;
+use crate::core::params::{ColorMode, CrystalParams, Kind, Property, Value, PROPERTIES};
 
 /// The widget a property gets, derived from its row of the table.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,9 +1,9 @@
 //! The headless host: an offscreen target, one submission per frame, readback to an image.
 
-use crate::crystal::{CrystalRenderer, Frame, Geometry, Quality, Shading, TargetFormat};
+use crate::core::params::CrystalParams;
+use crate::core::push::View;
+use crate::core::renderer::{CrystalRenderer, Frame, Geometry, Quality, Shading, TargetFormat};
 use crate::error::Error;
-use crate::params::CrystalParams;
-use crate::push::View;
 use crate::vk::{
     vk, Buffer, CommandPool, Device, Fence, Image, ImageDesc, Instance, InstanceOptions,
     MemoryLocation, MessageCounts, Recorder,
@@ -143,7 +143,7 @@ impl OffscreenTarget {
             )));
         }
         let extent = vk::Extent2D { width, height };
-        let (color_msaa, depth) = crate::crystal::transient_attachments(
+        let (color_msaa, depth) = crate::host::target::transient_attachments(
             device,
             "offscreen",
             extent,
@@ -200,7 +200,7 @@ impl OffscreenTarget {
             S::COLOR_ATTACHMENT_OUTPUT,
             A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
         );
-        crate::crystal::begin_crystal_rendering(
+        crate::host::target::begin_crystal_rendering(
             rec,
             self.extent,
             self.color_msaa.as_ref(),
@@ -330,7 +330,7 @@ impl HeadlessRenderer {
 /// The target holds colour premultiplied by alpha (blending over a transparent clear); PNG
 /// wants straight alpha. Works in linear light.
 fn unpremultiply(pixels: &mut [u8]) {
-    use crate::color::{linear_to_srgb, srgb_to_linear};
+    use crate::core::color::{linear_to_srgb, srgb_to_linear};
     for px in pixels.chunks_exact_mut(4) {
         let a = px[3] as f32 / 255.0;
         if a <= 0.0 || a >= 1.0 {

@@ -1,10 +1,10 @@
 //! `vkcrystal bench`: median frame times of the crystal against a flat-shaded baseline with the
 //! same geometry and pipeline state.
 
-use crate::crystal::Shading;
+use crate::core::params::CrystalParams;
+use crate::core::renderer::Shading;
 use crate::error::Error;
-use crate::headless::{HeadlessRenderer, RenderOptions};
-use crate::params::CrystalParams;
+use crate::host::headless::{HeadlessRenderer, RenderOptions};
 use crate::vk::{vk, Device, QueryPool};
 use std::fmt;
 use std::sync::Arc;

@@ -4,11 +4,11 @@
 //! attachments and the synchronisation; [`CrystalRenderer::record`] only draws, inside the
 //! host's dynamic rendering scope.
 
-use crate::camera::OrbitCamera;
+use crate::core::camera::OrbitCamera;
+use crate::core::geometry;
+use crate::core::params::{ColorMode, CrystalParams};
+use crate::core::push::{BackgroundPush, PushConstants, View};
 use crate::error::Error;
-use crate::geometry;
-use crate::params::{ColorMode, CrystalParams};
-use crate::push::{BackgroundPush, PushConstants, View};
 use crate::spirv;
 use crate::vk::{
     vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, Recorder,
@@ -76,109 +76,6 @@ impl Shading {
     }
 }
 
-/// Creates the transient attachments [`begin_crystal_rendering`] renders into for `format`:
-/// the multisampled colour image (none with one sample) and the depth image, named after
-/// `label`.
-pub fn transient_attachments(
-    device: &Arc<Device>,
-    label: &str,
-    extent: vk::Extent2D,
-    format: TargetFormat,
-) -> Result<(Option<crate::vk::Image>, crate::vk::Image), Error> {
-    use crate::vk::{Image, ImageDesc};
-    let msaa = if format.samples != vk::SampleCountFlags::TYPE_1 {
-        Some(Image::new(
-            device,
-            &format!("{label} colour (multisampled)"),
-            ImageDesc {
-                extent,
-                format: format.color,
-                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
-                    | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-                samples: format.samples,
-                aspect: vk::ImageAspectFlags::COLOR,
-            },
-        )?)
-    } else {
-        None
-    };
-    let depth = Image::new(
-        device,
-        &format!("{label} depth"),
-        ImageDesc {
-            extent,
-            format: format.depth,
-            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
-                | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT,
-            samples: format.samples,
-            aspect: vk::ImageAspectFlags::DEPTH,
-        },
-    )?;
-    Ok((msaa, depth))
-}
-
-/// Transitions the host's transient attachments (multisampled colour, if any, and depth) from
-/// UNDEFINED and begins dynamic rendering into them, resolving into `target` (or rendering
-/// straight into it without MSAA), cleared to `clear` (linear RGBA) and depth 1. The host has
-/// already put `target` in COLOR_ATTACHMENT_OPTIMAL.
-pub fn begin_crystal_rendering(
-    rec: &mut Recorder<'_>,
-    extent: vk::Extent2D,
-    msaa: Option<&crate::vk::Image>,
-    target: vk::ImageView,
-    depth: &crate::vk::Image,
-    clear: [f32; 4],
-) {
-    use crate::vk::Attachment;
-    use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
-    if let Some(msaa) = msaa {
-        rec.image_barrier(
-            msaa,
-            L::UNDEFINED,
-            L::COLOR_ATTACHMENT_OPTIMAL,
-            S::COLOR_ATTACHMENT_OUTPUT,
-            A::NONE,
-            S::COLOR_ATTACHMENT_OUTPUT,
-            A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
-        );
-    }
-    rec.image_barrier(
-        depth,
-        L::UNDEFINED,
-        L::DEPTH_ATTACHMENT_OPTIMAL,
-        S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-        A::DEPTH_STENCIL_ATTACHMENT_WRITE,
-        S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-        A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_READ,
-    );
-    let clear = Some(vk::ClearValue {
-        color: vk::ClearColorValue { float32: clear },
-    });
-    let color = match msaa {
-        Some(msaa) => Attachment {
-            view: msaa.view(),
-            resolve: Some(target),
-            clear,
-        },
-        None => Attachment {
-            view: target,
-            resolve: None,
-            clear,
-        },
-    };
-    let depth = Attachment {
-        view: depth.view(),
-        resolve: None,
-        clear: Some(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: 1.0,
-                stencil: 0,
-            },
-        }),
-    };
-    rec.begin_rendering(extent, color, Some(depth));
-}
-
 /// How exactly the crystal is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Quality {
@@ -227,9 +124,9 @@ pub struct Frame<'a> {
 /// `shaders/include/spec_constants.glsl` and `shaders/crystal.tesc` (a test checks them
 /// against the SPIR-V). Every crystal pipeline passes all of them to every stage.
 pub mod spec_id {
-    /// What to show: [`crate::push::View`] as u32.
+    /// What to show: [`crate::core::push::View`] as u32.
     pub const VIEW: u32 = 0;
-    /// How to colour: [`crate::params::ColorMode::index`].
+    /// How to colour: [`crate::core::params::ColorMode::index`].
     pub const COLOR_MODE: u32 = 1;
     /// Tessellation control: 1 adaptive levels and patch culling, 0 every patch at the
     /// highest level (the reference).

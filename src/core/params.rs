@@ -3,9 +3,8 @@
 //! Every value passes through [`CrystalParams::apply`], which checks it against [`PROPERTIES`];
 //! nothing else writes a property from user input.
 
-use crate::color::Srgb8;
+use crate::core::color::Srgb8;
 use std::fmt;
-use std::path::Path;
 
 /// How the crystal is coloured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,10 +63,36 @@ pub enum Kind {
     ColorMode,
 }
 
+/// Where a property's value lives in [`CrystalParams`]: read and write accessors of the field
+/// the row is named after (made by the table's `row!` macro, so each name is written once).
+#[derive(Debug, Clone, Copy)]
+enum Access {
+    Float(
+        fn(&CrystalParams) -> &f32,
+        fn(&mut CrystalParams) -> &mut f32,
+    ),
+    Int(
+        fn(&CrystalParams) -> &u32,
+        fn(&mut CrystalParams) -> &mut u32,
+    ),
+    Color(
+        fn(&CrystalParams) -> &Srgb8,
+        fn(&mut CrystalParams) -> &mut Srgb8,
+    ),
+    Direction(
+        fn(&CrystalParams) -> &[f32; 3],
+        fn(&mut CrystalParams) -> &mut [f32; 3],
+    ),
+    ColorMode(
+        fn(&CrystalParams) -> &ColorMode,
+        fn(&mut CrystalParams) -> &mut ColorMode,
+    ),
+}
+
 /// One row of the property table.
 #[derive(Debug, Clone, Copy)]
 pub struct Property {
-    /// Key in presets and `--set`.
+    /// Key in presets and `--set`: the name of the [`CrystalParams`] field.
     pub name: &'static str,
     /// The original Unity shader's property, if it had one.
     pub original: Option<&'static str>,
@@ -75,6 +100,7 @@ pub struct Property {
     pub kind: Kind,
     /// One line for humans.
     pub description: &'static str,
+    access: Access,
 }
 
 const fn float(min: f32, max: f32, min_exclusive: bool) -> Kind {
@@ -89,141 +115,176 @@ const fn float(min: f32, max: f32, min_exclusive: bool) -> Kind {
 /// (`maxTessellationGenerationLevel`, 64 on most) is checked when rendering.
 pub const MAX_TESSELLATION_ENCODABLE: u32 = 255;
 
+/// A row of [`PROPERTIES`]: the field's name (also the key), how to reach it, the original's
+/// property, the kind and range, and the description.
+macro_rules! row {
+    ($field:ident, $access:ident, $original:expr, $kind:expr, $description:expr $(,)?) => {
+        Property {
+            name: stringify!($field),
+            original: $original,
+            kind: $kind,
+            description: $description,
+            access: Access::$access(|p| &p.$field, |p| &mut p.$field),
+        }
+    };
+}
+
 /// Every property, its range and its meaning: the one table that validation, the CLI's help and
 /// the viewer's panel read.
 pub const PROPERTIES: &[Property] = &[
-    Property {
-        name: "cell_density",
-        original: Some("_CellDensity (a cell size: density = radius / size)"),
-        kind: float(0.0, 1000.0, true),
-        description: "Voronoi cells per unit of sphere radius",
-    },
-    Property {
-        name: "displacement",
-        original: Some("_Strength (in object units; ours in radii)"),
-        kind: float(0.0, 10.0, false),
-        description: "outward push, in sphere radii per cell unit of edge distance",
-    },
-    Property {
-        name: "main_color",
-        original: Some("_Color"),
-        kind: Kind::Color,
-        description: "main colour (sRGB)",
-    },
-    Property {
-        name: "base_color",
-        original: Some("_BaseColor"),
-        kind: Kind::Color,
-        description: "base colour (sRGB)",
-    },
-    Property {
-        name: "color_blend",
-        original: Some("_BorderSize"),
-        kind: float(0.0, 1.0, false),
-        description: "blend from base (0) to main or cell colour (1)",
-    },
-    Property {
-        name: "color_mode",
-        original: None,
-        kind: Kind::ColorMode,
-        description: "blend | noise | cells",
-    },
-    Property {
-        name: "specular_color",
-        original: Some("_SpecularColor"),
-        kind: Kind::Color,
-        description: "specular colour at normal incidence (sRGB)",
-    },
-    Property {
-        name: "specular_power",
-        original: Some("_SpecularPower"),
-        kind: float(0.0, 1000.0, true),
-        description: "Phong exponent",
-    },
-    Property {
-        name: "translucency",
-        original: Some("_Translucency"),
-        kind: float(0.0, 0.95, false),
-        description: "Henyey-Greenstein g (forward scattering)",
-    },
-    Property {
-        name: "transparency",
-        original: Some("_Transparency"),
-        kind: float(0.0, 1.0, false),
-        description: "alpha = 1 - edge distance x transparency",
-    },
-    Property {
-        name: "tessellation",
-        original: None,
-        kind: Kind::Int {
+    row!(
+        cell_density,
+        Float,
+        Some("_CellDensity (a cell size: density = radius / size)"),
+        float(0.0, 1000.0, true),
+        "Voronoi cells per unit of sphere radius",
+    ),
+    row!(
+        displacement,
+        Float,
+        Some("_Strength (in object units; ours in radii)"),
+        float(0.0, 10.0, false),
+        "outward push, in sphere radii per cell unit of edge distance",
+    ),
+    row!(
+        main_color,
+        Color,
+        Some("_Color"),
+        Kind::Color,
+        "main colour (sRGB)",
+    ),
+    row!(
+        base_color,
+        Color,
+        Some("_BaseColor"),
+        Kind::Color,
+        "base colour (sRGB)",
+    ),
+    row!(
+        color_blend,
+        Float,
+        Some("_BorderSize"),
+        float(0.0, 1.0, false),
+        "blend from base (0) to main or cell colour (1)",
+    ),
+    row!(
+        color_mode,
+        ColorMode,
+        None,
+        Kind::ColorMode,
+        "blend | noise | cells",
+    ),
+    row!(
+        specular_color,
+        Color,
+        Some("_SpecularColor"),
+        Kind::Color,
+        "specular colour at normal incidence (sRGB)",
+    ),
+    row!(
+        specular_power,
+        Float,
+        Some("_SpecularPower"),
+        float(0.0, 1000.0, true),
+        "Phong exponent",
+    ),
+    row!(
+        translucency,
+        Float,
+        Some("_Translucency"),
+        float(0.0, 0.95, false),
+        "Henyey-Greenstein g (forward scattering)",
+    ),
+    row!(
+        transparency,
+        Float,
+        Some("_Transparency"),
+        float(0.0, 1.0, false),
+        "alpha = 1 - edge distance x transparency",
+    ),
+    row!(
+        tessellation,
+        Int,
+        None,
+        Kind::Int {
             min: 1,
             max: MAX_TESSELLATION_ENCODABLE as i64,
         },
-        description: "subdivisions per icosahedron edge (1 to the device limit)",
-    },
-    Property {
-        name: "seed",
-        original: None,
-        kind: Kind::Int {
+        "subdivisions per icosahedron edge (1 to the device limit)",
+    ),
+    row!(
+        seed,
+        Int,
+        None,
+        Kind::Int {
             min: 0,
             max: u32::MAX as i64,
         },
-        description: "noise seed: each seed is a different crystal",
-    },
-    Property {
-        name: "light_direction",
-        original: None,
-        kind: Kind::Direction,
-        description: "x,y,z pointing towards the light (+x right, +y up, +z to the camera)",
-    },
-    Property {
-        name: "light_color",
-        original: None,
-        kind: Kind::Color,
-        description: "directional light colour (sRGB)",
-    },
-    Property {
-        name: "ambient_color",
-        original: None,
-        kind: Kind::Color,
-        description: "ambient sky light (sRGB)",
-    },
-    Property {
-        name: "camera_distance",
-        original: None,
-        kind: float(1.0, 1000.0, true),
-        description: "camera distance from the centre, in sphere radii",
-    },
-    Property {
-        name: "camera_yaw",
-        original: None,
-        kind: float(-360.0, 360.0, false),
-        description: "degrees about +y; 0 puts the camera on +z",
-    },
-    Property {
-        name: "camera_pitch",
-        original: None,
-        kind: float(-89.0, 89.0, false),
-        description: "degrees above the equator",
-    },
-    Property {
-        name: "fov",
-        original: None,
-        kind: float(5.0, 150.0, false),
-        description: "vertical field of view, degrees",
-    },
-    Property {
-        name: "background_top",
-        original: None,
-        kind: Kind::Color,
-        description: "sky gradient at the top of the image (sRGB)",
-    },
-    Property {
-        name: "background_bottom",
-        original: None,
-        kind: Kind::Color,
-        description: "sky gradient at the bottom of the image (sRGB)",
-    },
+        "noise seed: each seed is a different crystal",
+    ),
+    row!(
+        light_direction,
+        Direction,
+        None,
+        Kind::Direction,
+        "x,y,z pointing towards the light (+x right, +y up, +z to the camera)",
+    ),
+    row!(
+        light_color,
+        Color,
+        None,
+        Kind::Color,
+        "directional light colour (sRGB)",
+    ),
+    row!(
+        ambient_color,
+        Color,
+        None,
+        Kind::Color,
+        "ambient sky light (sRGB)",
+    ),
+    row!(
+        camera_distance,
+        Float,
+        None,
+        float(1.0, 1000.0, true),
+        "camera distance from the centre, in sphere radii",
+    ),
+    row!(
+        camera_yaw,
+        Float,
+        None,
+        float(-360.0, 360.0, false),
+        "degrees about +y; 0 puts the camera on +z",
+    ),
+    row!(
+        camera_pitch,
+        Float,
+        None,
+        float(-89.0, 89.0, false),
+        "degrees above the equator",
+    ),
+    row!(
+        fov,
+        Float,
+        None,
+        float(5.0, 150.0, false),
+        "vertical field of view, degrees",
+    ),
+    row!(
+        background_top,
+        Color,
+        None,
+        Kind::Color,
+        "sky gradient at the top of the image (sRGB)",
+    ),
+    row!(
+        background_bottom,
+        Color,
+        None,
+        Kind::Color,
+        "sky gradient at the bottom of the image (sRGB)",
+    ),
 ];
 
 /// Looks a property up by name.
@@ -278,12 +339,38 @@ pub struct CrystalParams {
     pub background_bottom: Srgb8,
 }
 
+impl CrystalParams {
+    /// The `seed` preset (`presets/seed.toml`): the original's shipped material in these
+    /// units. A test checks that the file and this value agree.
+    pub const SEED: CrystalParams = CrystalParams {
+        cell_density: 3.5,
+        displacement: 0.6,
+        main_color: Srgb8::new(0xec, 0x34, 0x0f),
+        base_color: Srgb8::new(0x93, 0x00, 0x14),
+        color_blend: 0.838,
+        color_mode: ColorMode::Blend,
+        specular_color: Srgb8::new(0xcd, 0xb6, 0xab),
+        specular_power: 3.11,
+        translucency: 0.871,
+        transparency: 0.21,
+        tessellation: 64,
+        seed: 0,
+        light_direction: [-0.45, 0.6, 0.65],
+        light_color: Srgb8::new(0xff, 0xf4, 0xd6),
+        ambient_color: Srgb8::new(0x4a, 0x52, 0x63),
+        camera_distance: 4.6,
+        camera_yaw: 0.0,
+        camera_pitch: 0.0,
+        fov: 40.0,
+        background_top: Srgb8::new(0x1f, 0x2b, 0x40),
+        background_bottom: Srgb8::new(0x7d, 0x8c, 0xa3),
+    };
+}
+
 impl Default for CrystalParams {
-    /// The `seed` preset: the original's shipped material in these units.
+    /// [`CrystalParams::SEED`].
     fn default() -> Self {
-        crate::presets::builtin("seed")
-            .expect("the seed preset is built in")
-            .params
+        Self::SEED
     }
 }
 
@@ -311,7 +398,7 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    fn new(origin: &str, message: String) -> Self {
+    pub(crate) fn new(origin: &str, message: String) -> Self {
         Self {
             origin: origin.to_string(),
             message,
@@ -319,11 +406,27 @@ impl ParamError {
     }
 }
 
-/// The names of all properties, for messages.
+/// The edit distance between two names (insertions, deletions, substitutions).
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substitute = diagonal + usize::from(ca != *cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitute.min(row[j] + 1).min(diagonal + 1);
+        }
+    }
+    row[b.len()]
+}
+
+/// The property nearest to an unknown name, for messages.
 fn nearest_name(name: &str) -> Option<&'static str> {
     PROPERTIES
         .iter()
-        .map(|p| (strsim::levenshtein(name, p.name), p.name))
+        .map(|p| (levenshtein(name, p.name), p.name))
         .filter(|(d, n)| *d <= 3.max(n.len() / 3) || n.contains(name) && name.len() >= 3)
         .min_by_key(|(d, _)| *d)
         .map(|(_, n)| n)
@@ -390,7 +493,10 @@ impl CrystalParams {
         match p.kind {
             Kind::Float { .. } => {
                 let v = check_float(p, number_of(p, value)?)?;
-                *self.float_mut(name).expect("float property") = v;
+                let Access::Float(_, field) = p.access else {
+                    unreachable!("{name}: a float row reaches a float field")
+                };
+                *field(self) = v;
             }
             Kind::Int { min, max } => {
                 let v = match value {
@@ -411,11 +517,10 @@ impl CrystalParams {
                 if v < min || v > max {
                     return Err(format!("{} = {v} is out of range [{min}, {max}]", p.name));
                 }
-                match name {
-                    "tessellation" => self.tessellation = v as u32,
-                    "seed" => self.seed = v as u32,
-                    _ => unreachable!("int property {name}"),
-                }
+                let Access::Int(_, field) = p.access else {
+                    unreachable!("{name}: an integer row reaches an integer field")
+                };
+                *field(self) = v as u32;
             }
             Kind::Color => {
                 let Value::Text(t) = value else {
@@ -426,7 +531,10 @@ impl CrystalParams {
                     ));
                 };
                 let c = Srgb8::parse(t).map_err(|e| format!("{}: {e}", p.name))?;
-                *self.color_mut(name).expect("colour property") = c;
+                let Access::Color(_, field) = p.access else {
+                    unreachable!("{name}: a colour row reaches a colour field")
+                };
+                *field(self) = c;
             }
             Kind::Direction => {
                 let parts: Vec<f64> = match value {
@@ -464,7 +572,10 @@ impl CrystalParams {
                 if len < 1e-6 {
                     return Err(format!("{} must not be the zero vector", p.name));
                 }
-                self.light_direction = [parts[0] as f32, parts[1] as f32, parts[2] as f32];
+                let Access::Direction(_, field) = p.access else {
+                    unreachable!("{name}: a direction row reaches a direction field")
+                };
+                *field(self) = [parts[0] as f32, parts[1] as f32, parts[2] as f32];
             }
             Kind::ColorMode => {
                 let Value::Text(t) = value else {
@@ -474,7 +585,10 @@ impl CrystalParams {
                         describe(value)
                     ));
                 };
-                self.color_mode = ColorMode::ALL
+                let Access::ColorMode(_, field) = p.access else {
+                    unreachable!("{name}: a colour-mode row reaches a colour-mode field")
+                };
+                *field(self) = ColorMode::ALL
                     .into_iter()
                     .find(|m| m.name() == t.trim())
                     .ok_or_else(|| {
@@ -498,93 +612,16 @@ impl CrystalParams {
     /// The value of property `name` as preset text would write it.
     pub fn get(&self, name: &str) -> Option<String> {
         let p = property(name)?;
-        Some(match p.kind {
-            Kind::Float { .. } => format_float(*self.float_ref(name)?),
-            Kind::Int { .. } => match name {
-                "tessellation" => self.tessellation.to_string(),
-                _ => self.seed.to_string(),
-            },
-            Kind::Color => self.color_ref(name)?.to_string(),
-            Kind::Direction => self
-                .light_direction
+        Some(match p.access {
+            Access::Float(field, _) => format_float(*field(self)),
+            Access::Int(field, _) => field(self).to_string(),
+            Access::Color(field, _) => field(self).to_string(),
+            Access::Direction(field, _) => field(self)
                 .iter()
                 .map(|v| format_float(*v))
                 .collect::<Vec<_>>()
                 .join(","),
-            Kind::ColorMode => self.color_mode.name().to_string(),
-        })
-    }
-
-    /// The properties as a TOML preset (every key, in table order).
-    pub fn to_toml(&self, description: &str) -> String {
-        let mut out = format!("description = {}\n", toml_string(description));
-        for p in PROPERTIES {
-            let v = self.get(p.name).expect("every property has a value");
-            let line = match p.kind {
-                Kind::Color | Kind::ColorMode => toml_string(&v),
-                Kind::Direction => format!("[{}]", v.replace(',', ", ")),
-                _ => v,
-            };
-            out.push_str(&format!("{} = {}\n", p.name, line));
-        }
-        out
-    }
-
-    fn float_ref(&self, name: &str) -> Option<&f32> {
-        Some(match name {
-            "cell_density" => &self.cell_density,
-            "displacement" => &self.displacement,
-            "color_blend" => &self.color_blend,
-            "specular_power" => &self.specular_power,
-            "translucency" => &self.translucency,
-            "transparency" => &self.transparency,
-            "camera_distance" => &self.camera_distance,
-            "camera_yaw" => &self.camera_yaw,
-            "camera_pitch" => &self.camera_pitch,
-            "fov" => &self.fov,
-            _ => return None,
-        })
-    }
-
-    fn float_mut(&mut self, name: &str) -> Option<&mut f32> {
-        Some(match name {
-            "cell_density" => &mut self.cell_density,
-            "displacement" => &mut self.displacement,
-            "color_blend" => &mut self.color_blend,
-            "specular_power" => &mut self.specular_power,
-            "translucency" => &mut self.translucency,
-            "transparency" => &mut self.transparency,
-            "camera_distance" => &mut self.camera_distance,
-            "camera_yaw" => &mut self.camera_yaw,
-            "camera_pitch" => &mut self.camera_pitch,
-            "fov" => &mut self.fov,
-            _ => return None,
-        })
-    }
-
-    fn color_ref(&self, name: &str) -> Option<&Srgb8> {
-        Some(match name {
-            "main_color" => &self.main_color,
-            "base_color" => &self.base_color,
-            "specular_color" => &self.specular_color,
-            "light_color" => &self.light_color,
-            "ambient_color" => &self.ambient_color,
-            "background_top" => &self.background_top,
-            "background_bottom" => &self.background_bottom,
-            _ => return None,
-        })
-    }
-
-    fn color_mut(&mut self, name: &str) -> Option<&mut Srgb8> {
-        Some(match name {
-            "main_color" => &mut self.main_color,
-            "base_color" => &mut self.base_color,
-            "specular_color" => &mut self.specular_color,
-            "light_color" => &mut self.light_color,
-            "ambient_color" => &mut self.ambient_color,
-            "background_top" => &mut self.background_top,
-            "background_bottom" => &mut self.background_bottom,
-            _ => return None,
+            Access::ColorMode(field, _) => field(self).name().to_string(),
         })
     }
 }
@@ -607,112 +644,6 @@ fn format_float(v: f32) -> String {
     }
 }
 
-fn toml_string(s: &str) -> String {
-    toml::Value::String(s.to_string()).to_string()
-}
-
-/// A parsed preset: its description and the properties it sets, applied over the defaults.
-#[derive(Debug, Clone)]
-pub struct Preset {
-    /// One line for `vkcrystal presets`.
-    pub description: String,
-    /// The properties (defaults where the file is silent).
-    pub params: CrystalParams,
-}
-
-/// Parses preset TOML over `base`. `origin` names the file in messages.
-pub fn parse_preset(text: &str, origin: &str, base: &CrystalParams) -> Result<Preset, ParamError> {
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
-        ParamError::new(
-            origin,
-            format!(
-                "malformed TOML at line {line}, column {col}: {}",
-                e.message()
-            ),
-        )
-    })?;
-    let mut params = base.clone();
-    let mut description = String::new();
-    for (key, value) in &table {
-        if key == "description" {
-            match value {
-                toml::Value::String(s) => description = s.clone(),
-                _ => {
-                    return Err(ParamError::new(
-                        origin,
-                        "description must be a string".into(),
-                    ))
-                }
-            }
-            continue;
-        }
-        let line = find_key_line(text, key);
-        let err = |m: String| {
-            ParamError::new(
-                origin,
-                match line {
-                    Some(l) => format!("line {l}: {m}"),
-                    None => m,
-                },
-            )
-        };
-        let v = match value {
-            toml::Value::Float(f) => Value::Number(*f),
-            toml::Value::Integer(i) => Value::Integer(*i),
-            toml::Value::String(s) => Value::Text(s.clone()),
-            toml::Value::Array(items) => {
-                let mut nums = Vec::new();
-                for item in items {
-                    match item {
-                        toml::Value::Float(f) => nums.push(*f),
-                        toml::Value::Integer(i) => nums.push(*i as f64),
-                        _ => return Err(err(format!("{key}: list items must be numbers"))),
-                    }
-                }
-                Value::List(nums)
-            }
-            other => {
-                return Err(err(format!(
-                    "{key}: unsupported value of type {}",
-                    other.type_str()
-                )))
-            }
-        };
-        params.apply(key, &v).map_err(err)?;
-    }
-    Ok(Preset {
-        description,
-        params,
-    })
-}
-
-/// Reads and parses a preset file over `base`.
-pub fn load_preset_file(path: &Path, base: &CrystalParams) -> Result<Preset, ParamError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ParamError::new(&origin, format!("cannot read preset file: {e}")))?;
-    parse_preset(&text, &origin, base)
-}
-
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
-    (line, col)
-}
-
-fn find_key_line(text: &str, key: &str) -> Option<usize> {
-    text.lines()
-        .position(|l| {
-            let t = l.trim_start();
-            t.strip_prefix(key)
-                .map(|rest| rest.trim_start().starts_with('='))
-                .unwrap_or(false)
-        })
-        .map(|i| i + 1)
-}
-
 impl fmt::Display for CrystalParams {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for p in PROPERTIES {
@@ -727,38 +658,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn edit_distance() {
+        assert_eq!(levenshtein("", "abc"), 3);
+        assert_eq!(levenshtein("kitten", "sitting"), 3);
+        assert_eq!(levenshtein("displacment", "displacement"), 1);
+        assert_eq!(levenshtein("same", "same"), 0);
+    }
+
+    #[test]
     fn every_property_round_trips_through_text() {
         let params = CrystalParams::default();
         for p in PROPERTIES {
             let text = params.get(p.name).expect("value");
-            let mut other = crate::presets::builtin("cells").unwrap().params;
+            let mut other = CrystalParams {
+                seed: 7,
+                main_color: Srgb8::new(1, 2, 3),
+                ..CrystalParams::SEED
+            };
             other.apply(p.name, &Value::Text(text.clone())).unwrap();
             assert_eq!(other.get(p.name).unwrap(), text, "{}", p.name);
-        }
-    }
-
-    #[test]
-    fn to_toml_parses_back_to_the_same_params() {
-        let params = crate::presets::builtin("ice").unwrap().params;
-        let text = params.to_toml("round trip");
-        let back = parse_preset(&text, "round trip", &CrystalParams::default()).unwrap();
-        assert_eq!(back.params, params);
-        assert_eq!(back.description, "round trip");
-    }
-
-    #[test]
-    fn seed_preset_sets_every_property() {
-        let table: toml::Table = crate::presets::BUILTIN[0].1.parse().unwrap();
-        for p in PROPERTIES {
-            assert!(table.contains_key(p.name), "seed.toml lacks {}", p.name);
-        }
-    }
-
-    #[test]
-    fn every_builtin_preset_parses() {
-        for (name, _) in crate::presets::BUILTIN {
-            let preset = crate::presets::builtin(name).unwrap();
-            assert!(!preset.description.is_empty(), "{name} has no description");
         }
     }
 

@@ -21,7 +21,7 @@ pub struct OrbitCamera {
 
 impl OrbitCamera {
     /// The camera of a set of properties.
-    pub fn from_params(p: &crate::params::CrystalParams) -> Self {
+    pub fn from_params(p: &crate::core::params::CrystalParams) -> Self {
         Self {
             distance: p.camera_distance,
             yaw: p.camera_yaw,

@@ -1,11 +1,11 @@
 //! `vkcrystal bench --sweep`: frame time against tessellation level and resolution, and the
 //! triangle count against camera distance, written as a CSV and a PNG plot.
 
-use crate::bench::{median, Variant, WARMUP_FRAMES};
-use crate::crystal::Shading;
+use crate::core::params::{CrystalParams, Value};
+use crate::core::renderer::Shading;
 use crate::error::Error;
-use crate::headless::RenderOptions;
-use crate::params::{CrystalParams, Value};
+use crate::host::headless::RenderOptions;
+use crate::tools::bench::{median, Variant, WARMUP_FRAMES};
 use crate::vk::Device;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;

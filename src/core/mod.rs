@@ -1,0 +1,20 @@
+//! The core: what an embedding program needs and nothing more.
+//!
+//! - [`params`]: the one table of properties and ranges, and [`params::CrystalParams`];
+//! - [`presets`] (feature `presets`): TOML preset files and the built-in presets;
+//! - [`push`]: the 128-byte push block, mirrored once from `shaders/include/push_constants.glsl`;
+//! - [`camera`]: the orbit camera and the host's own camera and model transform;
+//! - [`color`], [`noise`]: CPU mirrors of `shaders/include/color.glsl` and `voronoi.glsl`;
+//! - [`geometry`]: the icosahedron patches and the CPU icosphere;
+//! - [`renderer`]: [`renderer::CrystalRenderer`], the pipelines and the recording of one crystal
+//!   into a command buffer the host owns.
+
+pub mod camera;
+pub mod color;
+pub mod geometry;
+pub mod noise;
+pub mod params;
+#[cfg(feature = "presets")]
+pub mod presets;
+pub mod push;
+pub mod renderer;

@@ -1,0 +1,11 @@
+//! Programs that own a device and draw the crystal through the core: the headless renderer
+//! (offscreen target, readback, images; feature `headless`) and the viewer (window,
+//! swapchain, property panel; feature `viewer`). Both start from [`target`], the attachments
+//! and rendering scope they share.
+
+#[cfg(feature = "headless")]
+pub mod headless;
+#[cfg(any(feature = "headless", feature = "viewer"))]
+pub(crate) mod target;
+#[cfg(feature = "viewer")]
+pub mod viewer;
