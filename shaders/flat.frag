@@ -2,7 +2,7 @@
 // The benchmark's baseline: the crystal's geometry and pipeline state with a flat colour.
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
-layout(location = 0) out vec4 out_color;
+#include "output.glsl"
 void main() {
     // `keep` is 0 (every input read is >= 0 or finite); it consumes the varyings the default
     // crystal stage consumes in the same colour mode, so the vertex work is the crystal's own.
@@ -11,5 +11,5 @@ void main() {
                   + sum_abs(v_light_dir),
               0.0)
         + (COLOR_MODE == COLOR_MODE_NOISE ? min(sum_abs(v_base_color), 0.0) : 0.0);
-    out_color = vec4(v_albedo, 0.8 + keep);
+    write_output(vec4(v_albedo, 0.8 + keep));
 }

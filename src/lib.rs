@@ -25,9 +25,14 @@ pub mod host;
 pub mod tools;
 pub mod vk;
 
+pub use crate::core::camera::{Camera, Transform};
+pub use crate::core::options::{
+    Allocator, DeviceFeatures, Geometry, HostDevice, OutputEncoding, Quality, RenderMode,
+    RendererOptions, TargetFormat,
+};
 pub use crate::core::params::{ColorMode, CrystalParams, ParamError};
 pub use crate::core::push::{PushConstants, View};
-pub use crate::core::renderer::{CrystalRenderer, Frame, Geometry, Quality, TargetFormat};
+pub use crate::core::renderer::{CrystalRenderer, Frame};
 pub use ash;
 pub use error::Error;
 

@@ -122,6 +122,7 @@ fn fragment_specialisation_ids_match_rust() {
     let rust = BTreeMap::from([
         ("VIEW".to_string(), spec_id::VIEW),
         ("COLOR_MODE".to_string(), spec_id::COLOR_MODE),
+        ("OUTPUT_ENCODING".to_string(), spec_id::OUTPUT_ENCODING),
     ]);
     for (stage, spirv) in [
         ("crystal.frag", vkcrystal::spirv::CRYSTAL_FRAG),
@@ -141,9 +142,20 @@ fn fragment_specialisation_ids_match_rust() {
         Some(&spec_id::COLOR_MODE),
         "{tesc:?}"
     );
-    // The flat baseline uses COLOR_MODE only (the compiler drops the unused VIEW).
+    // The flat baseline uses COLOR_MODE and OUTPUT_ENCODING (the compiler drops the unused
+    // VIEW); the sky's fragment stage only OUTPUT_ENCODING.
     let flat = spec_constants(vkcrystal::spirv::FLAT_FRAG);
     assert_eq!(flat.get("COLOR_MODE"), Some(&spec_id::COLOR_MODE));
+    assert_eq!(
+        flat.get("OUTPUT_ENCODING"),
+        Some(&spec_id::OUTPUT_ENCODING)
+    );
+    let sky = spec_constants(vkcrystal::spirv::BACKGROUND_FRAG);
+    assert_eq!(
+        sky,
+        BTreeMap::from([("OUTPUT_ENCODING".to_string(), spec_id::OUTPUT_ENCODING)]),
+        "background.frag"
+    );
     for (name, id) in &flat {
         assert_eq!(rust.get(name), Some(id), "flat.frag {name}");
     }
@@ -174,5 +186,12 @@ fn shader_enums_match_rust() {
     for mode in ColorMode::ALL {
         let name = format!("COLOR_MODE_{}", mode.name().to_uppercase());
         assert_eq!(define(&name), mode.index(), "{name}");
+    }
+    use vkcrystal::OutputEncoding;
+    for (encoding, name) in [
+        (OutputEncoding::Linear, "OUTPUT_LINEAR"),
+        (OutputEncoding::Srgb, "OUTPUT_SRGB"),
+    ] {
+        assert_eq!(define(name), encoding as u32, "{name}");
     }
 }

@@ -13,9 +13,10 @@
 #include "voronoi.glsl"
 #include "color.glsl"
 #include "lighting.glsl"
-layout(location = 0) out vec4 out_color;
+#include "output.glsl"
 
-void main() {
+// The fragment's colour in linear light (premultiplied by nothing; alpha separate).
+vec4 crystal_color() {
     vec3 sphere_point = normalize(v_sphere);
     vec3 x = sphere_point * pc.cell_density;
 
@@ -23,8 +24,7 @@ void main() {
         // Figure 2a: grey = F1 (brighter = farther from a site). Written so that the stored
         // sRGB byte is round(255 * F1).
         float f1 = voronoi_nearest(x, pc.seed).f1;
-        out_color = vec4(srgb_to_linear(vec3(clamp(f1, 0.0, 1.0))), 1.0);
-        return;
+        return vec4(srgb_to_linear(vec3(clamp(f1, 0.0, 1.0))), 1.0);
     }
 
 #if EXACT_NOISE
@@ -61,12 +61,10 @@ void main() {
     }
 
     if (VIEW == VIEW_NORMALS) {
-        out_color = vec4(srgb_to_linear(N * 0.5 + 0.5), 1.0);
-        return;
+        return vec4(srgb_to_linear(N * 0.5 + 0.5), 1.0);
     }
     if (VIEW == VIEW_WIREFRAME) {
-        out_color = vec4(v_albedo, 1.0);
-        return;
+        return vec4(v_albedo, 1.0);
     }
 
     vec2 blend_transparency = unpackUnorm2x16(pc.blend_transparency);
@@ -99,5 +97,9 @@ void main() {
 
     vec3 rgb = shade_crystal(m, l, N, V);
     float alpha = clamp(1.0 - edge * transparency, 0.0, 1.0);
-    out_color = vec4(rgb, alpha);
+    return vec4(rgb, alpha);
+}
+
+void main() {
+    write_output(crystal_color());
 }

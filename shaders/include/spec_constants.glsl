@@ -1,7 +1,7 @@
 // The fragment stages' specialisation constants: a pipeline is made per (view, colour mode) in
 // use, and the driver drops the code of the others. On lavapipe that matters: its SIMD
 // fragment code runs both sides of every branch, uniform or not. Mirrored by
-// `crystal::spec_id` in Rust; a test checks the IDs in the SPIR-V and these values.
+// `core::renderer::spec_id` in Rust; a test checks the IDs in the SPIR-V and these values.
 #ifndef SPEC_CONSTANTS_GLSL
 #define SPEC_CONSTANTS_GLSL
 
@@ -15,5 +15,12 @@ layout(constant_id = 0) const uint VIEW = VIEW_SHADED;
 #define COLOR_MODE_NOISE 1u
 #define COLOR_MODE_CELLS 2u
 layout(constant_id = 1) const uint COLOR_MODE = COLOR_MODE_BLEND;
+
+// How the colour attachment stores what a fragment stage computes in linear light:
+// LINEAR for _SRGB formats (the hardware encodes) and float formats (HDR, unclamped),
+// SRGB for UNORM formats (the stage encodes, see output.glsl).
+#define OUTPUT_LINEAR 0u
+#define OUTPUT_SRGB 1u
+layout(constant_id = 3) const uint OUTPUT_ENCODING = OUTPUT_LINEAR;
 
 #endif

@@ -1,10 +1,12 @@
-//! The orbit camera: from distance, yaw, pitch and field of view to Vulkan's clip space.
+//! How the crystal is seen: the orbit camera of the properties, or the host's own camera and
+//! a model transform that places the crystal in the host's world.
 //!
+//! The orbit camera goes from distance, yaw, pitch and field of view to Vulkan's clip space.
 //! At yaw 0 and pitch 0 the camera sits on +Z looking at the origin, +X is image right and +Y
 //! image up. Positive yaw moves the camera towards +X; positive pitch raises it. Clip space is
 //! Vulkan's: y points down the image, depth runs 0 (near) to 1 (far).
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Quat, Vec3};
 
 /// An orbit camera around the crystal at the origin.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +46,12 @@ impl OrbitCamera {
     /// World-to-clip matrix for an image of `aspect` = width / height. `radius` bounds the
     /// crystal, which sets the near and far planes tightly around it.
     pub fn view_proj(&self, aspect: f32, radius: f32) -> Mat4 {
+        self.view_proj_depth(aspect, radius, false)
+    }
+
+    /// As [`OrbitCamera::view_proj`]; with `reverse_z` depth runs 1 (near) to 0 (far), for a
+    /// `GREATER`-style depth test.
+    pub fn view_proj_depth(&self, aspect: f32, radius: f32, reverse_z: bool) -> Mat4 {
         let eye = self.position();
         let view = Mat4::look_at_rh(eye, Vec3::ZERO, Vec3::Y);
         let near = (self.distance - radius).max(0.01 * self.distance).max(1e-3);
@@ -51,7 +59,122 @@ impl OrbitCamera {
         let mut proj = Mat4::perspective_rh(self.fov.to_radians(), aspect, near, far);
         // Vulkan's framebuffer y points down.
         proj.y_axis.y = -proj.y_axis.y;
+        if reverse_z {
+            proj = REVERSE_Z * proj;
+        }
         proj * view
+    }
+}
+
+/// Clip space z' = w - z: depth d becomes 1 - d.
+const REVERSE_Z: Mat4 = Mat4::from_cols_array(&[
+    1.0, 0.0, 0.0, 0.0, //
+    0.0, 1.0, 0.0, 0.0, //
+    0.0, 0.0, -1.0, 0.0, //
+    0.0, 0.0, 1.0, 1.0,
+]);
+
+/// Where the crystal stands in the host's world: the unit sphere at the origin is scaled,
+/// rotated, then moved. The scale is uniform, so the lighting keeps its angles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// Position of the crystal's centre.
+    pub translation: Vec3,
+    /// Orientation.
+    pub rotation: Quat,
+    /// Radius of the undisplaced sphere (must be positive).
+    pub scale: f32,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Transform {
+    /// The crystal at the origin, unrotated, radius 1.
+    pub const IDENTITY: Transform = Transform {
+        translation: Vec3::ZERO,
+        rotation: Quat::IDENTITY,
+        scale: 1.0,
+    };
+
+    /// Object to world.
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.translation)
+    }
+}
+
+/// How a frame sees the crystal.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Camera {
+    /// The orbit camera of the properties (`camera_distance`, `camera_yaw`, `camera_pitch`,
+    /// `fov`), around the crystal at the origin; the aspect ratio is the viewport's.
+    #[default]
+    Orbit,
+    /// The host's camera, and the crystal placed in its world. The light direction of the
+    /// properties is then in world space.
+    Host {
+        /// World to view.
+        view: Mat4,
+        /// View to Vulkan clip space: y pointing down the image, depth 0..1 (or reversed,
+        /// matching the renderer's depth compare).
+        projection: Mat4,
+        /// Object to world.
+        model: Transform,
+    },
+}
+
+/// What the shaders need of a camera, all in the crystal's object space (the unit sphere at
+/// the origin, where the noise lives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Object to clip space.
+    pub object_to_clip: Mat4,
+    /// The eye, in object space.
+    pub eye: Vec3,
+    /// Towards the light, in object space (unit length).
+    pub light: Vec3,
+}
+
+impl Placement {
+    /// The placement of `camera` for `params` and a viewport of `aspect` = width / height;
+    /// `reverse_z` flips the orbit camera's depth (a host's projection is used as given).
+    pub fn of(
+        camera: &Camera,
+        params: &crate::core::params::CrystalParams,
+        aspect: f32,
+        reverse_z: bool,
+    ) -> Self {
+        let light = Vec3::from(params.light_direction).normalize();
+        match camera {
+            Camera::Orbit => {
+                let orbit = OrbitCamera::from_params(params);
+                Self {
+                    object_to_clip: orbit.view_proj_depth(
+                        aspect,
+                        crate::core::push::crystal_radius(params),
+                        reverse_z,
+                    ),
+                    eye: orbit.position(),
+                    light,
+                }
+            }
+            Camera::Host {
+                view,
+                projection,
+                model,
+            } => {
+                let to_object = model.matrix().inverse();
+                let eye_world = view.inverse().transform_point3(Vec3::ZERO);
+                Self {
+                    object_to_clip: *projection * *view * model.matrix(),
+                    eye: to_object.transform_point3(eye_world),
+                    light: (model.rotation.inverse() * light).normalize(),
+                }
+            }
+        }
     }
 }
 
@@ -81,5 +204,55 @@ mod tests {
         assert!(z > 0.0 && z < 1.0);
         let yawed = OrbitCamera { yaw: 90.0, ..cam };
         assert!((yawed.position() - Vec3::new(4.0, 0.0, 0.0)).length() < 1e-5);
+        // Reversed depth: the same point at 1 - z.
+        let r = cam.view_proj_depth(1.0, 2.0, true) * Vec3::ZERO.extend(1.0);
+        assert!((r.z / r.w - (1.0 - z)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_host_camera_equal_to_the_orbit_camera_places_the_crystal_the_same() {
+        let params = crate::core::params::CrystalParams {
+            camera_yaw: 30.0,
+            camera_pitch: 20.0,
+            ..Default::default()
+        };
+        let orbit = OrbitCamera::from_params(&params);
+        let aspect = 1.5;
+        let view = Mat4::look_at_rh(orbit.position(), Vec3::ZERO, Vec3::Y);
+        let projection = orbit.view_proj(aspect, 1.6) * view.inverse();
+        let a = Placement::of(&Camera::Orbit, &params, aspect, false);
+        let host = Camera::Host {
+            view,
+            projection,
+            model: Transform::IDENTITY,
+        };
+        let b = Placement::of(&host, &params, aspect, false);
+        assert!(a.object_to_clip.abs_diff_eq(b.object_to_clip, 1e-4));
+        assert!(a.eye.abs_diff_eq(b.eye, 1e-4));
+        assert!(a.light.abs_diff_eq(b.light, 1e-6));
+    }
+
+    #[test]
+    fn the_model_transform_moves_eye_and_light_into_object_space() {
+        let params = crate::core::params::CrystalParams {
+            light_direction: [1.0, 0.0, 0.0],
+            ..Default::default()
+        };
+        let model = Transform {
+            translation: Vec3::new(10.0, 0.0, 0.0),
+            rotation: Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+            scale: 2.0,
+        };
+        // Eye 4 units in front of the crystal along world +x.
+        let view = Mat4::look_at_rh(Vec3::new(14.0, 0.0, 0.0), model.translation, Vec3::Y);
+        let host = Camera::Host {
+            view,
+            projection: Mat4::perspective_rh(0.7, 1.0, 0.1, 100.0),
+            model,
+        };
+        let p = Placement::of(&host, &params, 1.0, false);
+        // World +x is object +z after undoing a quarter turn about y; 4 units are 2 radii.
+        assert!(p.eye.abs_diff_eq(Vec3::new(0.0, 0.0, 2.0), 1e-4), "{}", p.eye);
+        assert!(p.light.abs_diff_eq(Vec3::Z, 1e-5), "{}", p.light);
     }
 }

@@ -13,6 +13,7 @@ pub mod camera;
 pub mod color;
 pub mod geometry;
 pub mod noise;
+pub mod options;
 pub mod params;
 #[cfg(feature = "presets")]
 pub mod presets;

@@ -2,7 +2,7 @@
 //! `shaders/include/background_push.glsl`. A test checks these offsets against the compiled
 //! SPIR-V.
 
-use crate::core::camera::OrbitCamera;
+use crate::core::camera::{OrbitCamera, Placement};
 use crate::core::params::CrystalParams;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
@@ -112,8 +112,25 @@ impl PushConstants {
         guard: f32,
     ) -> Self {
         let aspect = viewport.0 as f32 / viewport.1.max(1) as f32;
+        let placement = Placement {
+            object_to_clip: camera.view_proj(aspect, crystal_radius(params)),
+            eye: camera.position(),
+            light: Vec3::from(params.light_direction).normalize(),
+        };
+        Self::placed(params, &placement, viewport, view, guard)
+    }
+
+    /// Packs properties, a [`Placement`] and the view for a render area of `viewport`
+    /// pixels drawn through a viewport `guard` times larger.
+    pub fn placed(
+        params: &CrystalParams,
+        placement: &Placement,
+        viewport: (u32, u32),
+        view: View,
+        guard: f32,
+    ) -> Self {
         let view_proj = glam::Mat4::from_scale(glam::Vec3::new(1.0 / guard, 1.0 / guard, 1.0))
-            * camera.view_proj(aspect, crystal_radius(params));
+            * placement.object_to_clip;
         let viewport = (
             (viewport.0 as f32 * guard).round() as u32,
             (viewport.1 as f32 * guard).round() as u32,
@@ -125,10 +142,10 @@ impl PushConstants {
         };
         Self {
             view_proj: view_proj.to_cols_array_2d(),
-            camera_pos: camera.position().to_array(),
+            camera_pos: placement.eye.to_array(),
             cell_density: params.cell_density,
             displacement,
-            light_dir_oct: oct_encode(Vec3::from(params.light_direction).normalize()),
+            light_dir_oct: oct_encode(placement.light),
             seed: params.seed,
             tess_level: params.tessellation,
             main_color: params.main_color.pack(),

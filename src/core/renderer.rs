@@ -1,123 +1,74 @@
-//! The core: the crystal's pipelines and the recording of one crystal into a command buffer.
+//! The core: the crystal's pipelines and the recording of one crystal into a command buffer
+//! the host owns.
 //!
-//! Hosts (the headless renderer, the viewer, another program) own the command buffer, the
-//! attachments and the synchronisation; [`CrystalRenderer::record`] only draws, inside the
-//! host's dynamic rendering scope.
+//! # Design
+//!
+//! - **The host owns everything that runs**: the command buffers, the attachments, the queue,
+//!   the synchronisation. [`CrystalRenderer::cmd_draw`] records draws, state and push
+//!   constants into the host's command buffer, inside the host's rendering scope (dynamic
+//!   rendering or a render pass subpass); it records no barrier, begins no rendering, submits
+//!   nothing and never waits on the device.
+//! - **No mutable GPU state.** Every per-frame value (properties, camera, viewport) travels in
+//!   128 bytes of push constants; the only buffers are the immutable icosahedron patches and
+//!   the mesh path's icosphere of each level prepared. So any number of command buffers can be
+//!   in flight at once, each recorded with other properties.
+//! - **Pipelines are made on demand** by [`CrystalRenderer::prepare`], one per (geometry,
+//!   view, colour mode) a frame uses, and kept. Both transparency passes share one pipeline:
+//!   the cull mode is dynamic state.
+//! - **What can go wrong is found before recording**: `prepare` and `cmd_draw` check the
+//!   frame against the device (tessellation level, wireframe support, viewport size) and return
+//!   an [`Error`] without touching the command buffer.
 
-use crate::core::camera::OrbitCamera;
+use crate::core::camera::{Camera, Placement};
 use crate::core::geometry;
+use crate::core::options::{
+    Allocator, Geometry, HostDevice, RenderMode, RendererOptions, Shading,
+    TargetFormat,
+};
 use crate::core::params::{ColorMode, CrystalParams};
 use crate::core::push::{BackgroundPush, PushConstants, View};
 use crate::error::Error;
 use crate::spirv;
 use crate::vk::{
-    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, Recorder,
-    ShaderModule, VertexInput,
+    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout,
+    PipelineTarget, Recorder, ShaderModule, VertexInput,
 };
 use std::sync::Arc;
 
-/// The attachments the host renders into.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TargetFormat {
-    /// Colour attachment format; an `_SRGB` format gives correct blending in linear light.
-    pub color: vk::Format,
-    /// Depth attachment format.
-    pub depth: vk::Format,
-    /// Samples per pixel.
-    pub samples: vk::SampleCountFlags,
-}
-
-/// How the sphere is subdivided.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Geometry {
-    /// Hardware tessellation of 20 icosahedron patches.
-    #[default]
-    Tessellated,
-    /// A CPU-subdivided icosphere displaced in the vertex shader (the original's approach).
-    Mesh,
-}
-
-impl Geometry {
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Geometry::Tessellated => "tessellated",
-            Geometry::Mesh => "mesh",
-        }
-    }
-}
-
-/// Which shaders draw the crystal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Shading {
-    /// The default: screen-space adaptive tessellation, the edge distance in each fragment from
-    /// the vertex's candidate bisector planes.
-    #[default]
-    Crystal,
-    /// The original's approach: every patch at the `tessellation` level (a fixed mesh) and the
-    /// exact noise recomputed in every fragment.
-    Reference,
-    /// The reference's fragment stage on the default's adaptive tessellation: the benchmark's
-    /// measure of what the fragment stage alone gains.
-    ReferenceFragments,
-    /// A flat colour with the default's geometry and pipeline state: the benchmark's baseline.
-    Flat,
-}
-
-impl Shading {
-    /// The name used in object names and the benchmark.
-    pub fn name(self) -> &'static str {
-        match self {
-            Shading::Crystal => "crystal",
-            Shading::Reference => "reference",
-            Shading::ReferenceFragments => "reference fragments",
-            Shading::Flat => "flat",
-        }
-    }
-}
-
-/// How exactly the crystal is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Quality {
-    /// Adaptive tessellation, the edge distance from the vertices' candidate planes.
-    #[default]
-    Default,
-    /// The original's approach: uniform tessellation at the `tessellation` level and the full
-    /// noise in every fragment.
-    Reference,
-}
-
-impl Quality {
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Quality::Default => "default",
-            Quality::Reference => "reference",
-        }
-    }
-
-    /// The fragment shader of this quality.
-    pub fn shading(self) -> Shading {
-        match self {
-            Quality::Default => Shading::Crystal,
-            Quality::Reference => Shading::Reference,
-        }
-    }
-}
-
-/// One frame's input to [`CrystalRenderer::record`].
+/// One frame's input to [`CrystalRenderer::cmd_draw`].
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
     /// The properties.
     pub params: &'a CrystalParams,
-    /// The render area (viewport and scissor).
-    pub extent: vk::Extent2D,
+    /// Where in the target to draw (viewport and scissor), in pixels.
+    pub area: vk::Rect2D,
+    /// The orbit camera of the properties, or the host's camera and model transform.
+    pub camera: Camera,
     /// What to show.
     pub view: View,
     /// Which geometry path.
     pub geometry: Geometry,
-    /// Draw the sky gradient first (false: the host's clear colour stays behind the crystal).
+    /// Draw the sky gradient first, over the whole area (false: what the host drew, or its
+    /// clear colour, stays behind the crystal).
     pub background: bool,
+}
+
+impl<'a> Frame<'a> {
+    /// The shaded crystal of `params` filling `extent` (from its top-left corner), seen by the
+    /// orbit camera, tessellated, over the sky gradient.
+    pub fn new(params: &'a CrystalParams, extent: vk::Extent2D) -> Self {
+        Self {
+            params,
+            area: vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            },
+            camera: Camera::Orbit,
+            view: View::Shaded,
+            geometry: Geometry::Tessellated,
+            background: true,
+        }
+    }
 }
 
 /// The shaders' specialisation constant IDs, mirrored from
@@ -131,6 +82,8 @@ pub mod spec_id {
     /// Tessellation control: 1 adaptive levels and patch culling, 0 every patch at the
     /// highest level (the reference).
     pub const ADAPTIVE: u32 = 2;
+    /// Fragment stages: [`crate::core::options::OutputEncoding`] as u32 (0 linear, 1 sRGB).
+    pub const OUTPUT_ENCODING: u32 = 3;
 }
 
 /// What one set of crystal pipelines is specialised for.
@@ -190,6 +143,7 @@ struct Modules {
     tessellation: Option<[ShaderModule; 3]>,
 }
 
+/// The mesh path's icosphere of one level.
 struct MeshBuffers {
     level: u32,
     vertices: Buffer,
@@ -197,10 +151,15 @@ struct MeshBuffers {
     index_count: u32,
 }
 
-/// The crystal's pipelines and geometry for one target format.
+/// The crystal's pipelines and geometry for one [`RendererOptions`].
+///
+/// Made on a host's device with [`CrystalRenderer::new`]; the headless renderer and the
+/// viewer make theirs on their own device. Dropping it destroys its pipelines and buffers at
+/// once: the host must first have waited for every command buffer it recorded (see
+/// [`CrystalRenderer::cmd_draw`]).
 pub struct CrystalRenderer {
     device: Arc<Device>,
-    format: TargetFormat,
+    options: RendererOptions,
     layout: Arc<PipelineLayout>,
     background_layout: Arc<PipelineLayout>,
     shading: Shading,
@@ -208,7 +167,7 @@ pub struct CrystalRenderer {
     passes: Vec<Passes>,
     background: Pipeline,
     patches: Buffer,
-    mesh_buffers: Option<MeshBuffers>,
+    meshes: Vec<MeshBuffers>,
 }
 
 /// How many times larger than the image the crystal's viewport is (where the device allows).
@@ -219,13 +178,59 @@ pub const GUARD_BAND: f32 = 3.0;
 pub const MESH_MAX_LEVEL: u32 = 64;
 
 impl CrystalRenderer {
-    /// Creates the pipelines for `format`.
-    pub fn new(
+    /// Makes a renderer on the host's device, for the host's attachments and render mode.
+    ///
+    /// It creates its pipeline layouts, shader modules, the background pipeline and one small
+    /// vertex buffer (memory from `allocator`); the crystal's pipelines follow in
+    /// [`CrystalRenderer::prepare`].
+    ///
+    /// # Safety
+    /// - `host.device` is a live device of `host.physical`, a physical device of
+    ///   `host.instance`, created with Vulkan 1.3 (API version and `VkPhysicalDeviceVulkan13Features::dynamicRendering`
+    ///   for [`RenderMode::DynamicRendering`]) and the features `host.features` names;
+    ///   `VK_EXT_debug_utils` is enabled on the instance if `host.debug_utils`.
+    /// - The instance and the device outlive the renderer; a render pass in
+    ///   `options.mode` is live during this call and each `prepare`; a pipeline cache in
+    ///   `host.pipeline_cache` is live and externally synchronised during them.
+    /// - An [`Allocator::Shared`] allocator was made for this device.
+    pub unsafe fn new(
+        host: &HostDevice<'_>,
+        allocator: Allocator,
+        options: &RendererOptions,
+    ) -> Result<Self, Error> {
+        let allocator = match allocator {
+            Allocator::Own => None,
+            Allocator::Shared(a) => Some(a),
+        };
+        // SAFETY: forwarded from the caller's contract.
+        let device = unsafe {
+            Device::of_host(
+                host.instance,
+                host.physical,
+                host.device,
+                allocator,
+                host.features,
+                host.debug_utils,
+                host.pipeline_cache,
+            )?
+        };
+        Self::on_device(&device, options, options.quality.shading())
+    }
+
+    /// Makes a renderer on vkcrystal's own device (the headless host, the viewer, the bench).
+    pub(crate) fn on_device(
         device: &Arc<Device>,
-        format: TargetFormat,
+        options: &RendererOptions,
         shading: Shading,
     ) -> Result<Self, Error> {
         let info = device.info();
+        let format = options.format;
+        if options.mode == RenderMode::DynamicRendering && format.color == vk::Format::UNDEFINED
+        {
+            return Err(Error::Usage(
+                "RendererOptions: the colour format is UNDEFINED".into(),
+            ));
+        }
         let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         if info.tessellation {
             stages |= vk::ShaderStageFlags::TESSELLATION_CONTROL
@@ -269,6 +274,8 @@ impl CrystalRenderer {
 
         let bg_vert = ShaderModule::new(device, "background.vert", spirv::BACKGROUND_VERT)?;
         let bg_frag = ShaderModule::new(device, "background.frag", spirv::BACKGROUND_FRAG)?;
+        let mut constants = [0u32; 4];
+        constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(options);
         let background = Pipeline::graphics(
             device,
             &background_layout,
@@ -278,7 +285,7 @@ impl CrystalRenderer {
                     (vk::ShaderStageFlags::VERTEX, &bg_vert),
                     (vk::ShaderStageFlags::FRAGMENT, &bg_frag),
                 ],
-                constants: &[],
+                constants: &constants,
                 vertex_input: VertexInput::None,
                 topology: vk::PrimitiveTopology::TRIANGLE_LIST,
                 patch_control_points: 0,
@@ -288,10 +295,9 @@ impl CrystalRenderer {
                 polygon_mode: vk::PolygonMode::FILL,
                 depth_test: false,
                 depth_write: false,
+                depth_compare: options.depth_compare,
                 blend: BlendMode::Opaque,
-                samples: format.samples,
-                color_format: format.color,
-                depth_format: format.depth,
+                target: pipeline_target(options),
             },
         )?;
 
@@ -305,7 +311,7 @@ impl CrystalRenderer {
 
         Ok(Self {
             device: device.clone(),
-            format,
+            options: *options,
             layout,
             background_layout,
             shading,
@@ -313,7 +319,7 @@ impl CrystalRenderer {
             passes: Vec::new(),
             background,
             patches,
-            mesh_buffers: None,
+            meshes: Vec::new(),
         })
     }
 
@@ -338,10 +344,11 @@ impl CrystalRenderer {
             Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
             Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
         };
-        let mut constants = [0u32; 3];
+        let mut constants = [0u32; 4];
         constants[spec_id::VIEW as usize] = key.view as u32;
         constants[spec_id::COLOR_MODE as usize] = key.color_mode;
         constants[spec_id::ADAPTIVE as usize] = u32::from(self.shading != Shading::Reference);
+        constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(&self.options);
         let base = GraphicsPipelineDesc {
             name: "",
             stages: &stage_list,
@@ -357,11 +364,10 @@ impl CrystalRenderer {
             front_face: vk::FrontFace::COUNTER_CLOCKWISE,
             polygon_mode: vk::PolygonMode::FILL,
             depth_test: true,
-            depth_write: true,
+            depth_write: self.options.depth_write,
+            depth_compare: self.options.depth_compare,
             blend: BlendMode::AlphaOver,
-            samples: self.format.samples,
-            color_format: self.format.color,
-            depth_format: self.format.depth,
+            target: pipeline_target(&self.options),
         };
         let label = self.shading.name();
         let name = |what: &str| {
@@ -404,9 +410,19 @@ impl CrystalRenderer {
         })
     }
 
+    /// What the renderer was made for.
+    pub fn options(&self) -> &RendererOptions {
+        &self.options
+    }
+
     /// The target format the pipelines were made for.
     pub fn format(&self) -> TargetFormat {
-        self.format
+        self.options.format
+    }
+
+    /// What the device offers (as far as vkcrystal uses it).
+    pub fn device_info(&self) -> &crate::vk::DeviceInfo {
+        self.device.info()
     }
 
     /// The highest tessellation level `geometry` allows on this device.
@@ -421,7 +437,7 @@ impl CrystalRenderer {
     }
 
     /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
-    /// view.
+    /// view, area.
     pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
         if frame.geometry == Geometry::Tessellated && self.modules.tessellation.is_none() {
             return Err(Error::Unsupported(
@@ -442,14 +458,41 @@ impl CrystalRenderer {
                     .into(),
             ));
         }
+        let info = self.device.info();
+        let a = frame.area;
+        let (w, h) = (a.extent.width, a.extent.height);
+        if w == 0 || h == 0 || w > info.max_viewport[0] || h > info.max_viewport[1] {
+            return Err(Error::Input(format!(
+                "the frame's area {w}x{h} must be 1 to {}x{} pixels (maxViewportDimensions)",
+                info.max_viewport[0], info.max_viewport[1]
+            )));
+        }
+        if a.offset.x < 0
+            || a.offset.y < 0
+            || (a.offset.x as i64 + w as i64) > i32::MAX as i64
+            || (a.offset.y as i64 + h as i64) > i32::MAX as i64
+        {
+            return Err(Error::Input(format!(
+                "the frame's area at ({}, {}) must start at non-negative pixels and fit i32",
+                a.offset.x, a.offset.y
+            )));
+        }
+        if let Camera::Host { model, .. } = &frame.camera {
+            if !(model.scale.is_finite() && model.scale > 0.0) {
+                return Err(Error::Input(format!(
+                    "the model transform's scale must be a positive number, got {}",
+                    model.scale
+                )));
+            }
+        }
         Ok(())
     }
 
     /// Makes the pipelines the frame's geometry, view and colour mode need, the first time they
-    /// are needed (a pipeline per combination in use: see `crystal_fragment.glsl`), and builds
-    /// the mesh path's buffers for the frame's level if they are missing or stale. Call outside
-    /// recording, when no submitted frame uses the old buffers (it waits for the device when it
-    /// must replace them).
+    /// are needed (a pipeline per combination in use: see `crystal_fragment.glsl`), and for the
+    /// mesh path the icosphere of the frame's level. Call it outside recording; it records
+    /// nothing and waits for nothing: what frames in flight use is never replaced (see
+    /// [`CrystalRenderer::release_unused_meshes`]).
     pub fn prepare(&mut self, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
         let key = PassKey::of(frame, self.shading);
@@ -461,11 +504,8 @@ impl CrystalRenderer {
             return Ok(());
         }
         let level = frame.params.tessellation;
-        if self.mesh_buffers.as_ref().map(|m| m.level) == Some(level) {
+        if self.meshes.iter().any(|m| m.level == level) {
             return Ok(());
-        }
-        if self.mesh_buffers.is_some() {
-            self.device.wait_idle()?;
         }
         let mesh = geometry::icosphere(level);
         let vertices = Buffer::with_data(
@@ -480,7 +520,7 @@ impl CrystalRenderer {
             vk::BufferUsageFlags::INDEX_BUFFER,
             bytemuck::cast_slice(&mesh.indices),
         )?;
-        self.mesh_buffers = Some(MeshBuffers {
+        self.meshes.push(MeshBuffers {
             level,
             vertices,
             indices,
@@ -489,44 +529,106 @@ impl CrystalRenderer {
         Ok(())
     }
 
-    /// Records the frame into `rec`, inside the host's dynamic rendering scope whose
-    /// attachments match [`CrystalRenderer::format`]. Call [`CrystalRenderer::prepare`] first.
-    pub fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
-        self.check(frame)?;
-        let camera = OrbitCamera::from_params(frame.params);
-        // A guard band keeps triangles that cross the image's edges out of the clipper.
+    /// Frees the mesh path's icosphere of every level but `keep` (a level the mesh path
+    /// draws at keeps its buffers until then, so that frames in flight stay valid).
+    ///
+    /// # Safety
+    /// No command buffer that recorded this renderer drawing the mesh path at another level is
+    /// pending execution.
+    pub unsafe fn release_unused_meshes(&mut self, keep: Option<u32>) {
+        self.meshes.retain(|m| Some(m.level) == keep);
+    }
+
+    /// The guard band factor for `area`: as close to [`GUARD_BAND`] as the device's viewport
+    /// limits allow around it, at least 1.
+    fn guard_band(&self, area: vk::Rect2D) -> f32 {
         let info = self.device.info();
-        let fits = |size: u32, max: u32, bound: f32| {
+        let [lo, hi] = info.viewport_bounds;
+        let fits = |offset: i32, size: u32, max: u32| {
             let g = GUARD_BAND.min(max as f32 / size.max(1) as f32);
             let half = (g - 1.0) * size as f32 * 0.5;
-            if -half >= bound {
+            let start = offset as f32 - half;
+            if start >= lo && start + g * size as f32 <= hi {
                 g
             } else {
                 1.0
             }
         };
-        let guard = fits(
-            frame.extent.width,
-            info.max_viewport[0],
-            info.viewport_bounds[0],
-        )
-        .min(fits(
-            frame.extent.height,
-            info.max_viewport[1],
-            info.viewport_bounds[0],
-        ))
-        .max(1.0);
-        let push = PushConstants::with_guard_band(
-            frame.params,
-            &camera,
-            (frame.extent.width, frame.extent.height),
-            frame.view,
-            guard,
-        );
-        rec.set_viewport_scissor(frame.extent);
+        fits(area.offset.x, area.extent.width, info.max_viewport[0])
+            .min(fits(area.offset.y, area.extent.height, info.max_viewport[1]))
+            .max(1.0)
+    }
 
+    /// The push constants the frame's crystal is drawn with.
+    pub fn push_constants(&self, frame: &Frame<'_>) -> PushConstants {
+        let (w, h) = (frame.area.extent.width, frame.area.extent.height);
+        let aspect = w as f32 / h.max(1) as f32;
+        let placement = Placement::of(
+            &frame.camera,
+            frame.params,
+            aspect,
+            self.options.reverse_z(),
+        );
+        PushConstants::placed(
+            frame.params,
+            &placement,
+            (w, h),
+            frame.view,
+            self.guard_band(frame.area),
+        )
+    }
+
+    /// Records the frame into `cmd`: viewport, scissor, cull mode, pipelines, push constants
+    /// and draws (the sky gradient first if `frame.background`, then the crystal's back faces
+    /// and front faces), inside the host's rendering scope. It leaves the viewport and
+    /// scissor set to `frame.area` and the last pipeline bound. Nothing is recorded when it
+    /// returns an error (call [`CrystalRenderer::prepare`] for the frame first).
+    ///
+    /// # Safety
+    /// - `cmd` is a command buffer of the renderer's device in the recording state, inside a
+    ///   dynamic rendering scope (or the render pass subpass) whose attachments match
+    ///   [`CrystalRenderer::options`], and `frame.area` lies within its render area.
+    /// - The renderer outlives the execution of `cmd` (do not drop it, or call
+    ///   [`CrystalRenderer::release_unused_meshes`], until the host has waited for it).
+    /// - `cmd` is not used from another thread during the call.
+    pub unsafe fn cmd_draw(&self, cmd: vk::CommandBuffer, frame: &Frame<'_>) -> Result<(), Error> {
+        // SAFETY: forwarded from the caller's contract.
+        let mut rec = unsafe { Recorder::from_raw(&self.device, cmd) };
+        self.record(&mut rec, frame)
+    }
+
+    /// Records the frame through a recorder of vkcrystal's own hosts (see
+    /// [`CrystalRenderer::cmd_draw`]).
+    pub(crate) fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
+        self.check(frame)?;
+        let key = PassKey::of(frame, self.shading);
+        let Some(passes) = self.passes.iter().find(|p| p.key == key) else {
+            return Err(Error::Usage(
+                "CrystalRenderer::prepare was not called for this frame's geometry, view and \
+                 colour mode"
+                    .into(),
+            ));
+        };
+        let mesh = match frame.geometry {
+            Geometry::Tessellated => None,
+            Geometry::Mesh => {
+                let level = frame.params.tessellation;
+                let Some(mesh) = self.meshes.iter().find(|m| m.level == level) else {
+                    return Err(Error::Usage(format!(
+                        "CrystalRenderer::prepare was not called for the mesh path at level \
+                         {level}"
+                    )));
+                };
+                Some(mesh)
+            }
+        };
+        let push = self.push_constants(frame);
+        let guard = self.guard_band(frame.area);
+
+        rec.begin_label("vkcrystal");
         if frame.background {
             rec.begin_label("background");
+            rec.set_viewport_scissor(frame.area);
             rec.bind_pipeline(&self.background);
             rec.push_constants(
                 &self.background_layout,
@@ -536,36 +638,19 @@ impl CrystalRenderer {
             rec.end_label();
         }
 
-        rec.set_guard_band_viewport(frame.extent, guard);
-        let key = PassKey::of(frame, self.shading);
-        let Some(passes) = self.passes.iter().find(|p| p.key == key) else {
-            return Err(Error::Usage(
-                "CrystalRenderer::prepare was not called for this frame's geometry, view and \
-                 colour mode"
-                    .into(),
-            ));
-        };
+        // A guard band keeps triangles that cross the area's edges out of the clipper.
+        rec.set_guard_band_viewport(frame.area, guard);
         rec.bind_pipeline(&passes.pipeline);
         rec.push_constants(&self.layout, push.bytes());
         for (label, cull_mode) in passes.draws {
             rec.begin_label(label);
             rec.set_cull_mode(*cull_mode);
-            match frame.geometry {
-                Geometry::Tessellated => {
+            match mesh {
+                None => {
                     rec.bind_vertex_buffer(&self.patches);
                     rec.draw(geometry::ICOSAHEDRON_FACES.len() as u32 * 3);
                 }
-                Geometry::Mesh => {
-                    let mesh = self
-                        .mesh_buffers
-                        .as_ref()
-                        .filter(|m| m.level == frame.params.tessellation);
-                    let Some(mesh) = mesh else {
-                        rec.end_label();
-                        return Err(Error::Usage(
-                            "CrystalRenderer::prepare was not called for this frame's level".into(),
-                        ));
-                    };
+                Some(mesh) => {
                     rec.bind_vertex_buffer(&mesh.vertices);
                     rec.bind_index_buffer(&mesh.indices);
                     rec.draw_indexed(mesh.index_count);
@@ -573,6 +658,30 @@ impl CrystalRenderer {
             }
             rec.end_label();
         }
+        rec.set_viewport_scissor(frame.area);
+        rec.end_label();
         Ok(())
     }
+}
+
+/// The pipelines' attachments.
+fn pipeline_target(options: &RendererOptions) -> PipelineTarget {
+    PipelineTarget {
+        render_pass: match options.mode {
+            RenderMode::DynamicRendering => None,
+            RenderMode::RenderPass {
+                render_pass,
+                subpass,
+            } => Some((render_pass, subpass)),
+        },
+        color: options.format.color,
+        depth: options.format.depth,
+        stencil: options.format.stencil,
+        samples: options.format.samples,
+    }
+}
+
+/// The OUTPUT_ENCODING specialisation constant.
+fn encoding_constant(options: &RendererOptions) -> u32 {
+    options.output_encoding() as u32
 }

@@ -2,7 +2,8 @@
 
 use crate::core::params::CrystalParams;
 use crate::core::push::View;
-use crate::core::renderer::{CrystalRenderer, Frame, Geometry, Quality, Shading, TargetFormat};
+use crate::core::options::{Geometry, Quality, RendererOptions, Shading, TargetFormat};
+use crate::core::renderer::{CrystalRenderer, Frame};
 use crate::error::Error;
 use crate::vk::{
     vk, Buffer, CommandPool, Device, Fence, Image, ImageDesc, Instance, InstanceOptions,
@@ -117,11 +118,7 @@ fn sample_flags(samples: u32) -> Result<vk::SampleCountFlags, Error> {
 }
 
 fn target_format(samples: vk::SampleCountFlags) -> TargetFormat {
-    TargetFormat {
-        color: COLOR_FORMAT,
-        depth: DEPTH_FORMAT,
-        samples,
-    }
+    TargetFormat::new(COLOR_FORMAT, DEPTH_FORMAT, samples)
 }
 
 impl OffscreenTarget {
@@ -243,14 +240,26 @@ pub struct HeadlessRenderer {
 }
 
 impl HeadlessRenderer {
-    /// Creates the target and the pipelines.
-    pub fn new(
+    /// Creates the target and the pipelines of `options.quality`.
+    pub fn new(device: &Arc<Device>, options: &RenderOptions) -> Result<Self, Error> {
+        Self::with_shading(device, options, options.quality.shading())
+    }
+
+    /// As [`HeadlessRenderer::new`] with any shader variant (the benchmark's too).
+    pub(crate) fn with_shading(
         device: &Arc<Device>,
         options: &RenderOptions,
         shading: Shading,
     ) -> Result<Self, Error> {
         let target = OffscreenTarget::new(device, options.width, options.height, options.samples)?;
-        let renderer = CrystalRenderer::new(device, target.format(), shading)?;
+        let renderer = CrystalRenderer::on_device(
+            device,
+            &RendererOptions {
+                quality: options.quality,
+                ..RendererOptions::new(target.format())
+            },
+            shading,
+        )?;
         Ok(Self {
             device: device.clone(),
             renderer,
@@ -278,11 +287,10 @@ impl HeadlessRenderer {
         mut around: impl FnMut(&mut Recorder<'_>, bool),
     ) -> Result<(), Error> {
         let frame = Frame {
-            params,
-            extent: self.target.extent(),
             view: options.view,
             geometry: options.geometry,
             background: !options.transparent_background,
+            ..Frame::new(params, self.target.extent())
         };
         self.renderer.prepare(&frame)?;
         let clear = if options.transparent_background {
@@ -350,6 +358,6 @@ pub fn render(
     validation: bool,
 ) -> Result<image::RgbaImage, Error> {
     let ctx = Context::new(validation)?;
-    let mut renderer = HeadlessRenderer::new(&ctx.device, options, options.quality.shading())?;
+    let mut renderer = HeadlessRenderer::new(&ctx.device, options)?;
     renderer.render(params, options)
 }

@@ -1,7 +1,7 @@
 //! The attachments the in-crate hosts (headless, viewer) render the crystal into, and the
 //! start of their rendering scope. A foreign host brings its own.
 
-use crate::core::renderer::TargetFormat;
+use crate::core::options::TargetFormat;
 use crate::error::Error;
 use crate::vk::{vk, Device, Image, ImageDesc, Recorder};
 use std::sync::Arc;

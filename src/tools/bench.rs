@@ -2,7 +2,7 @@
 //! same geometry and pipeline state.
 
 use crate::core::params::CrystalParams;
-use crate::core::renderer::Shading;
+use crate::core::options::Shading;
 use crate::error::Error;
 use crate::host::headless::{HeadlessRenderer, RenderOptions};
 use crate::vk::{vk, Device, QueryPool};
@@ -191,7 +191,7 @@ impl Variant {
     ) -> Result<Self, Error> {
         let timestamps = device.info().timestamp_valid_bits > 0;
         Ok(Variant {
-            renderer: HeadlessRenderer::new(device, options, shading)?,
+            renderer: HeadlessRenderer::with_shading(device, options, shading)?,
             queries: if timestamps {
                 Some(QueryPool::timestamps(
                     device,

@@ -2,7 +2,7 @@
 //! triangle count against camera distance, written as a CSV and a PNG plot.
 
 use crate::core::params::{CrystalParams, Value};
-use crate::core::renderer::Shading;
+use crate::core::options::Shading;
 use crate::error::Error;
 use crate::host::headless::RenderOptions;
 use crate::tools::bench::{median, Variant, WARMUP_FRAMES};

@@ -404,50 +404,31 @@ impl<'a> Recorder<'a> {
         unsafe { self.device.raw.cmd_end_rendering(self.cmd) };
     }
 
-    /// Sets the viewport and scissor to the whole of `extent`.
-    pub fn set_viewport_scissor(&mut self, extent: vk::Extent2D) {
-        let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: extent.width as f32,
-            height: extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
-        let scissor = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent,
-        };
-        // SAFETY: plain state commands on a recording buffer.
-        unsafe {
-            self.device.raw.cmd_set_viewport(self.cmd, 0, &[viewport]);
-            self.device.raw.cmd_set_scissor(self.cmd, 0, &[scissor]);
-        }
+    /// Sets the viewport and scissor to `area`.
+    pub fn set_viewport_scissor(&mut self, area: vk::Rect2D) {
+        self.set_guard_band_viewport(area, 1.0);
     }
 
-    /// Sets a viewport `guard` times the size of `extent`, centred on it, and a scissor of
-    /// `extent`: geometry drawn with a projection scaled by 1 / `guard` lands where it would
-    /// with the plain viewport, but triangles crossing the image's edges stay inside the clip
+    /// Sets a viewport `guard` times the size of `area`, centred on it, and a scissor of
+    /// `area`: geometry drawn with a projection scaled by 1 / `guard` lands where it would
+    /// with the plain viewport, but triangles crossing the area's edges stay inside the clip
     /// volume, so they need no clipping (lavapipe's tessellated path clips slowly).
-    pub fn set_guard_band_viewport(&mut self, extent: vk::Extent2D, guard: f32) {
-        let (w, h) = (extent.width as f32 * guard, extent.height as f32 * guard);
+    pub fn set_guard_band_viewport(&mut self, area: vk::Rect2D, guard: f32) {
+        let (aw, ah) = (area.extent.width as f32, area.extent.height as f32);
+        let (w, h) = (aw * guard, ah * guard);
         let viewport = vk::Viewport {
-            x: -(w - extent.width as f32) * 0.5,
-            y: -(h - extent.height as f32) * 0.5,
+            x: area.offset.x as f32 - (w - aw) * 0.5,
+            y: area.offset.y as f32 - (h - ah) * 0.5,
             width: w,
             height: h,
             min_depth: 0.0,
             max_depth: 1.0,
         };
-        let scissor = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent,
-        };
         // SAFETY: plain state commands on a recording buffer; the caller keeps the viewport
         // within the device's maxViewportDimensions and viewportBoundsRange.
         unsafe {
             self.device.raw.cmd_set_viewport(self.cmd, 0, &[viewport]);
-            self.device.raw.cmd_set_scissor(self.cmd, 0, &[scissor]);
+            self.device.raw.cmd_set_scissor(self.cmd, 0, &[area]);
         }
     }
 

@@ -4,7 +4,6 @@ use super::instance::Instance;
 use super::{Check, VkError, VkResult};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
-use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
 /// What the renderer knows about the device it runs on.
@@ -54,22 +53,29 @@ impl DeviceInfo {
     }
 }
 
-/// Owns the logical device, its graphics queue and the memory allocator.
+/// The logical device vkcrystal's objects are made on, and the allocator they take memory
+/// from: either vkcrystal's own device (the headless host and the viewer create one, with its
+/// graphics queue and a pipeline cache) or a host's, which it only refers to.
 pub struct Device {
     pub(crate) raw: ash::Device,
     pub(crate) instance: Arc<Instance>,
     pub(crate) physical: vk::PhysicalDevice,
+    /// The graphics queue (null on a host's device: vkcrystal submits nothing there).
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
-    pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// Taken in `Drop` so the allocator's memory is freed before the device goes.
+    allocator: Option<Arc<Mutex<Allocator>>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
     info: DeviceInfo,
+    /// vkcrystal created the device (and destroys it).
     owned: bool,
     pipeline_cache: vk::PipelineCache,
+    /// vkcrystal created the pipeline cache (and destroys it).
+    owns_cache: bool,
     pipeline_cache_path: Option<std::path::PathBuf>,
 }
 
-/// The features another program enabled on a device it hands to [`Device::from_external`].
+/// The optional features a host enabled on the device it gives vkcrystal.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ExternalFeatures {
     /// `tessellationShader`.
@@ -226,70 +232,110 @@ impl Device {
         // checked as supported.
         let raw =
             unsafe { raw_instance.create_device(physical, &info, None) }.check("vkCreateDevice")?;
-        // SAFETY: `raw` was created above from `physical` with these features.
-        unsafe {
-            Self::wrap(
-                instance,
-                raw,
-                physical,
-                queue_family,
-                0,
-                ExternalFeatures {
-                    tessellation,
-                    fill_mode_non_solid,
-                    pipeline_statistics,
-                },
-                true,
-                cache_file,
-            )
-        }
+        let features = ExternalFeatures {
+            tessellation,
+            fill_mode_non_solid,
+            pipeline_statistics,
+        };
+        let debug_utils = instance.debug_utils.is_some();
+        // SAFETY: `raw` was created above from `physical` with these features; nothing has
+        // been created from it yet.
+        let allocator = match unsafe { new_allocator(&instance.raw, physical, &raw) } {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: nothing was created from the device.
+                unsafe { raw.destroy_device(None) };
+                return Err(e);
+            }
+        };
+        // SAFETY: a query on a physical device of this instance.
+        let props = unsafe { instance.raw.get_physical_device_properties(physical) };
+        let pipeline_cache = match super::cache::create(&raw, &props, cache_file.as_deref()) {
+            Ok(c) => c,
+            Err(e) => {
+                drop(allocator);
+                // SAFETY: nothing else was created from the device.
+                unsafe { raw.destroy_device(None) };
+                return Err(e);
+            }
+        };
+        // SAFETY: `raw` and the queue family are ours, created above.
+        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+        let device = Self::assemble(Parts {
+            instance,
+            raw,
+            physical,
+            queue,
+            queue_family,
+            allocator,
+            features,
+            debug_utils,
+            owned: true,
+            pipeline_cache,
+            owns_cache: true,
+            pipeline_cache_path: cache_file,
+        });
+        device.name(device.raw.handle(), "vkcrystal device");
+        device.name(device.queue, "graphics queue");
+        device.name(device.pipeline_cache, "pipeline cache");
+        Ok(device)
     }
 
-    /// Wraps a device that another program created and will destroy itself, so the crystal
-    /// can be drawn with it. The wrapper makes its own memory allocator on the device.
+    /// Refers to a host's device: vkcrystal makes its objects on it (from `allocator`, or from
+    /// an allocator of its own when None) but never submits, waits on or destroys it.
     ///
     /// # Safety
-    /// `raw` must be a live device of `physical` (a physical device of `instance`) created with
-    /// Vulkan 1.3's `dynamicRendering` and `synchronization2` and the features in `features`,
-    /// with a graphics queue at (`queue_family`, `queue_index`); it must outlive the wrapper and
-    /// everything created through it, and the program must not use that queue while the
-    /// wrapper's own submissions (none, unless a vkcrystal host submits) are running.
-    pub unsafe fn from_external(
-        instance: Arc<Instance>,
-        raw: ash::Device,
+    /// `raw` must be a live device of `physical`, a physical device of `instance`, created with
+    /// Vulkan 1.3 and the features in `features` (and `VK_EXT_debug_utils` enabled on the
+    /// instance if `debug_utils`); `instance` and `raw` must outlive the returned value and
+    /// everything created through it; a given allocator must have been made for this device.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) unsafe fn of_host(
+        instance: &ash::Instance,
         physical: vk::PhysicalDevice,
-        queue_family: u32,
-        queue_index: u32,
+        raw: &ash::Device,
+        allocator: Option<Arc<Mutex<Allocator>>>,
         features: ExternalFeatures,
+        debug_utils: bool,
+        pipeline_cache: vk::PipelineCache,
     ) -> VkResult<Arc<Self>> {
-        // SAFETY: forwarded from the caller's contract.
-        unsafe {
-            Self::wrap(
-                instance,
-                raw,
-                physical,
-                queue_family,
-                queue_index,
-                features,
-                false,
-                None,
-            )
-        }
+        let allocator = match allocator {
+            Some(a) => a,
+            // SAFETY: forwarded from the caller's contract.
+            None => unsafe { new_allocator(instance, physical, raw)? },
+        };
+        Ok(Self::assemble(Parts {
+            // SAFETY: forwarded from the caller's contract.
+            instance: unsafe { Instance::of_host(instance.clone()) },
+            raw: raw.clone(),
+            physical,
+            queue: vk::Queue::null(),
+            queue_family: 0,
+            allocator,
+            features,
+            debug_utils,
+            owned: false,
+            pipeline_cache,
+            owns_cache: false,
+            pipeline_cache_path: None,
+        }))
     }
 
-    /// # Safety
-    /// As [`Device::from_external`]; with `owned` the wrapper destroys `raw` on drop.
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn wrap(
-        instance: Arc<Instance>,
-        raw: ash::Device,
-        physical: vk::PhysicalDevice,
-        queue_family: u32,
-        queue_index: u32,
-        features: ExternalFeatures,
-        owned: bool,
-        cache_file: Option<std::path::PathBuf>,
-    ) -> VkResult<Arc<Self>> {
+    fn assemble(parts: Parts) -> Arc<Self> {
+        let Parts {
+            instance,
+            raw,
+            physical,
+            queue,
+            queue_family,
+            allocator,
+            features,
+            debug_utils,
+            owned,
+            pipeline_cache,
+            owns_cache,
+            pipeline_cache_path,
+        } = parts;
         let raw_instance = &instance.raw;
         // SAFETY: queries on a physical device of this instance.
         let (props, families) = unsafe {
@@ -313,45 +359,8 @@ impl Device {
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default()
         );
-        // SAFETY: the caller guarantees the queue exists.
-        let queue = unsafe { raw.get_device_queue(queue_family, queue_index) };
-
-        let allocator = match Allocator::new(&AllocatorCreateDesc {
-            instance: raw_instance.clone(),
-            device: raw.clone(),
-            physical_device: physical,
-            debug_settings: Default::default(),
-            buffer_device_address: false,
-            allocation_sizes: Default::default(),
-        }) {
-            Ok(a) => a,
-            Err(source) => {
-                if owned {
-                    // SAFETY: nothing was created from the device yet.
-                    unsafe { raw.destroy_device(None) };
-                }
-                return Err(VkError::Allocation {
-                    what: "the allocator".into(),
-                    source,
-                });
-            }
-        };
-        let debug_utils = instance
-            .debug_utils
-            .as_ref()
-            .map(|_| ash::ext::debug_utils::Device::new(raw_instance, &raw));
-        let pipeline_cache = match super::cache::create(&raw, &props, cache_file.as_deref()) {
-            Ok(c) => c,
-            Err(e) => {
-                drop(allocator);
-                if owned {
-                    // SAFETY: nothing else was created from the device.
-                    unsafe { raw.destroy_device(None) };
-                }
-                return Err(e);
-            }
-        };
-
+        let debug_utils =
+            debug_utils.then(|| ash::ext::debug_utils::Device::new(raw_instance, &raw));
         let limits = &props.limits;
         let info = DeviceInfo {
             name: props
@@ -373,30 +382,34 @@ impl Device {
             sample_counts: limits.framebuffer_color_sample_counts
                 & limits.framebuffer_depth_sample_counts,
             timestamp_period: limits.timestamp_period,
-            timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
+            timestamp_valid_bits: if queue == vk::Queue::null() {
+                0
+            } else {
+                families[queue_family as usize].timestamp_valid_bits
+            },
             tessellation: features.tessellation,
             fill_mode_non_solid: features.fill_mode_non_solid,
             pipeline_statistics: features.pipeline_statistics,
         };
-        let device = Arc::new(Self {
+        Arc::new(Self {
             raw,
             instance,
             physical,
             queue,
             queue_family,
-            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            allocator: Some(allocator),
             debug_utils,
             info,
             owned,
             pipeline_cache,
-            pipeline_cache_path: cache_file,
-        });
-        device.name(pipeline_cache, "pipeline cache");
-        if owned {
-            device.name(device.raw.handle(), "vkcrystal device");
-            device.name(device.queue, "graphics queue");
-        }
-        Ok(device)
+            owns_cache,
+            pipeline_cache_path,
+        })
+    }
+
+    /// The allocator every buffer and image takes its memory from.
+    pub(crate) fn allocator(&self) -> &Mutex<Allocator> {
+        self.allocator.as_ref().expect("the allocator lives until Drop")
     }
 
     /// The pipeline cache every vkcrystal pipeline is created with.
@@ -430,12 +443,12 @@ impl Device {
     }
 
     /// The graphics queue and its family.
-    pub fn queue(&self) -> (vk::Queue, u32) {
+    pub(crate) fn queue(&self) -> (vk::Queue, u32) {
         (self.queue, self.queue_family)
     }
 
     /// Gives an object a debug-utils name (a no-op without `VK_EXT_debug_utils`).
-    pub fn name<H: vk::Handle>(&self, handle: H, name: &str) {
+    pub(crate) fn name<H: vk::Handle>(&self, handle: H, name: &str) {
         let Some(du) = &self.debug_utils else {
             return;
         };
@@ -453,8 +466,9 @@ impl Device {
         self.debug_utils.as_ref()
     }
 
-    /// Waits until the device is idle.
-    pub fn wait_idle(&self) -> VkResult<()> {
+    /// Waits until the device is idle (vkcrystal's own device only: its hosts wait on it
+    /// before replacing what a frame in flight might use).
+    pub(crate) fn wait_idle(&self) -> VkResult<()> {
         // SAFETY: no other thread submits to this device's queue during the call.
         unsafe { self.raw.device_wait_idle() }.check("vkDeviceWaitIdle")
     }
@@ -477,16 +491,64 @@ impl Device {
 
 impl Drop for Device {
     fn drop(&mut self) {
-        // SAFETY: every object created from this device holds an Arc<Device>, so none is alive;
-        // the allocator is dropped (freeing its memory blocks) before the device, which is
-        // destroyed only if this wrapper created it.
+        // Every object created from this device holds an Arc<Device>, so none is alive: the
+        // allocator (if this was its last owner) frees its memory blocks, then what vkcrystal
+        // created goes. A host's device is neither waited on nor destroyed.
+        if self.owned {
+            // SAFETY: vkcrystal's own device; its queue is used by no one else.
+            let _ = unsafe { self.raw.device_wait_idle() };
+        }
+        drop(self.allocator.take());
+        // SAFETY: the cache and the device were created by vkcrystal where it destroys them,
+        // and nothing made from them is alive.
         unsafe {
-            let _ = self.raw.device_wait_idle();
-            ManuallyDrop::drop(&mut self.allocator);
-            self.raw.destroy_pipeline_cache(self.pipeline_cache, None);
+            if self.owns_cache {
+                self.raw.destroy_pipeline_cache(self.pipeline_cache, None);
+            }
             if self.owned {
                 self.raw.destroy_device(None);
             }
         }
     }
+}
+
+/// What [`Device::assemble`] puts together.
+struct Parts {
+    instance: Arc<Instance>,
+    raw: ash::Device,
+    physical: vk::PhysicalDevice,
+    queue: vk::Queue,
+    queue_family: u32,
+    allocator: Arc<Mutex<Allocator>>,
+    features: ExternalFeatures,
+    debug_utils: bool,
+    owned: bool,
+    pipeline_cache: vk::PipelineCache,
+    owns_cache: bool,
+    pipeline_cache_path: Option<std::path::PathBuf>,
+}
+
+/// A gpu-allocator on `device`.
+///
+/// # Safety
+/// `device` is a live device of `physical`, a physical device of `instance`, and outlives the
+/// allocator.
+unsafe fn new_allocator(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    device: &ash::Device,
+) -> VkResult<Arc<Mutex<Allocator>>> {
+    Allocator::new(&AllocatorCreateDesc {
+        instance: instance.clone(),
+        device: device.clone(),
+        physical_device: physical,
+        debug_settings: Default::default(),
+        buffer_device_address: false,
+        allocation_sizes: Default::default(),
+    })
+    .map(|a| Arc::new(Mutex::new(a)))
+    .map_err(|source| VkError::Allocation {
+        what: "the allocator".into(),
+        source,
+    })
 }

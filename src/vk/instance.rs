@@ -22,7 +22,8 @@ pub struct InstanceOptions {
 
 /// Owns the loader, the instance and the debug messenger.
 pub struct Instance {
-    pub(crate) entry: ash::Entry,
+    /// The loader (None for a host's instance: vkcrystal makes no surfaces on it).
+    pub(crate) entry: Option<ash::Entry>,
     pub(crate) raw: ash::Instance,
     pub(crate) debug_utils: Option<ash::ext::debug_utils::Instance>,
     messenger: vk::DebugUtilsMessengerEXT,
@@ -125,7 +126,7 @@ impl Instance {
             }
         }
         Ok(Arc::new(Self {
-            entry,
+            entry: Some(entry),
             raw,
             debug_utils,
             messenger,
@@ -136,30 +137,21 @@ impl Instance {
         }))
     }
 
-    /// Wraps an instance that another program created and will destroy itself.
-    ///
-    /// `debug_utils` says whether the program enabled `VK_EXT_debug_utils` (object names and
-    /// labels are then set); `surface` whether it enabled `VK_KHR_surface`. The wrapper has no
-    /// messenger of its own: its message counts stay zero.
+    /// Refers to an instance a host created and will destroy itself: no messenger (the host
+    /// has its own, so the counts stay zero), no loader, no surfaces.
     ///
     /// # Safety
-    /// `raw` must be a live instance created from `entry` with API version 1.3 or later, and
-    /// must outlive the returned wrapper and everything created through it.
-    pub unsafe fn from_external(
-        entry: ash::Entry,
-        raw: ash::Instance,
-        debug_utils: bool,
-        surface: bool,
-    ) -> Arc<Self> {
-        let debug_utils = debug_utils.then(|| ash::ext::debug_utils::Instance::new(&entry, &raw));
+    /// `raw` must be a live instance of API version 1.3 or later that outlives the returned
+    /// value and everything created through it.
+    pub(crate) unsafe fn of_host(raw: ash::Instance) -> Arc<Self> {
         Arc::new(Self {
-            entry,
+            entry: None,
             raw,
-            debug_utils,
+            debug_utils: None,
             messenger: vk::DebugUtilsMessengerEXT::null(),
             counts: MessageCounts::new(false),
             validation: false,
-            surface,
+            surface: false,
             owned: false,
         })
     }
@@ -174,9 +166,9 @@ impl Instance {
         self.validation
     }
 
-    /// The ash entry (for hosts that create surfaces).
-    pub fn entry(&self) -> &ash::Entry {
-        &self.entry
+    /// The ash entry (for hosts that create surfaces); None for a host's instance.
+    pub fn entry(&self) -> Option<&ash::Entry> {
+        self.entry.as_ref()
     }
 
     /// The ash instance (for hosts that create surfaces).

@@ -15,7 +15,7 @@ fn allocate(
     linear: bool,
 ) -> VkResult<Allocation> {
     device
-        .allocator
+        .allocator()
         .lock()
         .expect("allocator lock")
         .allocate(&AllocationCreateDesc {
@@ -32,7 +32,7 @@ fn allocate(
 }
 
 fn free(device: &Device, allocation: Option<Allocation>) {
-    if let (Some(allocation), Ok(mut allocator)) = (allocation, device.allocator.lock()) {
+    if let (Some(allocation), Ok(mut allocator)) = (allocation, device.allocator().lock()) {
         let _ = allocator.free(allocation);
     }
 }

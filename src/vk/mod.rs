@@ -24,7 +24,8 @@ pub use device::{Device, DeviceInfo, ExternalFeatures};
 pub use instance::{Instance, InstanceOptions};
 pub use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub use pipeline::{
-    BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, ShaderModule, VertexInput,
+    BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget, ShaderModule,
+    VertexInput,
 };
 #[cfg(feature = "window")]
 pub use swapchain::{window_extensions, Acquired, Surface, SurfaceWindow, Swapchain};

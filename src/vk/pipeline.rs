@@ -1,4 +1,5 @@
-//! Shader modules, pipeline layouts and graphics pipelines (dynamic rendering).
+//! Shader modules, pipeline layouts and graphics pipelines (dynamic rendering or a render
+//! pass).
 
 use super::device::Device;
 use super::{Check, VkError, VkResult};
@@ -142,12 +143,26 @@ pub struct GraphicsPipelineDesc<'a> {
     pub depth_write: bool,
     /// Blending.
     pub blend: BlendMode,
+    /// Depth comparison (with `depth_test`).
+    pub depth_compare: vk::CompareOp,
+    /// Where the pipeline renders.
+    pub target: PipelineTarget,
+}
+
+/// The attachments a pipeline renders into: a dynamic-rendering scope or a render pass's
+/// subpass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PipelineTarget {
+    /// A render pass and subpass index; None for dynamic rendering.
+    pub render_pass: Option<(vk::RenderPass, u32)>,
+    /// Colour attachment format.
+    pub color: vk::Format,
+    /// Depth attachment format (UNDEFINED: none).
+    pub depth: vk::Format,
+    /// Stencil attachment format (UNDEFINED: none).
+    pub stencil: vk::Format,
     /// MSAA samples.
     pub samples: vk::SampleCountFlags,
-    /// Colour attachment format.
-    pub color_format: vk::Format,
-    /// Depth attachment format (UNDEFINED: none).
-    pub depth_format: vk::Format,
 }
 
 /// A graphics pipeline (viewport and scissor are dynamic).
@@ -158,7 +173,7 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// Creates a graphics pipeline for dynamic rendering.
+    /// Creates a graphics pipeline for `desc.target`.
     pub fn graphics(
         device: &Arc<Device>,
         layout: &Arc<PipelineLayout>,
@@ -223,12 +238,14 @@ impl Pipeline {
             .cull_mode(desc.cull_mode)
             .front_face(desc.front_face)
             .line_width(1.0);
-        let multisample =
-            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
+        let target = &desc.target;
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(target.samples);
+        let has_depth = target.depth != vk::Format::UNDEFINED;
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(desc.depth_test)
-            .depth_write_enable(desc.depth_write)
-            .depth_compare_op(vk::CompareOp::LESS_OR_EQUAL);
+            .depth_test_enable(desc.depth_test && has_depth)
+            .depth_write_enable(desc.depth_write && has_depth)
+            .depth_compare_op(desc.depth_compare);
         let attachment = match desc.blend {
             BlendMode::Opaque => vk::PipelineColorBlendAttachmentState::default()
                 .color_write_mask(vk::ColorComponentFlags::RGBA),
@@ -249,10 +266,11 @@ impl Pipeline {
             dynamic_states.push(vk::DynamicState::CULL_MODE);
         }
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [desc.color_format];
+        let color_formats = [target.color];
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
-            .depth_attachment_format(desc.depth_format);
+            .depth_attachment_format(target.depth)
+            .stencil_attachment_format(target.stencil);
         let has_tessellation = desc
             .stages
             .iter()
@@ -267,8 +285,11 @@ impl Pipeline {
             .depth_stencil_state(&depth)
             .color_blend_state(&blend)
             .dynamic_state(&dynamic)
-            .layout(layout.raw())
-            .push_next(&mut rendering);
+            .layout(layout.raw());
+        info = match target.render_pass {
+            Some((render_pass, subpass)) => info.render_pass(render_pass).subpass(subpass),
+            None => info.push_next(&mut rendering),
+        };
         if has_tessellation {
             info = info.tessellation_state(&tessellation);
         }

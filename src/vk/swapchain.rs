@@ -33,6 +33,11 @@ pub struct Surface {
 impl Surface {
     /// Creates a surface for `window`; the instance must have [`window_extensions`].
     pub fn new(instance: &Arc<Instance>, window: Arc<dyn SurfaceWindow>) -> VkResult<Self> {
+        let Some(entry) = instance.entry.as_ref() else {
+            return Err(VkError::NoDevice(
+                "a host's instance: vkcrystal makes no surfaces on it".into(),
+            ));
+        };
         let display = window
             .display_handle()
             .map_err(|e| VkError::NoDevice(format!("no display handle: {e}")))?
@@ -44,12 +49,12 @@ impl Surface {
         // SAFETY: the handles belong to `window`, which the surface keeps alive; the instance
         // was created with the surface extensions for this display.
         let raw = unsafe {
-            ash_window::create_surface(&instance.entry, &instance.raw, display, handle, None)
+            ash_window::create_surface(entry, &instance.raw, display, handle, None)
         }
         .check("vkCreate*SurfaceKHR")?;
         Ok(Self {
             instance: instance.clone(),
-            loader: ash::khr::surface::Instance::new(&instance.entry, &instance.raw),
+            loader: ash::khr::surface::Instance::new(entry, &instance.raw),
             raw,
             _window: window,
         })

@@ -51,8 +51,7 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
 pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
     with_context(|ctx| {
         let mut renderer =
-            HeadlessRenderer::new(&ctx.device, &jobs[0].1, jobs[0].1.quality.shading())
-                .expect("create renderer");
+            HeadlessRenderer::new(&ctx.device, &jobs[0].1).expect("create renderer");
         jobs.iter()
             .map(|(p, o)| renderer.render(p, o).expect("render"))
             .collect()

@@ -279,7 +279,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let image = (|| {
                 let t = Instant::now();
                 let mut renderer =
-                    HeadlessRenderer::new(&ctx.device, &options, options.quality.shading())?;
+                    HeadlessRenderer::new(&ctx.device, &options)?;
                 steps.push(("pipelines and target", t.elapsed()));
                 let t = Instant::now();
                 renderer.render_with(&params, &options, |_, _| {})?;

@@ -5,7 +5,8 @@ pub mod panel;
 
 use crate::core::params::CrystalParams;
 use crate::core::push::View;
-use crate::core::renderer::{CrystalRenderer, Frame, Geometry, TargetFormat};
+use crate::core::options::{Geometry, RendererOptions, TargetFormat};
+use crate::core::renderer::{CrystalRenderer, Frame};
 use crate::error::Error;
 use crate::vk::{
     vk, window_extensions, Acquired, Attachment, Buffer, CommandPool, Device, Fence, Image,
@@ -57,7 +58,7 @@ pub struct ViewerOptions {
     /// Screenshots include the panel (for documentation).
     pub screenshot_with_panel: bool,
     /// Shading quality.
-    pub quality: crate::core::renderer::Quality,
+    pub quality: crate::core::options::Quality,
 }
 
 /// Runs the viewer until the window closes. Returns the validation message count.
@@ -288,12 +289,19 @@ impl Viewer {
             swapchain.extent().height,
             present_mode_name(swapchain.present_mode())
         );
-        let format = TargetFormat {
-            color: swapchain.format(),
-            depth: crate::host::headless::DEPTH_FORMAT,
+        let format = TargetFormat::new(
+            swapchain.format(),
+            crate::host::headless::DEPTH_FORMAT,
             samples,
-        };
-        let renderer = CrystalRenderer::new(&device, format, o.quality.shading())?;
+        );
+        let renderer = CrystalRenderer::on_device(
+            &device,
+            &RendererOptions {
+                quality: o.quality,
+                ..RendererOptions::new(format)
+            },
+            o.quality.shading(),
+        )?;
         let mut slots = Vec::new();
         for i in 0..FRAMES_IN_FLIGHT {
             slots.push(FrameSlot {
@@ -774,11 +782,9 @@ impl Viewer {
         }
 
         let frame = Frame {
-            params: &self.params,
-            extent,
             view: self.view,
             geometry: self.geometry,
-            background: true,
+            ..Frame::new(&self.params, extent)
         };
         if let Err(e) = self.renderer.prepare(&frame) {
             // A value the device cannot take (e.g. a tessellation level): say so, keep going.
@@ -867,7 +873,10 @@ impl Viewer {
                 },
                 None,
             );
-            rec.set_viewport_scissor(extent);
+            rec.set_viewport_scissor(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            });
             let egui_result = egui_renderer.cmd_draw(
                 rec.raw(),
                 extent,

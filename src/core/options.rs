@@ -1,0 +1,251 @@
+//! What a renderer is made for: the host's attachments and render mode, the output encoding,
+//! the depth test, the quality; the geometry path of a frame.
+
+use ash::vk;
+use std::sync::{Arc, Mutex};
+
+/// The formats of the attachments the crystal is drawn into. With a render pass they describe
+/// the subpass's attachments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TargetFormat {
+    /// Colour attachment format: `_SRGB` (the hardware encodes), UNORM (the shaders encode
+    /// sRGB themselves) or float (linear light, unclamped: HDR). See [`OutputEncoding`].
+    pub color: vk::Format,
+    /// Depth attachment format; UNDEFINED for none (no depth test).
+    pub depth: vk::Format,
+    /// Stencil attachment format (the depth format again for a combined depth/stencil
+    /// format); UNDEFINED for none. The crystal neither tests nor writes stencil.
+    pub stencil: vk::Format,
+    /// Samples per pixel of the colour and depth attachments.
+    pub samples: vk::SampleCountFlags,
+}
+
+impl TargetFormat {
+    /// A colour and a depth attachment (no stencil) with `samples` per pixel.
+    pub fn new(color: vk::Format, depth: vk::Format, samples: vk::SampleCountFlags) -> Self {
+        Self {
+            color,
+            depth,
+            stencil: vk::Format::UNDEFINED,
+            samples,
+        }
+    }
+}
+
+/// How the host renders: the pipelines are made for one of these.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RenderMode {
+    /// Dynamic rendering (Vulkan 1.3 `dynamicRendering`): draw between the host's
+    /// `vkCmdBeginRendering` and `vkCmdEndRendering` with attachments of the
+    /// [`TargetFormat`].
+    #[default]
+    DynamicRendering,
+    /// A subpass of the host's render pass, whose attachments are those of the
+    /// [`TargetFormat`]. The pipelines are compatible with any render pass compatible with
+    /// this one.
+    RenderPass {
+        /// The render pass (it must outlive the renderer's pipeline creation).
+        render_pass: vk::RenderPass,
+        /// The subpass index.
+        subpass: u32,
+    },
+}
+
+/// What the fragment stages write to the colour attachment (the value of their
+/// `OUTPUT_ENCODING` specialisation constant).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputEncoding {
+    /// Linear light: for `_SRGB` attachments (the hardware encodes on write and blends in
+    /// linear light) and float attachments (HDR; values above 1 are kept).
+    Linear = 0,
+    /// sRGB-encoded values: for UNORM attachments, which store what they are given. Blending
+    /// then happens on encoded values, which differs slightly where the crystal is
+    /// transparent.
+    Srgb = 1,
+}
+
+impl OutputEncoding {
+    /// The encoding a colour format needs: [`OutputEncoding::Linear`] for `_SRGB` and float
+    /// formats, [`OutputEncoding::Srgb`] for every other (UNORM) format.
+    pub fn for_format(format: vk::Format) -> Self {
+        let name = format!("{format:?}");
+        if name.contains("SRGB") || name.contains("FLOAT") {
+            OutputEncoding::Linear
+        } else {
+            OutputEncoding::Srgb
+        }
+    }
+}
+
+/// Everything a [`crate::CrystalRenderer`] is made for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RendererOptions {
+    /// Dynamic rendering or a render pass.
+    pub mode: RenderMode,
+    /// The attachments' formats and samples.
+    pub format: TargetFormat,
+    /// What the fragment stages write; None: [`OutputEncoding::for_format`] of the colour
+    /// format.
+    pub encoding: Option<OutputEncoding>,
+    /// The depth test (with a depth attachment): `LESS_OR_EQUAL` for a depth buffer cleared
+    /// to 1, `GREATER_OR_EQUAL` for reverse-Z (cleared to 0; the orbit camera then reverses
+    /// its depth too).
+    pub depth_compare: vk::CompareOp,
+    /// Whether the crystal writes depth (it tests it either way).
+    pub depth_write: bool,
+    /// Default or reference quality.
+    pub quality: Quality,
+}
+
+impl RendererOptions {
+    /// Dynamic rendering into `format`, sRGB-correct output, depth `LESS_OR_EQUAL` with
+    /// writes, default quality.
+    pub fn new(format: TargetFormat) -> Self {
+        Self {
+            mode: RenderMode::DynamicRendering,
+            format,
+            encoding: None,
+            depth_compare: vk::CompareOp::LESS_OR_EQUAL,
+            depth_write: true,
+            quality: Quality::Default,
+        }
+    }
+
+    /// The output encoding in effect.
+    pub fn output_encoding(&self) -> OutputEncoding {
+        self.encoding
+            .unwrap_or_else(|| OutputEncoding::for_format(self.format.color))
+    }
+
+    /// Whether depth is reversed (a `GREATER`-style compare).
+    pub fn reverse_z(&self) -> bool {
+        matches!(
+            self.depth_compare,
+            vk::CompareOp::GREATER | vk::CompareOp::GREATER_OR_EQUAL
+        )
+    }
+}
+
+/// The optional device features the host enabled on its device. Without `tessellation` only
+/// [`Geometry::Mesh`] can be drawn; without `fill_mode_non_solid` no wireframe view.
+pub use crate::vk::ExternalFeatures as DeviceFeatures;
+
+/// The host's Vulkan objects a [`crate::CrystalRenderer`] is made on. It never destroys them,
+/// never submits to a queue and never waits on the device.
+#[derive(Clone, Copy)]
+pub struct HostDevice<'a> {
+    /// The host's instance.
+    pub instance: &'a ash::Instance,
+    /// The physical device of `device`.
+    pub physical: vk::PhysicalDevice,
+    /// The host's logical device (Vulkan 1.3; `dynamicRendering` for
+    /// [`RenderMode::DynamicRendering`]).
+    pub device: &'a ash::Device,
+    /// The optional features the host enabled.
+    pub features: DeviceFeatures,
+    /// Whether the host enabled `VK_EXT_debug_utils` on its instance: vkcrystal then names
+    /// every object it creates and labels what it records.
+    pub debug_utils: bool,
+    /// A pipeline cache of the host's to create pipelines with (null: none).
+    pub pipeline_cache: vk::PipelineCache,
+}
+
+/// Where a [`crate::CrystalRenderer`] takes its (few, small) buffers' memory from.
+#[derive(Clone, Default)]
+pub enum Allocator {
+    /// A gpu-allocator of vkcrystal's own on the host's device.
+    #[default]
+    Own,
+    /// The host's gpu-allocator (made for the same device). vkcrystal locks it only while
+    /// creating or freeing a buffer.
+    Shared(Arc<Mutex<gpu_allocator::vulkan::Allocator>>),
+}
+
+impl std::fmt::Debug for Allocator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Allocator::Own => "Own",
+            Allocator::Shared(_) => "Shared",
+        })
+    }
+}
+
+/// How the sphere is subdivided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Geometry {
+    /// Hardware tessellation of 20 icosahedron patches.
+    #[default]
+    Tessellated,
+    /// A CPU-subdivided icosphere displaced in the vertex shader (the original's approach).
+    Mesh,
+}
+
+impl Geometry {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Geometry::Tessellated => "tessellated",
+            Geometry::Mesh => "mesh",
+        }
+    }
+}
+
+/// Which shaders draw the crystal: the two qualities, and the benchmark's variants (not part
+/// of the public API).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) enum Shading {
+    /// The default: screen-space adaptive tessellation, the edge distance in each fragment from
+    /// the vertex's candidate bisector planes.
+    #[default]
+    Crystal,
+    /// The original's approach: every patch at the `tessellation` level (a fixed mesh) and the
+    /// exact noise recomputed in every fragment.
+    Reference,
+    /// The reference's fragment stage on the default's adaptive tessellation: the benchmark's
+    /// measure of what the fragment stage alone gains.
+    ReferenceFragments,
+    /// A flat colour with the default's geometry and pipeline state: the benchmark's baseline.
+    Flat,
+}
+
+impl Shading {
+    /// The name used in object names and the benchmark.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Shading::Crystal => "crystal",
+            Shading::Reference => "reference",
+            Shading::ReferenceFragments => "reference fragments",
+            Shading::Flat => "flat",
+        }
+    }
+}
+
+/// How exactly the crystal is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Quality {
+    /// Adaptive tessellation, the edge distance from the vertices' candidate planes.
+    #[default]
+    Default,
+    /// The original's approach: uniform tessellation at the `tessellation` level and the full
+    /// noise in every fragment.
+    Reference,
+}
+
+impl Quality {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quality::Default => "default",
+            Quality::Reference => "reference",
+        }
+    }
+
+    /// The fragment shader of this quality.
+    pub(crate) fn shading(self) -> Shading {
+        match self {
+            Quality::Default => Shading::Crystal,
+            Quality::Reference => Shading::Reference,
+        }
+    }
+}
+
