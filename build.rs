@@ -74,7 +74,29 @@ fn main() {
     std::fs::write(out.join("sources.fnv"), format!("{hash}\n")).expect("write sources.fnv");
 
     #[cfg(feature = "shader-compiler")]
-    compile::all(&shader_dir, &out, &sources);
+    {
+        compile::all(&shader_dir, &shader_dir, &out, &sources);
+        // The examples' own shaders (a host's floor), checked against their committed SPIR-V
+        // by tests/spirv.rs like the crate's.
+        let example_dir = root.join("examples/shaders");
+        if example_dir.is_dir() {
+            println!("cargo:rerun-if-changed={}", example_dir.display());
+            let mut examples = Vec::new();
+            for entry in std::fs::read_dir(&example_dir).expect("examples/shaders") {
+                let path = entry.expect("dir entry").path();
+                let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+                if STAGES.contains(&ext) {
+                    println!("cargo:rerun-if-changed={}", path.display());
+                    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+                    examples.push((name, path));
+                }
+            }
+            examples.sort();
+            let example_out = out.join("examples");
+            std::fs::create_dir_all(&example_out).expect("create OUT_DIR/examples");
+            compile::all(&example_dir, &shader_dir, &example_out, &examples);
+        }
+    }
 
     #[cfg(not(feature = "shader-compiler"))]
     check_committed(&shader_dir, &sources, &hash);
@@ -132,7 +154,9 @@ mod compile {
         ("frag", shaderc::ShaderKind::Fragment),
     ];
 
-    pub fn all(shader_dir: &Path, out: &Path, sources: &[(String, PathBuf)]) {
+    /// Compiles the stage files of `sources` (in `source_dir`) into `out`; includes resolve
+    /// against the including file's folder, then `shader_dir/include`.
+    pub fn all(source_dir: &Path, shader_dir: &Path, out: &Path, sources: &[(String, PathBuf)]) {
         let include_dir = shader_dir.join("include");
         let compiler = shaderc::Compiler::new().expect("shaderc compiler");
 
@@ -156,7 +180,7 @@ mod compile {
             // Keeps OpName/OpMemberName, so tests and validation messages can name members.
             options.set_generate_debug_info();
             let inc_dir = include_dir.clone();
-            let src_dir = shader_dir.to_path_buf();
+            let src_dir = source_dir.to_path_buf();
             options.set_include_callback(move |requested, _type, requester, _depth| {
                 resolve_include(requested, requester, &src_dir, &inc_dir)
             });

@@ -146,10 +146,7 @@ fn fragment_specialisation_ids_match_rust() {
     // VIEW); the sky's fragment stage only OUTPUT_ENCODING.
     let flat = spec_constants(vkcrystal::spirv::FLAT_FRAG);
     assert_eq!(flat.get("COLOR_MODE"), Some(&spec_id::COLOR_MODE));
-    assert_eq!(
-        flat.get("OUTPUT_ENCODING"),
-        Some(&spec_id::OUTPUT_ENCODING)
-    );
+    assert_eq!(flat.get("OUTPUT_ENCODING"), Some(&spec_id::OUTPUT_ENCODING));
     let sky = spec_constants(vkcrystal::spirv::BACKGROUND_FRAG);
     assert_eq!(
         sky,

@@ -60,6 +60,38 @@ fn committed_spirv_is_what_build_rs_compiles() {
 }
 
 #[test]
+fn the_examples_committed_spirv_is_what_build_rs_compiles() {
+    let compiled_dir = PathBuf::from(env!("OUT_DIR")).join("examples");
+    let committed_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/shaders");
+    let mut stale = Vec::new();
+    let mut count = 0;
+    for entry in std::fs::read_dir(&compiled_dir).expect("build.rs compiled examples/shaders") {
+        let compiled_path = entry.unwrap().path();
+        let name = compiled_path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let compiled = std::fs::read(&compiled_path).unwrap();
+        let path = committed_dir.join(&name);
+        count += 1;
+        if bless() {
+            std::fs::write(&path, &compiled).unwrap();
+            continue;
+        }
+        if std::fs::read(&path).ok().as_ref() != Some(&compiled) {
+            stale.push(path.display().to_string());
+        }
+    }
+    assert!(count >= 2, "the floor's two stages");
+    assert!(
+        stale.is_empty(),
+        "stale committed SPIR-V (refresh with `./dev.sh spirv`): {}",
+        stale.join(", ")
+    );
+}
+
+#[test]
 fn committed_source_hash_is_current() {
     let current = include_str!(concat!(env!("OUT_DIR"), "/sources.fnv"));
     let path = committed_dir().join("sources.fnv");

@@ -102,7 +102,11 @@ impl Transform {
 
     /// Object to world.
     pub fn matrix(&self) -> Mat4 {
-        Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.translation)
+        Mat4::from_scale_rotation_translation(
+            Vec3::splat(self.scale),
+            self.rotation,
+            self.translation,
+        )
     }
 }
 
@@ -252,7 +256,11 @@ mod tests {
         };
         let p = Placement::of(&host, &params, 1.0, false);
         // World +x is object +z after undoing a quarter turn about y; 4 units are 2 radii.
-        assert!(p.eye.abs_diff_eq(Vec3::new(0.0, 0.0, 2.0), 1e-4), "{}", p.eye);
+        assert!(
+            p.eye.abs_diff_eq(Vec3::new(0.0, 0.0, 2.0), 1e-4),
+            "{}",
+            p.eye
+        );
         assert!(p.light.abs_diff_eq(Vec3::Z, 1e-5), "{}", p.light);
     }
 }

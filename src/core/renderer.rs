@@ -22,16 +22,15 @@
 use crate::core::camera::{Camera, Placement};
 use crate::core::geometry;
 use crate::core::options::{
-    Allocator, Geometry, HostDevice, RenderMode, RendererOptions, Shading,
-    TargetFormat,
+    Allocator, Geometry, HostDevice, RenderMode, RendererOptions, Shading, TargetFormat,
 };
 use crate::core::params::{ColorMode, CrystalParams};
 use crate::core::push::{BackgroundPush, PushConstants, View};
 use crate::error::Error;
 use crate::spirv;
 use crate::vk::{
-    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout,
-    PipelineTarget, Recorder, ShaderModule, VertexInput,
+    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget,
+    Recorder, ShaderModule, VertexInput,
 };
 use std::sync::Arc;
 
@@ -225,8 +224,7 @@ impl CrystalRenderer {
     ) -> Result<Self, Error> {
         let info = device.info();
         let format = options.format;
-        if options.mode == RenderMode::DynamicRendering && format.color == vk::Format::UNDEFINED
-        {
+        if options.mode == RenderMode::DynamicRendering && format.color == vk::Format::UNDEFINED {
             return Err(Error::Usage(
                 "RendererOptions: the colour format is UNDEFINED".into(),
             ));
@@ -555,7 +553,11 @@ impl CrystalRenderer {
             }
         };
         fits(area.offset.x, area.extent.width, info.max_viewport[0])
-            .min(fits(area.offset.y, area.extent.height, info.max_viewport[1]))
+            .min(fits(
+                area.offset.y,
+                area.extent.height,
+                info.max_viewport[1],
+            ))
             .max(1.0)
     }
 

@@ -1,8 +1,8 @@
 //! The headless host: an offscreen target, one submission per frame, readback to an image.
 
+use crate::core::options::{Geometry, Quality, RendererOptions, Shading, TargetFormat};
 use crate::core::params::CrystalParams;
 use crate::core::push::View;
-use crate::core::options::{Geometry, Quality, RendererOptions, Shading, TargetFormat};
 use crate::core::renderer::{CrystalRenderer, Frame};
 use crate::error::Error;
 use crate::vk::{

@@ -1,8 +1,8 @@
 //! `vkcrystal bench`: median frame times of the crystal against a flat-shaded baseline with the
 //! same geometry and pipeline state.
 
-use crate::core::params::CrystalParams;
 use crate::core::options::Shading;
+use crate::core::params::CrystalParams;
 use crate::error::Error;
 use crate::host::headless::{HeadlessRenderer, RenderOptions};
 use crate::vk::{vk, Device, QueryPool};

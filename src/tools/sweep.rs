@@ -1,8 +1,8 @@
 //! `vkcrystal bench --sweep`: frame time against tessellation level and resolution, and the
 //! triangle count against camera distance, written as a CSV and a PNG plot.
 
-use crate::core::params::{CrystalParams, Value};
 use crate::core::options::Shading;
+use crate::core::params::{CrystalParams, Value};
 use crate::error::Error;
 use crate::host::headless::RenderOptions;
 use crate::tools::bench::{median, Variant, WARMUP_FRAMES};

@@ -409,7 +409,9 @@ impl Device {
 
     /// The allocator every buffer and image takes its memory from.
     pub(crate) fn allocator(&self) -> &Mutex<Allocator> {
-        self.allocator.as_ref().expect("the allocator lives until Drop")
+        self.allocator
+            .as_ref()
+            .expect("the allocator lives until Drop")
     }
 
     /// The pipeline cache every vkcrystal pipeline is created with.

@@ -239,8 +239,8 @@ impl Pipeline {
             .front_face(desc.front_face)
             .line_width(1.0);
         let target = &desc.target;
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(target.samples);
+        let multisample =
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(target.samples);
         let has_depth = target.depth != vk::Format::UNDEFINED;
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth_test && has_depth)

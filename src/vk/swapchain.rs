@@ -48,10 +48,9 @@ impl Surface {
             .as_raw();
         // SAFETY: the handles belong to `window`, which the surface keeps alive; the instance
         // was created with the surface extensions for this display.
-        let raw = unsafe {
-            ash_window::create_surface(entry, &instance.raw, display, handle, None)
-        }
-        .check("vkCreate*SurfaceKHR")?;
+        let raw =
+            unsafe { ash_window::create_surface(entry, &instance.raw, display, handle, None) }
+                .check("vkCreate*SurfaceKHR")?;
         Ok(Self {
             instance: instance.clone(),
             loader: ash::khr::surface::Instance::new(entry, &instance.raw),

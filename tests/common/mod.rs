@@ -50,8 +50,7 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
 /// Renders several (params, options) pairs of one size with one renderer.
 pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
     with_context(|ctx| {
-        let mut renderer =
-            HeadlessRenderer::new(&ctx.device, &jobs[0].1).expect("create renderer");
+        let mut renderer = HeadlessRenderer::new(&ctx.device, &jobs[0].1).expect("create renderer");
         jobs.iter()
             .map(|(p, o)| renderer.render(p, o).expect("render"))
             .collect()

@@ -278,8 +278,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 vec![("instance", t_instance), ("device", t_device)];
             let image = (|| {
                 let t = Instant::now();
-                let mut renderer =
-                    HeadlessRenderer::new(&ctx.device, &options)?;
+                let mut renderer = HeadlessRenderer::new(&ctx.device, &options)?;
                 steps.push(("pipelines and target", t.elapsed()));
                 let t = Instant::now();
                 renderer.render_with(&params, &options, |_, _| {})?;

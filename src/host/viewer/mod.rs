@@ -3,9 +3,9 @@
 
 pub mod panel;
 
+use crate::core::options::{Geometry, RendererOptions, TargetFormat};
 use crate::core::params::CrystalParams;
 use crate::core::push::View;
-use crate::core::options::{Geometry, RendererOptions, TargetFormat};
 use crate::core::renderer::{CrystalRenderer, Frame};
 use crate::error::Error;
 use crate::vk::{
