@@ -1,0 +1,240 @@
+//! A host that renders with a classic `VkRenderPass` into a UNORM target (vkcrystal's shaders
+//! encode sRGB themselves there), with reverse-Z depth (cleared to 0, `GREATER_OR_EQUAL`), and
+//! draws the crystal twice in one subpass: a split screen of two viewport rectangles, each
+//! with the host's floor and a different camera. Writes `render_pass_host.png` (or the path
+//! given).
+//!
+//! `cargo run --example render_pass_host [-- OUTPUT.png]`
+
+mod support;
+
+use ash::vk;
+use glam::Vec3;
+use std::process::ExitCode;
+use support::{Floor, Host, HostResult};
+use vkcrystal::{
+    Allocator, Camera, CrystalParams, CrystalRenderer, Frame, RenderMode, RendererOptions,
+    TargetFormat, Transform,
+};
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("render_pass_host: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// One colour (UNORM, kept for a copy) and one depth attachment, one subpass.
+fn render_pass(host: &Host, color: vk::Format, depth: vk::Format) -> HostResult<vk::RenderPass> {
+    let attachments = [
+        vk::AttachmentDescription::default()
+            .format(color)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
+        vk::AttachmentDescription::default()
+            .format(depth)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(vk::ImageLayout::UNDEFINED)
+            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
+    ];
+    let color_refs = [vk::AttachmentReference {
+        attachment: 0,
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    }];
+    let depth_ref = vk::AttachmentReference {
+        attachment: 1,
+        layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+    };
+    let subpasses = [vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&color_refs)
+        .depth_stencil_attachment(&depth_ref)];
+    // The colour is copied after the pass: make its writes visible to the copy.
+    let dependencies = [vk::SubpassDependency::default()
+        .src_subpass(0)
+        .dst_subpass(vk::SUBPASS_EXTERNAL)
+        .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+        .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
+        .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
+    let info = vk::RenderPassCreateInfo::default()
+        .attachments(&attachments)
+        .subpasses(&subpasses)
+        .dependencies(&dependencies);
+    // SAFETY: every pointer in `info` outlives the call.
+    unsafe { host.device.create_render_pass(&info, None) }
+        .map_err(|e| format!("vkCreateRenderPass failed: {e}"))
+}
+
+fn run() -> HostResult<()> {
+    let output = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "render_pass_host.png".into());
+    let host = Host::new(&[], false)?;
+    let extent = vk::Extent2D {
+        width: 800,
+        height: 400,
+    };
+    let (color_format, depth_format) = (vk::Format::R8G8B8A8_UNORM, vk::Format::D32_SFLOAT);
+    let pass = render_pass(&host, color_format, depth_format)?;
+    let options = RendererOptions {
+        mode: RenderMode::RenderPass {
+            render_pass: pass,
+            subpass: 0,
+        },
+        depth_compare: vk::CompareOp::GREATER_OR_EQUAL,
+        ..RendererOptions::new(TargetFormat::new(
+            color_format,
+            depth_format,
+            vk::SampleCountFlags::TYPE_1,
+        ))
+    };
+    // SAFETY: the host's device is a Vulkan 1.3 device of its instance with the features it
+    // reports; the render pass is live; the renderer (with its own allocator this time) is
+    // dropped before the host destroys anything.
+    let mut renderer =
+        unsafe { CrystalRenderer::new(&host.host_device(), Allocator::Own, &options) }
+            .map_err(|e| e.to_string())?;
+
+    let color = host.image(
+        extent,
+        color_format,
+        vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        vk::SampleCountFlags::TYPE_1,
+    )?;
+    let depth = host.image(
+        extent,
+        depth_format,
+        vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        vk::SampleCountFlags::TYPE_1,
+    )?;
+    let views = [color.view, depth.view];
+    let framebuffer_info = vk::FramebufferCreateInfo::default()
+        .render_pass(pass)
+        .attachments(&views)
+        .width(extent.width)
+        .height(extent.height)
+        .layers(1);
+    // SAFETY: the views match the render pass's attachments.
+    let framebuffer = unsafe { host.device.create_framebuffer(&framebuffer_info, None) }
+        .map_err(|e| format!("vkCreateFramebuffer failed: {e}"))?;
+    let readback = host.readback(extent.width as u64 * extent.height as u64 * 4)?;
+    let floor = Floor::new(&host, &options)?;
+
+    // Two halves of the image, two cameras on the same scene.
+    let half = vk::Extent2D {
+        width: extent.width / 2,
+        height: extent.height,
+    };
+    let areas = [
+        vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent: half,
+        },
+        vk::Rect2D {
+            offset: vk::Offset2D {
+                x: half.width as i32,
+                y: 0,
+            },
+            extent: half,
+        },
+    ];
+    let aspect = half.width as f32 / half.height as f32;
+    let eyes = [Vec3::new(0.0, 1.2, 5.5), Vec3::new(4.5, 3.5, 1.5)];
+    let params = CrystalParams {
+        seed: 11,
+        ..CrystalParams::default()
+    };
+    let cameras: Vec<_> = eyes
+        .iter()
+        .map(|&eye| support::camera(eye, Vec3::new(0.0, -0.3, 0.0), aspect, true))
+        .collect();
+    let frames: Vec<Frame> = areas
+        .iter()
+        .zip(&cameras)
+        .map(|(&area, &(view, projection))| Frame {
+            area,
+            camera: Camera::Host {
+                view,
+                projection,
+                model: Transform {
+                    translation: Vec3::new(0.0, -0.2, 0.0),
+                    ..Transform::IDENTITY
+                },
+            },
+            background: false,
+            ..Frame::new(&params, extent)
+        })
+        .collect();
+    for frame in &frames {
+        renderer.prepare(frame).map_err(|e| e.to_string())?;
+    }
+
+    host.run_once(|cmd| {
+        let clears = [
+            vk::ClearValue {
+                color: vk::ClearColorValue {
+                    // UNORM: the host writes encoded values itself.
+                    float32: [0.12, 0.13, 0.17, 1.0],
+                },
+            },
+            vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 0.0,
+                    stencil: 0,
+                },
+            },
+        ];
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(pass)
+            .framebuffer(framebuffer)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            })
+            .clear_values(&clears);
+        // SAFETY: the framebuffer belongs to the render pass.
+        unsafe {
+            host.device
+                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE)
+        };
+        for (frame, (view, projection)) in frames.iter().zip(&cameras) {
+            floor.draw(&host, cmd, frame.area, *projection * *view, -1.0);
+            // SAFETY: inside the subpass the renderer was made for; it outlives the
+            // submission (run_once waits for it).
+            unsafe { renderer.cmd_draw(cmd, frame) }.map_err(|e| e.to_string())?;
+        }
+        // SAFETY: ends the render pass begun above; the colour is then TRANSFER_SRC_OPTIMAL.
+        unsafe { host.device.cmd_end_render_pass(cmd) };
+        host.copy_to(cmd, &color, &readback);
+        Ok(())
+    })?;
+    support::write_png(output.as_ref(), extent, readback.bytes())?;
+
+    drop(renderer);
+    floor.destroy(&host);
+    host.destroy_readback(readback);
+    // SAFETY: the work using them is done.
+    unsafe {
+        host.device.destroy_framebuffer(framebuffer, None);
+        host.device.destroy_render_pass(pass, None);
+    }
+    host.destroy_image(color);
+    host.destroy_image(depth);
+    if host.messages() > 0 {
+        return Err(format!(
+            "{} validation messages (printed above)",
+            host.messages()
+        ));
+    }
+    println!("{output}");
+    Ok(())
+}
