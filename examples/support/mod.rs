@@ -2,7 +2,9 @@
 //! is vkcrystal's. An instance (with the validation layer where it is installed, counting
 //! every message), a device with the features the crystal can use, a queue, a command pool
 //! and a gpu-allocator; images, a readback buffer, the host's own floor pipeline, PNG output.
-//! The tests host the crystal through the same code.
+//! The tests host the crystal through the same code. Validation is on wherever the layer is
+//! installed (with synchronization validation); `VKCRYSTAL_EXAMPLE_VALIDATION=1` makes a
+//! missing layer an error, `=0` turns it off.
 #![allow(dead_code)]
 
 use ash::vk;
@@ -57,8 +59,7 @@ pub struct Host {
 
 impl Host {
     /// Creates everything, with `instance_extensions` (a window system's) and, if
-    /// `swapchain`, `VK_KHR_swapchain`. Validation is on where the layer is installed, unless
-    /// `VKCRYSTAL_EXAMPLE_VALIDATION=0`.
+    /// `swapchain`, `VK_KHR_swapchain`.
     pub fn new(instance_extensions: &[*const c_char], swapchain: bool) -> HostResult<Self> {
         // SAFETY: loading the system's Vulkan loader.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| format!("no Vulkan loader: {e}"))?;
@@ -67,11 +68,20 @@ impl Host {
         let layers = call("vkEnumerateInstanceLayerProperties", unsafe {
             entry.enumerate_instance_layer_properties()
         })?;
-        let validation = std::env::var("VKCRYSTAL_EXAMPLE_VALIDATION").as_deref() != Ok("0")
-            && layers.iter().any(|l| l.layer_name_as_c_str() == Ok(layer));
+        let wanted = std::env::var("VKCRYSTAL_EXAMPLE_VALIDATION").ok();
+        let installed = layers.iter().any(|l| l.layer_name_as_c_str() == Ok(layer));
+        if wanted.as_deref() == Some("1") && !installed {
+            return Err(
+                "VKCRYSTAL_EXAMPLE_VALIDATION=1 but VK_LAYER_KHRONOS_validation is not \
+                        installed (apt-get install vulkan-validationlayers)"
+                    .into(),
+            );
+        }
+        let validation = wanted.as_deref() != Some("0") && installed;
         let mut extensions = instance_extensions.to_vec();
         if validation {
             extensions.push(ash::ext::debug_utils::NAME.as_ptr());
+            extensions.push(ash::ext::validation_features::NAME.as_ptr());
         }
         let layer_names = if validation {
             vec![layer.as_ptr()]
@@ -94,12 +104,15 @@ impl Host {
             )
             .pfn_user_callback(Some(on_message))
             .user_data(&*messages as *const AtomicU32 as *mut c_void);
+        let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut info = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_extension_names(&extensions)
             .enabled_layer_names(&layer_names);
         if validation {
-            info = info.push_next(&mut messenger_info);
+            info = info.push_next(&mut messenger_info).push_next(&mut features);
         }
         // SAFETY: every pointer in `info` outlives the call.
         let instance = call("vkCreateInstance", unsafe {

@@ -3,7 +3,9 @@
 #![allow(dead_code)]
 
 use image::RgbaImage;
+use std::io::Read;
 use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
 use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::CrystalParams;
 
@@ -113,4 +115,51 @@ pub fn save_failure(name: &str, actual: &RgbaImage, map: &nv_flip::FlipImageFloa
 /// Pixels whose alpha is above `threshold` (the crystal on a transparent background).
 pub fn coverage(image: &RgbaImage, threshold: u8) -> usize {
     image.pixels().filter(|p| p[3] > threshold).count()
+}
+
+/// An Xvfb server on a display it picks itself; killed on drop.
+pub struct XServer {
+    child: Child,
+    /// The DISPLAY value.
+    pub display: String,
+}
+
+impl XServer {
+    /// Starts a server; panics (fails the test) without Xvfb.
+    pub fn start() -> Self {
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x1024x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect(
+                "Xvfb is needed for the viewer tests (apt-get install xvfb; .ci/run installs it)",
+            );
+        let mut out = child.stdout.take().unwrap();
+        let mut number = String::new();
+        let mut byte = [0u8; 1];
+        while out.read(&mut byte).map(|n| n == 1).unwrap_or(false) && byte[0] != b'\n' {
+            number.push(byte[0] as char);
+        }
+        assert!(!number.trim().is_empty(), "Xvfb did not report its display");
+        Self {
+            child,
+            display: format!(":{}", number.trim()),
+        }
+    }
+}
+
+impl Drop for XServer {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
