@@ -193,6 +193,7 @@ impl Geometry {
 /// Which shaders draw the crystal: the two qualities, and the benchmark's variants (not part
 /// of the public API).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(not(feature = "bench"), allow(dead_code))]
 pub(crate) enum Shading {
     /// The default: screen-space adaptive tessellation, the edge distance in each fragment from
     /// the vertex's candidate bisector planes.

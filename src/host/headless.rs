@@ -100,7 +100,7 @@ impl Default for RenderOptions {
 }
 
 /// Multisampled colour, resolve, depth and readback buffer of one size.
-pub struct OffscreenTarget {
+pub(crate) struct OffscreenTarget {
     extent: vk::Extent2D,
     samples: vk::SampleCountFlags,
     color_msaa: Option<Image>,
@@ -280,7 +280,7 @@ impl HeadlessRenderer {
     }
 
     /// Records one frame (with optional extra commands around the draw), submits and waits.
-    pub fn render_with(
+    pub(crate) fn render_with(
         &mut self,
         params: &CrystalParams,
         options: &RenderOptions,
@@ -311,6 +311,11 @@ impl HeadlessRenderer {
         // Submit even after a recording error so the command buffer leaves the recording state.
         self.pool.submit_and_wait(&self.fence)?;
         recorded
+    }
+
+    /// Renders one frame and waits for it; [`HeadlessRenderer::read_image`] then has it.
+    pub fn draw(&mut self, params: &CrystalParams, options: &RenderOptions) -> Result<(), Error> {
+        self.render_with(params, options, |_, _| {})
     }
 
     /// Renders one image.

@@ -1,6 +1,6 @@
 //! Programs that own a device and draw the crystal through the core: the headless renderer
 //! (offscreen target, readback, images; feature `headless`) and the viewer (window,
-//! swapchain, property panel; feature `viewer`). Both start from [`target`], the attachments
+//! swapchain, property panel; feature `viewer`). Both start from `target`, the attachments
 //! and rendering scope they share.
 
 #[cfg(feature = "headless")]

@@ -107,11 +107,6 @@ impl CommandPool {
         }
     }
 
-    /// The command buffer handle.
-    pub fn buffer(&self) -> vk::CommandBuffer {
-        self.buffer
-    }
-
     /// The pool handle (for libraries that upload through their own command buffers).
     pub fn raw_pool(&self) -> vk::CommandPool {
         self.pool
@@ -179,11 +174,6 @@ impl Fence {
     pub fn reset(&self) -> VkResult<()> {
         // SAFETY: no pending submission uses the fence (it was waited on).
         unsafe { self.device.raw.reset_fences(&[self.raw]) }.check("vkResetFences")
-    }
-
-    /// The handle.
-    pub fn raw(&self) -> vk::Fence {
-        self.raw
     }
 }
 
@@ -286,11 +276,6 @@ impl QueryPool {
             k => panic!("{k} statistics per query are not supported"),
         })
     }
-
-    /// Number of queries.
-    pub fn count(&self) -> u32 {
-        self.count
-    }
 }
 
 impl Drop for QueryPool {
@@ -333,11 +318,6 @@ impl<'a> Recorder<'a> {
     /// The command buffer handle.
     pub fn raw(&self) -> vk::CommandBuffer {
         self.cmd
-    }
-
-    /// The device.
-    pub fn device(&self) -> &Device {
-        self.device
     }
 
     /// Begins dynamic rendering over `extent` into one colour and an optional depth attachment.

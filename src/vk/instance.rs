@@ -16,7 +16,7 @@ pub struct InstanceOptions {
     pub validation: bool,
     /// Print every message the messenger receives to stderr.
     pub print_messages: bool,
-    /// Instance extensions a window system needs (from [`super::window_extensions`]).
+    /// Instance extensions a window system needs (the viewer asks its window for them).
     pub extra_extensions: Vec<&'static CStr>,
 }
 

@@ -1,10 +1,25 @@
 //! The Vulkan layer: every `unsafe` line of the crate lives under this module.
 //!
-//! One owner per object family, each destroying what it created in `Drop`:
-//! [`Instance`] (entry, instance, debug messenger), [`Device`] (logical device, queue, memory
-//! allocator), [`Buffer`] and [`Image`] (memory), [`Pipeline`], [`PipelineLayout`] and
-//! [`ShaderModule`], [`CommandPool`], [`QueryPool`], [`Fence`]. Objects hold an `Arc<Device>`, so
-//! the device outlives them, and the device holds an `Arc<Instance>`.
+//! A module per concept: `instance` (loader, instance, debug messenger), `device` (physical
+//! device choice, logical device, queue, allocator; or a host's device, referred to, never
+//! waited on or destroyed), `memory` (buffers and images from gpu-allocator), `pipeline`
+//! (shader modules, layouts, graphics pipelines for dynamic rendering or a render pass),
+//! `commands` (command pools, the recorder, fences, semaphores, queries), `swapchain` (window
+//! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `debug`
+//! (validation messages through `log` and counters).
+//!
+//! One owner per object family, each destroying what it created in `Drop`: `Instance`
+//! (entry, instance, debug messenger), `Device` (logical device, queue, memory allocator),
+//! `Buffer` and `Image` (memory), `Pipeline`, `PipelineLayout` and `ShaderModule`,
+//! `CommandPool`, `QueryPool`, `Fence`, `Semaphore`, `Surface`, `Swapchain`. Objects hold an
+//! `Arc<Device>`, so the device outlives them, and the device holds an `Arc<Instance>`.
+
+// The hosts (features `headless`, `viewer`, `bench`) use all of this layer; the lean core and
+// other feature sets use a part of it.
+#![cfg_attr(
+    not(all(feature = "viewer", feature = "bench")),
+    allow(dead_code, unused_imports)
+)]
 
 mod cache;
 mod commands;
@@ -16,19 +31,24 @@ mod pipeline;
 #[cfg(feature = "window")]
 mod swapchain;
 
+// Public: what a program that lets vkcrystal make its own device sees of it (its name and
+// limits, validation counts), and the error type. Everything that records commands or owns
+// GPU memory is the crate's own: its safe methods have preconditions only vkcrystal's hosts
+// keep.
 pub use ash::vk;
 pub use cache::default_cache_path;
-pub use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder, Semaphore};
 pub use debug::MessageCounts;
 pub use device::{Device, DeviceInfo, ExternalFeatures};
 pub use instance::{Instance, InstanceOptions};
-pub use memory::{Buffer, Image, ImageDesc, MemoryLocation};
-pub use pipeline::{
+
+pub(crate) use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder, Semaphore};
+pub(crate) use memory::{Buffer, Image, ImageDesc, MemoryLocation};
+pub(crate) use pipeline::{
     BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget, ShaderModule,
     VertexInput,
 };
 #[cfg(feature = "window")]
-pub use swapchain::{window_extensions, Acquired, Surface, SurfaceWindow, Swapchain};
+pub(crate) use swapchain::{window_extensions, Acquired, Surface, Swapchain};
 
 /// A failure in the Vulkan layer, with what was being done.
 #[derive(Debug, thiserror::Error)]

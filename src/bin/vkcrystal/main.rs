@@ -281,7 +281,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let mut renderer = HeadlessRenderer::new(&ctx.device, &options)?;
                 steps.push(("pipelines and target", t.elapsed()));
                 let t = Instant::now();
-                renderer.render_with(&params, &options, |_, _| {})?;
+                renderer.draw(&params, &options)?;
                 steps.push(("first draw (submit to idle)", t.elapsed()));
                 let t = Instant::now();
                 let image = renderer.read_image(&options);
