@@ -94,7 +94,7 @@ pub mod vk;
 
 pub use crate::core::camera::{Camera, Transform};
 pub use crate::core::options::{
-    Allocator, DeviceFeatures, Geometry, HostDevice, OutputEncoding, Quality, RenderMode,
+    Allocator, DeviceFeatures, Geometry, HostDevice, Named, OutputEncoding, Quality, RenderMode,
     RendererOptions, TargetFormat,
 };
 pub use crate::core::params::{ColorMode, CrystalParams, ParamError};

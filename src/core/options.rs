@@ -4,6 +4,47 @@
 use ash::vk;
 use std::sync::{Arc, Mutex};
 
+/// A choice with a name: on the command line, in presets, in object names. The CLI's value
+/// lists are made from these, so the names live here only.
+pub trait Named: Copy + Send + Sync + 'static {
+    /// Every value, in order.
+    const ALL: &'static [Self];
+    /// The name.
+    fn name(self) -> &'static str;
+    /// The value of a name.
+    fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|v| v.name() == name)
+    }
+}
+
+impl Named for Geometry {
+    const ALL: &'static [Self] = &[Geometry::Tessellated, Geometry::Mesh];
+    fn name(self) -> &'static str {
+        Geometry::name(self)
+    }
+}
+
+impl Named for Quality {
+    const ALL: &'static [Self] = &[Quality::Default, Quality::Reference];
+    fn name(self) -> &'static str {
+        Quality::name(self)
+    }
+}
+
+impl Named for crate::core::push::View {
+    const ALL: &'static [Self] = &crate::core::push::View::ALL;
+    fn name(self) -> &'static str {
+        crate::core::push::View::name(self)
+    }
+}
+
+impl Named for crate::core::params::ColorMode {
+    const ALL: &'static [Self] = &crate::core::params::ColorMode::ALL;
+    fn name(self) -> &'static str {
+        crate::core::params::ColorMode::name(self)
+    }
+}
+
 /// The formats of the attachments the crystal is drawn into. With a render pass they describe
 /// the subpass's attachments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

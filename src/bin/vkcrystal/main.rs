@@ -1,11 +1,12 @@
 //! The `vkcrystal` command: a thin layer over the library.
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
-use vkcrystal::{CrystalParams, Error, Geometry, Quality, View};
+use vkcrystal::{CrystalParams, Error, Geometry, Named, Quality, View};
 
 #[derive(Parser)]
 #[command(
@@ -22,18 +23,10 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ViewArg {
-    Shaded,
-    Noise,
-    Normals,
-    Wireframe,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum GeometryArg {
-    Tessellated,
-    Mesh,
+/// A value list from the library's own names ([`Named`]).
+fn named<T: Named>() -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(T::ALL.iter().map(|v| v.name()))
+        .map(|s| T::from_name(&s).expect("one of the possible values"))
 }
 
 #[derive(clap::Args)]
@@ -48,29 +41,20 @@ struct Style {
     #[arg(long, default_value_t = 4, value_parser = parse_samples)]
     samples: u32,
     /// What to show.
-    #[arg(long, value_enum, default_value = "shaded")]
-    view: ViewArg,
+    #[arg(long, value_parser = named::<View>(), default_value = "shaded")]
+    view: View,
     /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
-    #[arg(long, value_enum)]
-    geometry: Option<GeometryArg>,
+    #[arg(long, value_parser = named::<Geometry>())]
+    geometry: Option<Geometry>,
     /// default: adaptive tessellation, edge distance from the vertices; reference: the
     /// original's approach, a uniformly tessellated mesh and the exact noise in every fragment
     /// (slower).
-    #[arg(long, value_enum, default_value = "default")]
-    quality: QualityArg,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum QualityArg {
-    Default,
-    Reference,
+    #[arg(long, value_parser = named::<Quality>(), default_value = "default")]
+    quality: Quality,
 }
 
 fn quality_of(style: &Style) -> Quality {
-    match style.quality {
-        QualityArg::Default => Quality::Default,
-        QualityArg::Reference => Quality::Reference,
-    }
+    style.quality
 }
 
 #[derive(clap::Args)]
@@ -211,18 +195,12 @@ fn params_of(style: &Style) -> Result<CrystalParams, Error> {
 }
 
 fn view_of(style: &Style) -> View {
-    match style.view {
-        ViewArg::Shaded => View::Shaded,
-        ViewArg::Noise => View::Noise,
-        ViewArg::Normals => View::Normals,
-        ViewArg::Wireframe => View::Wireframe,
-    }
+    style.view
 }
 
 fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOptions {
     let geometry = match look.style.geometry {
-        Some(GeometryArg::Tessellated) => Geometry::Tessellated,
-        Some(GeometryArg::Mesh) => Geometry::Mesh,
+        Some(g) => g,
         None => match device {
             Some(d) if !d.info().tessellation => Geometry::Mesh,
             _ => Geometry::Tessellated,
@@ -349,10 +327,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 },
                 samples: style.samples,
                 view: view_of(&style),
-                geometry: match style.geometry {
-                    Some(GeometryArg::Mesh) => Geometry::Mesh,
-                    _ => Geometry::Tessellated,
-                },
+                geometry: style.geometry.unwrap_or_default(),
                 validation: cli.validation,
                 exit_after_frames,
                 screenshot,
