@@ -1,6 +1,7 @@
 //! The core: what an embedding program needs and nothing more.
 //!
-//! - [`params`]: the one table of properties and ranges, and [`params::CrystalParams`];
+//! - [`properties`]: the one table of properties and ranges; [`params`]: [`params::CrystalParams`],
+//!   validation and `--set`;
 //! - [`presets`] (feature `presets`): TOML preset files and the built-in presets;
 //! - [`push`]: the 128-byte push block, mirrored once from `shaders/include/push_constants.glsl`;
 //! - [`camera`]: the orbit camera and the host's own camera and model transform;
@@ -17,5 +18,6 @@ pub mod options;
 pub mod params;
 #[cfg(feature = "presets")]
 pub mod presets;
+pub mod properties;
 pub mod push;
 pub mod renderer;

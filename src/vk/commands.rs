@@ -1,8 +1,10 @@
-//! Command pools, the command recorder, fences and query pools.
+//! Command pools and the command recorder.
 
 use super::device::Device;
 use super::memory::{Buffer, Image};
 use super::pipeline::{Pipeline, PipelineLayout};
+use super::query::QueryPool;
+use super::sync::Fence;
 use super::{Check, VkResult};
 use ash::vk;
 use std::sync::Arc;
@@ -117,171 +119,6 @@ impl Drop for CommandPool {
     fn drop(&mut self) {
         // SAFETY: submit_and_wait leaves nothing pending; the pool frees its buffer.
         unsafe { self.device.raw.destroy_command_pool(self.pool, None) };
-    }
-}
-
-/// A fence.
-pub struct Fence {
-    device: Arc<Device>,
-    raw: vk::Fence,
-}
-
-impl Fence {
-    /// Creates an unsignalled fence.
-    pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
-        Self::with_flags(device, name, vk::FenceCreateFlags::empty())
-    }
-
-    /// Creates a signalled fence (for the first wait of a frame in flight).
-    pub fn signaled(device: &Arc<Device>, name: &str) -> VkResult<Self> {
-        Self::with_flags(device, name, vk::FenceCreateFlags::SIGNALED)
-    }
-
-    fn with_flags(device: &Arc<Device>, name: &str, flags: vk::FenceCreateFlags) -> VkResult<Self> {
-        // SAFETY: a valid create info on a live device.
-        let raw = unsafe {
-            device
-                .raw
-                .create_fence(&vk::FenceCreateInfo::default().flags(flags), None)
-        }
-        .check("vkCreateFence")?;
-        device.name(raw, name);
-        Ok(Self {
-            device: device.clone(),
-            raw,
-        })
-    }
-
-    /// Waits until signalled, then resets.
-    pub fn wait_and_reset(&self) -> VkResult<()> {
-        self.wait()?;
-        self.reset()
-    }
-
-    /// Waits until signalled, leaving it signalled (reset it with [`Fence::reset`] once work
-    /// will certainly be submitted with it).
-    pub fn wait(&self) -> VkResult<()> {
-        // SAFETY: the fence belongs to this device.
-        unsafe {
-            self.device
-                .raw
-                .wait_for_fences(&[self.raw], true, u64::MAX)
-                .check("vkWaitForFences")
-        }
-    }
-
-    /// Resets to unsignalled.
-    pub fn reset(&self) -> VkResult<()> {
-        // SAFETY: no pending submission uses the fence (it was waited on).
-        unsafe { self.device.raw.reset_fences(&[self.raw]) }.check("vkResetFences")
-    }
-}
-
-impl Drop for Fence {
-    fn drop(&mut self) {
-        // SAFETY: nothing waits on the fence any more.
-        unsafe { self.device.raw.destroy_fence(self.raw, None) };
-    }
-}
-
-/// A query pool (timestamps or pipeline statistics).
-pub struct QueryPool {
-    device: Arc<Device>,
-    raw: vk::QueryPool,
-    count: u32,
-    values_per_query: usize,
-}
-
-impl QueryPool {
-    /// Creates `count` timestamp queries.
-    pub fn timestamps(device: &Arc<Device>, name: &str, count: u32) -> VkResult<Self> {
-        Self::new(
-            device,
-            name,
-            vk::QueryType::TIMESTAMP,
-            count,
-            vk::QueryPipelineStatisticFlags::empty(),
-            1,
-        )
-    }
-
-    /// Creates `count` pipeline-statistics queries for `flags`.
-    pub fn statistics(
-        device: &Arc<Device>,
-        name: &str,
-        count: u32,
-        flags: vk::QueryPipelineStatisticFlags,
-    ) -> VkResult<Self> {
-        let values = flags.as_raw().count_ones() as usize;
-        Self::new(
-            device,
-            name,
-            vk::QueryType::PIPELINE_STATISTICS,
-            count,
-            flags,
-            values,
-        )
-    }
-
-    fn new(
-        device: &Arc<Device>,
-        name: &str,
-        kind: vk::QueryType,
-        count: u32,
-        flags: vk::QueryPipelineStatisticFlags,
-        values_per_query: usize,
-    ) -> VkResult<Self> {
-        let info = vk::QueryPoolCreateInfo::default()
-            .query_type(kind)
-            .query_count(count)
-            .pipeline_statistics(flags);
-        // SAFETY: a valid create info; statistics are only asked for where the feature is on.
-        let raw =
-            unsafe { device.raw.create_query_pool(&info, None) }.check("vkCreateQueryPool")?;
-        device.name(raw, name);
-        Ok(Self {
-            device: device.clone(),
-            raw,
-            count,
-            values_per_query,
-        })
-    }
-
-    /// Reads all queries' results (64-bit, waiting for availability), `values_per_query`
-    /// values per query, in order.
-    pub fn results(&self) -> VkResult<Vec<u64>> {
-        let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
-        let n = self.count as usize;
-        // ash takes the query count from the slice length and the stride from the element
-        // type, so each query's values are one element.
-        macro_rules! read {
-            ($k:literal) => {{
-                let mut data = vec![[0u64; $k]; n];
-                // SAFETY: every query was reset and written by a completed submission; the
-                // slice holds exactly `count` queries of `$k` 64-bit values each.
-                unsafe {
-                    self.device
-                        .raw
-                        .get_query_pool_results(self.raw, 0, &mut data, flags)
-                }
-                .check("vkGetQueryPoolResults")?;
-                data.into_iter().flatten().collect()
-            }};
-        }
-        Ok(match self.values_per_query {
-            1 => read!(1),
-            2 => read!(2),
-            3 => read!(3),
-            4 => read!(4),
-            k => panic!("{k} statistics per query are not supported"),
-        })
-    }
-}
-
-impl Drop for QueryPool {
-    fn drop(&mut self) {
-        // SAFETY: no submission using the pool is pending.
-        unsafe { self.device.raw.destroy_query_pool(self.raw, None) };
     }
 }
 
@@ -656,41 +493,5 @@ impl<'a> Recorder<'a> {
             // SAFETY: matches a begin_label in this buffer.
             unsafe { du.cmd_end_debug_utils_label(self.cmd) };
         }
-    }
-}
-
-/// A binary semaphore.
-pub struct Semaphore {
-    device: Arc<Device>,
-    raw: vk::Semaphore,
-}
-
-impl Semaphore {
-    /// Creates a semaphore.
-    pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
-        // SAFETY: a default create info on a live device.
-        let raw = unsafe {
-            device
-                .raw
-                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
-        }
-        .check("vkCreateSemaphore")?;
-        device.name(raw, name);
-        Ok(Self {
-            device: device.clone(),
-            raw,
-        })
-    }
-
-    /// The handle.
-    pub fn raw(&self) -> vk::Semaphore {
-        self.raw
-    }
-}
-
-impl Drop for Semaphore {
-    fn drop(&mut self) {
-        // SAFETY: owners wait for the device before dropping semaphores in use.
-        unsafe { self.device.raw.destroy_semaphore(self.raw, None) };
     }
 }

@@ -4,7 +4,8 @@
 //! device choice, logical device, queue, allocator; or a host's device, referred to, never
 //! waited on or destroyed), `memory` (buffers and images from gpu-allocator), `pipeline`
 //! (shader modules, layouts, graphics pipelines for dynamic rendering or a render pass),
-//! `commands` (command pools, the recorder, fences, semaphores, queries), `swapchain` (window
+//! `commands` (command pools, the recorder), `sync` (fences, semaphores), `query`
+//! (timestamps, pipeline statistics), `swapchain` (window
 //! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `debug`
 //! (validation messages through `log` and counters).
 //!
@@ -28,8 +29,10 @@ mod device;
 mod instance;
 mod memory;
 mod pipeline;
+mod query;
 #[cfg(feature = "window")]
 mod swapchain;
+mod sync;
 
 // Public: what a program that lets vkcrystal make its own device sees of it (its name and
 // limits, validation counts), and the error type. Everything that records commands or owns
@@ -41,14 +44,16 @@ pub use debug::MessageCounts;
 pub use device::{Device, DeviceInfo, ExternalFeatures};
 pub use instance::{Instance, InstanceOptions};
 
-pub(crate) use commands::{Attachment, CommandPool, Fence, QueryPool, Recorder, Semaphore};
+pub(crate) use commands::{Attachment, CommandPool, Recorder};
 pub(crate) use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub(crate) use pipeline::{
     BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget, ShaderModule,
     VertexInput,
 };
+pub(crate) use query::QueryPool;
 #[cfg(feature = "window")]
 pub(crate) use swapchain::{window_extensions, Acquired, Surface, Swapchain};
+pub(crate) use sync::{Fence, Semaphore};
 
 /// A failure in the Vulkan layer, with what was being done.
 #[derive(Debug, thiserror::Error)]

@@ -24,15 +24,18 @@ use crate::core::geometry;
 use crate::core::options::{
     Allocator, Geometry, HostDevice, RenderMode, RendererOptions, Shading, TargetFormat,
 };
-use crate::core::params::{ColorMode, CrystalParams};
+use crate::core::params::CrystalParams;
 use crate::core::push::{BackgroundPush, PushConstants, View};
 use crate::error::Error;
 use crate::spirv;
 use crate::vk::{
-    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget,
-    Recorder, ShaderModule, VertexInput,
+    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, Recorder,
+    ShaderModule, VertexInput,
 };
 use std::sync::Arc;
+
+mod pipelines;
+use pipelines::{encoding_constant, pipeline_target, PassKey, Passes};
 
 /// One frame's input to [`CrystalRenderer::cmd_draw`].
 #[derive(Debug, Clone, Copy)]
@@ -84,55 +87,6 @@ pub mod spec_id {
     /// Fragment stages: [`crate::core::options::OutputEncoding`] as u32 (0 linear, 1 sRGB).
     pub const OUTPUT_ENCODING: u32 = 3;
 }
-
-/// What one set of crystal pipelines is specialised for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct PassKey {
-    geometry: Geometry,
-    view: View,
-    color_mode: u32,
-}
-
-impl PassKey {
-    fn of(frame: &Frame<'_>, shading: Shading) -> Self {
-        // The flat baseline shows no views; the colour mode only changes the shaded view (and,
-        // for the flat baseline, which varyings it consumes: those of the shaded crystal).
-        let view = if shading == Shading::Flat {
-            View::Shaded
-        } else {
-            frame.view
-        };
-        let color_mode = if view == View::Shaded {
-            frame.params.color_mode.index()
-        } else {
-            0
-        };
-        Self {
-            geometry: frame.geometry,
-            view,
-            color_mode,
-        }
-    }
-}
-
-/// The pipeline of one [`PassKey`] and its draws.
-struct Passes {
-    key: PassKey,
-    /// One pipeline for every draw of the key (the cull mode is dynamic): one set of shaders
-    /// for the driver to compile.
-    pipeline: Pipeline,
-    /// (label, cull mode) of each draw, in order.
-    draws: &'static [(&'static str, vk::CullModeFlags)],
-}
-
-/// Back faces first, then front faces: the closed surface blends in order wherever it is
-/// convex.
-const SHADED_DRAWS: &[(&str, vk::CullModeFlags)] = &[
-    ("crystal back faces", vk::CullModeFlags::FRONT),
-    ("crystal front faces", vk::CullModeFlags::BACK),
-];
-const WIREFRAME_DRAWS: &[(&str, vk::CullModeFlags)] =
-    &[("crystal wireframe", vk::CullModeFlags::BACK)];
 
 /// The shader modules, kept to make pipelines when a frame first needs them.
 struct Modules {
@@ -318,93 +272,6 @@ impl CrystalRenderer {
             background,
             patches,
             meshes: Vec::new(),
-        })
-    }
-
-    /// Makes the pipelines of `key`: back faces then front faces, or the wireframe.
-    fn make_passes(&self, key: PassKey) -> Result<Passes, Error> {
-        let stage_list: Vec<(vk::ShaderStageFlags, &ShaderModule)> = match key.geometry {
-            Geometry::Tessellated => {
-                let [vert, tesc, tese] = self.modules.tessellation.as_ref().expect("checked");
-                vec![
-                    (vk::ShaderStageFlags::VERTEX, vert),
-                    (vk::ShaderStageFlags::TESSELLATION_CONTROL, tesc),
-                    (vk::ShaderStageFlags::TESSELLATION_EVALUATION, tese),
-                    (vk::ShaderStageFlags::FRAGMENT, &self.modules.frag),
-                ]
-            }
-            Geometry::Mesh => vec![
-                (vk::ShaderStageFlags::VERTEX, &self.modules.mesh_vert),
-                (vk::ShaderStageFlags::FRAGMENT, &self.modules.frag),
-            ],
-        };
-        let (topology, control_points) = match key.geometry {
-            Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
-            Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
-        };
-        let mut constants = [0u32; 4];
-        constants[spec_id::VIEW as usize] = key.view as u32;
-        constants[spec_id::COLOR_MODE as usize] = key.color_mode;
-        constants[spec_id::ADAPTIVE as usize] = u32::from(self.shading != Shading::Reference);
-        constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(&self.options);
-        let base = GraphicsPipelineDesc {
-            name: "",
-            stages: &stage_list,
-            constants: &constants,
-            vertex_input: VertexInput::Positions,
-            topology,
-            patch_control_points: control_points,
-            cull_mode: vk::CullModeFlags::NONE,
-            dynamic_cull_mode: true,
-            // Triangles wind counter-clockwise seen from outside (the icosphere's order; the
-            // evaluation stage's `cw` keeps the patches' order), and the y-flipped projection
-            // together with Vulkan's y-down framebuffer keeps that orientation.
-            front_face: vk::FrontFace::COUNTER_CLOCKWISE,
-            polygon_mode: vk::PolygonMode::FILL,
-            depth_test: true,
-            depth_write: self.options.depth_write,
-            depth_compare: self.options.depth_compare,
-            blend: BlendMode::AlphaOver,
-            target: pipeline_target(&self.options),
-        };
-        let label = self.shading.name();
-        let name = |what: &str| {
-            let mode = ColorMode::ALL
-                .get(key.color_mode as usize)
-                .map_or("?", |m| m.name());
-            format!(
-                "{label} {} {} view {mode} colours {what}",
-                key.geometry.name(),
-                key.view.name()
-            )
-        };
-        let (pipeline, draws) = if key.view == View::Wireframe {
-            let wire = Pipeline::graphics(
-                &self.device,
-                &self.layout,
-                &GraphicsPipelineDesc {
-                    name: &name("wireframe"),
-                    polygon_mode: vk::PolygonMode::LINE,
-                    blend: BlendMode::Opaque,
-                    ..base
-                },
-            )?;
-            (wire, WIREFRAME_DRAWS)
-        } else {
-            let shaded = Pipeline::graphics(
-                &self.device,
-                &self.layout,
-                &GraphicsPipelineDesc {
-                    name: &name("back and front faces"),
-                    ..base
-                },
-            )?;
-            (shaded, SHADED_DRAWS)
-        };
-        Ok(Passes {
-            key,
-            pipeline,
-            draws,
         })
     }
 
@@ -664,26 +531,4 @@ impl CrystalRenderer {
         rec.end_label();
         Ok(())
     }
-}
-
-/// The pipelines' attachments.
-fn pipeline_target(options: &RendererOptions) -> PipelineTarget {
-    PipelineTarget {
-        render_pass: match options.mode {
-            RenderMode::DynamicRendering => None,
-            RenderMode::RenderPass {
-                render_pass,
-                subpass,
-            } => Some((render_pass, subpass)),
-        },
-        color: options.format.color,
-        depth: options.format.depth,
-        stencil: options.format.stencil,
-        samples: options.format.samples,
-    }
-}
-
-/// The OUTPUT_ENCODING specialisation constant.
-fn encoding_constant(options: &RendererOptions) -> u32 {
-    options.output_encoding() as u32
 }

@@ -1,0 +1,262 @@
+//! The one table of properties: each name (the [`CrystalParams`] field it reaches), the
+//! original's property, the kind and range, a description. Validation, the CLI's help, the
+//! viewer's panel and preset files all read it.
+
+use crate::core::color::Srgb8;
+use crate::core::params::{ColorMode, CrystalParams};
+
+/// What kind of value a property takes, with its range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// A finite number in `min..=max`; `min_exclusive` makes the lower bound strict.
+    Float {
+        /// Lower bound.
+        min: f32,
+        /// Upper bound (inclusive).
+        max: f32,
+        /// The lower bound itself is not allowed.
+        min_exclusive: bool,
+    },
+    /// An integer in `min..=max`.
+    Int {
+        /// Lower bound.
+        min: i64,
+        /// Upper bound.
+        max: i64,
+    },
+    /// `#rrggbb`, sRGB.
+    Color,
+    /// Three numbers `x,y,z`, not all zero (a direction).
+    Direction,
+    /// One of the colour mode names.
+    ColorMode,
+}
+
+/// Where a property's value lives in [`CrystalParams`]: read and write accessors of the field
+/// the row is named after (made by the table's `row!` macro, so each name is written once).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Access {
+    Float(
+        fn(&CrystalParams) -> &f32,
+        fn(&mut CrystalParams) -> &mut f32,
+    ),
+    Int(
+        fn(&CrystalParams) -> &u32,
+        fn(&mut CrystalParams) -> &mut u32,
+    ),
+    Color(
+        fn(&CrystalParams) -> &Srgb8,
+        fn(&mut CrystalParams) -> &mut Srgb8,
+    ),
+    Direction(
+        fn(&CrystalParams) -> &[f32; 3],
+        fn(&mut CrystalParams) -> &mut [f32; 3],
+    ),
+    ColorMode(
+        fn(&CrystalParams) -> &ColorMode,
+        fn(&mut CrystalParams) -> &mut ColorMode,
+    ),
+}
+
+/// One row of the property table.
+#[derive(Debug, Clone, Copy)]
+pub struct Property {
+    /// Key in presets and `--set`: the name of the [`CrystalParams`] field.
+    pub name: &'static str,
+    /// The original Unity shader's property, if it had one.
+    pub original: Option<&'static str>,
+    /// Kind and range.
+    pub kind: Kind,
+    /// One line for humans.
+    pub description: &'static str,
+    pub(crate) access: Access,
+}
+
+const fn float(min: f32, max: f32, min_exclusive: bool) -> Kind {
+    Kind::Float {
+        min,
+        max,
+        min_exclusive,
+    }
+}
+
+/// The highest tessellation level the push constants can carry; the device's limit
+/// (`maxTessellationGenerationLevel`, 64 on most) is checked when rendering.
+pub const MAX_TESSELLATION_ENCODABLE: u32 = 255;
+
+/// A row of [`PROPERTIES`]: the field's name (also the key), how to reach it, the original's
+/// property, the kind and range, and the description.
+macro_rules! row {
+    ($field:ident, $access:ident, $original:expr, $kind:expr, $description:expr $(,)?) => {
+        Property {
+            name: stringify!($field),
+            original: $original,
+            kind: $kind,
+            description: $description,
+            access: Access::$access(|p| &p.$field, |p| &mut p.$field),
+        }
+    };
+}
+
+/// Every property, its range and its meaning: the one table that validation, the CLI's help and
+/// the viewer's panel read.
+pub const PROPERTIES: &[Property] = &[
+    row!(
+        cell_density,
+        Float,
+        Some("_CellDensity (a cell size: density = radius / size)"),
+        float(0.0, 1000.0, true),
+        "Voronoi cells per unit of sphere radius",
+    ),
+    row!(
+        displacement,
+        Float,
+        Some("_Strength (in object units; ours in radii)"),
+        float(0.0, 10.0, false),
+        "outward push, in sphere radii per cell unit of edge distance",
+    ),
+    row!(
+        main_color,
+        Color,
+        Some("_Color"),
+        Kind::Color,
+        "main colour (sRGB)",
+    ),
+    row!(
+        base_color,
+        Color,
+        Some("_BaseColor"),
+        Kind::Color,
+        "base colour (sRGB)",
+    ),
+    row!(
+        color_blend,
+        Float,
+        Some("_BorderSize"),
+        float(0.0, 1.0, false),
+        "blend from base (0) to main or cell colour (1)",
+    ),
+    row!(
+        color_mode,
+        ColorMode,
+        None,
+        Kind::ColorMode,
+        "blend | noise | cells",
+    ),
+    row!(
+        specular_color,
+        Color,
+        Some("_SpecularColor"),
+        Kind::Color,
+        "specular colour at normal incidence (sRGB)",
+    ),
+    row!(
+        specular_power,
+        Float,
+        Some("_SpecularPower"),
+        float(0.0, 1000.0, true),
+        "Phong exponent",
+    ),
+    row!(
+        translucency,
+        Float,
+        Some("_Translucency"),
+        float(0.0, 0.95, false),
+        "Henyey-Greenstein g (forward scattering)",
+    ),
+    row!(
+        transparency,
+        Float,
+        Some("_Transparency"),
+        float(0.0, 1.0, false),
+        "alpha = 1 - edge distance x transparency",
+    ),
+    row!(
+        tessellation,
+        Int,
+        None,
+        Kind::Int {
+            min: 1,
+            max: MAX_TESSELLATION_ENCODABLE as i64,
+        },
+        "subdivisions per icosahedron edge (1 to the device limit)",
+    ),
+    row!(
+        seed,
+        Int,
+        None,
+        Kind::Int {
+            min: 0,
+            max: u32::MAX as i64,
+        },
+        "noise seed: each seed is a different crystal",
+    ),
+    row!(
+        light_direction,
+        Direction,
+        None,
+        Kind::Direction,
+        "x,y,z pointing towards the light (+x right, +y up, +z to the camera)",
+    ),
+    row!(
+        light_color,
+        Color,
+        None,
+        Kind::Color,
+        "directional light colour (sRGB)",
+    ),
+    row!(
+        ambient_color,
+        Color,
+        None,
+        Kind::Color,
+        "ambient sky light (sRGB)",
+    ),
+    row!(
+        camera_distance,
+        Float,
+        None,
+        float(1.0, 1000.0, true),
+        "camera distance from the centre, in sphere radii",
+    ),
+    row!(
+        camera_yaw,
+        Float,
+        None,
+        float(-360.0, 360.0, false),
+        "degrees about +y; 0 puts the camera on +z",
+    ),
+    row!(
+        camera_pitch,
+        Float,
+        None,
+        float(-89.0, 89.0, false),
+        "degrees above the equator",
+    ),
+    row!(
+        fov,
+        Float,
+        None,
+        float(5.0, 150.0, false),
+        "vertical field of view, degrees",
+    ),
+    row!(
+        background_top,
+        Color,
+        None,
+        Kind::Color,
+        "sky gradient at the top of the image (sRGB)",
+    ),
+    row!(
+        background_bottom,
+        Color,
+        None,
+        Kind::Color,
+        "sky gradient at the bottom of the image (sRGB)",
+    ),
+];
+
+/// Looks a property up by name.
+pub fn property(name: &str) -> Option<&'static Property> {
+    PROPERTIES.iter().find(|p| p.name == name)
+}

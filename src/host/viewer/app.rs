@@ -1,0 +1,68 @@
+//! The event loop's side: winit's callbacks handed to the [`Viewer`], and the clean exit.
+
+use super::*;
+
+pub(super) struct App {
+    pub(super) options: ViewerOptions,
+    pub(super) state: Option<Viewer>,
+    pub(super) error: Option<Error>,
+    pub(super) stop: Arc<AtomicBool>,
+    pub(super) messages: Option<Arc<crate::vk::MessageCounts>>,
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.state.is_some() {
+            return;
+        }
+        match Viewer::new(event_loop, &self.options) {
+            Ok(v) => {
+                self.messages = Some(v.device.instance().messages());
+                self.state = Some(v);
+            }
+            Err(e) => {
+                self.error = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(viewer) = self.state.as_mut() else {
+            return;
+        };
+        if let Err(e) = viewer.window_event(&event) {
+            self.error = Some(e);
+            viewer.exit_now = true;
+        }
+        if viewer.exit_now {
+            self.finish(event_loop);
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(viewer) = self.state.as_mut() else {
+            return;
+        };
+        if self.stop.load(Ordering::SeqCst) {
+            viewer.request_exit();
+        }
+        viewer.poll_reload();
+        viewer.step_resize_storm();
+        if viewer.exit_now {
+            self.finish(event_loop);
+        } else {
+            viewer.window.request_redraw();
+        }
+    }
+}
+
+impl App {
+    pub(super) fn finish(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(viewer) = self.state.take() {
+            let _ = viewer.device.wait_idle();
+            drop(viewer);
+        }
+        event_loop.exit();
+    }
+}

@@ -1,0 +1,215 @@
+//! One frame: acquire, record the crystal and the panel, submit, present, recreate when
+//! stale.
+
+use super::*;
+
+impl Viewer {
+    pub(super) fn draw(&mut self) -> Result<(), Error> {
+        if self.recreate {
+            self.recreate_swapchain()?;
+        }
+        if self.size.0 == 0 || self.size.1 == 0 {
+            self.zero_size_skips += 1;
+            return Ok(()); // minimised
+        }
+        let mut egui_output = self.run_panel();
+        self.egui_state
+            .handle_platform_output(&self.window, egui_output.platform_output.clone());
+        // Texture changes wait here until a frame is actually recorded.
+        for (id, deltas) in egui_output.textures_delta.set.drain() {
+            self.pending_textures
+                .extend(deltas.into_iter().map(|d| (id, d)));
+        }
+        self.pending_free
+            .extend(egui_output.textures_delta.free.drain());
+        egui_output.textures_delta.clear();
+
+        let slot_index = self.slot;
+        self.slots[slot_index].fence.wait()?;
+        self.finish_slot(slot_index)?;
+
+        let swapchain = self.swapchain.as_ref().expect("swapchain");
+        let (index, suboptimal) =
+            match swapchain.acquire(&self.slots[slot_index].image_available)? {
+                Acquired::Image { index, suboptimal } => (index, suboptimal),
+                Acquired::OutOfDate => {
+                    self.recreate = true;
+                    return Ok(());
+                }
+            };
+        self.slots[slot_index].fence.reset()?;
+        let extent = swapchain.extent();
+        let image = swapchain.images()[index as usize];
+        let view_handle = swapchain.views()[index as usize];
+
+        // egui textures and meshes.
+        let primitives = self
+            .egui_ctx
+            .tessellate(egui_output.shapes, egui_output.pixels_per_point);
+        let egui_renderer = self.egui_renderer.as_mut().expect("egui renderer");
+        let (queue, _) = self.device.queue();
+        for (id, delta) in self.pending_textures.drain(..) {
+            egui_renderer
+                .set_texture(queue, self.slots[slot_index].pool.raw_pool(), id, &delta)
+                .map_err(|e| Error::Unsupported(format!("egui texture upload: {e}")))?;
+        }
+
+        let frame = Frame {
+            view: self.view,
+            geometry: self.geometry,
+            ..Frame::new(&self.params, extent)
+        };
+        if let Err(e) = self.renderer.prepare(&frame) {
+            // A value the device cannot take (e.g. a tessellation level): say so, keep going.
+            self.message = Some((true, e.to_string()));
+            self.params.tessellation = self.params.tessellation.min(self.max_tessellation());
+            return Ok(());
+        }
+        let capture_path = self.screenshot_next.take();
+        let capture = match &capture_path {
+            Some(_) if swapchain.can_copy() => Some(Buffer::new(
+                &self.device,
+                "screenshot readback",
+                extent.width as u64 * extent.height as u64 * 4,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )?),
+            Some(_) => {
+                self.message = Some((true, "this swapchain cannot be copied from".into()));
+                None
+            }
+            None => None,
+        };
+
+        let targets = self.targets.as_ref().expect("targets");
+        let slot = &mut self.slots[slot_index];
+        let recorded = {
+            use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+            let mut rec = slot.pool.begin()?;
+            let color_stage = (
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
+            );
+            rec.raw_image_barrier(
+                image,
+                vk::ImageAspectFlags::COLOR,
+                L::UNDEFINED,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+                (S::COLOR_ATTACHMENT_OUTPUT, A::NONE),
+                color_stage,
+            );
+            let [r, g, b] = self.params.background_bottom.to_linear();
+            rec.begin_label("crystal");
+            crate::host::target::begin_crystal_rendering(
+                &mut rec,
+                extent,
+                targets.msaa.as_ref(),
+                view_handle,
+                &targets.depth,
+                [r, g, b, 1.0],
+            );
+            let recorded = self.renderer.record(&mut rec, &frame);
+            rec.end_rendering();
+            rec.end_label();
+
+            let copy = |rec: &mut crate::vk::Recorder<'_>, buffer: &Buffer| {
+                rec.raw_image_barrier(
+                    image,
+                    vk::ImageAspectFlags::COLOR,
+                    L::COLOR_ATTACHMENT_OPTIMAL,
+                    L::TRANSFER_SRC_OPTIMAL,
+                    (S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_WRITE),
+                    (S::COPY, A::TRANSFER_READ),
+                );
+                rec.copy_raw_image_to_buffer(image, extent, buffer);
+                rec.buffer_to_host_barrier(buffer);
+                rec.raw_image_barrier(
+                    image,
+                    vk::ImageAspectFlags::COLOR,
+                    L::TRANSFER_SRC_OPTIMAL,
+                    L::COLOR_ATTACHMENT_OPTIMAL,
+                    (S::COPY, A::TRANSFER_READ),
+                    color_stage,
+                );
+            };
+            if let Some(buffer) = capture.as_ref().filter(|_| !self.screenshot_with_panel) {
+                copy(&mut rec, buffer); // the frame without the panel
+            }
+
+            rec.begin_label("panel");
+            rec.begin_rendering(
+                extent,
+                Attachment {
+                    view: view_handle,
+                    resolve: None,
+                    clear: None,
+                },
+                None,
+            );
+            rec.set_viewport_scissor(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            });
+            let egui_result = egui_renderer.cmd_draw(
+                rec.raw(),
+                extent,
+                egui_output.pixels_per_point,
+                &primitives,
+            );
+            rec.end_rendering();
+            rec.end_label();
+            if let Some(buffer) = capture.as_ref().filter(|_| self.screenshot_with_panel) {
+                copy(&mut rec, buffer);
+            }
+            rec.raw_image_barrier(
+                image,
+                vk::ImageAspectFlags::COLOR,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+                L::PRESENT_SRC_KHR,
+                color_stage,
+                (S::NONE, A::NONE),
+            );
+            recorded.and(egui_result.map_err(|e| Error::Unsupported(format!("egui draw: {e}"))))
+        };
+        slot.pool.submit(
+            Some(&slot.image_available),
+            Some(swapchain.render_finished(index)),
+            &slot.fence,
+        )?;
+        slot.free_textures = std::mem::take(&mut self.pending_free);
+        if let (Some(buffer), Some(path)) = (capture, capture_path) {
+            slot.capture = Some((buffer, extent, swapchain.format(), path));
+        }
+        let stale = swapchain.present(index)?;
+        if stale || suboptimal {
+            self.recreate = true;
+        }
+        recorded?;
+
+        self.slot = (self.slot + 1) % FRAMES_IN_FLIGHT;
+        self.frames += 1;
+        let now = Instant::now();
+        self.frame_times
+            .push_back((now - self.last_frame).as_secs_f64());
+        self.last_frame = now;
+        if self.frame_times.len() > 60 {
+            self.frame_times.pop_front();
+        }
+        if self.frames == 1 {
+            eprintln!("vkcrystal view: first frame");
+            self.first_frame_at = Some(now);
+        }
+        if self.exit_after.is_some_and(|n| self.frames >= n) {
+            self.request_exit();
+        }
+        if self.exit_requested && self.screenshot_next.is_none() {
+            // The exit screenshot (if any) was submitted this frame: wait and save it.
+            self.device.wait_idle()?;
+            for i in 0..FRAMES_IN_FLIGHT {
+                self.finish_slot(i)?;
+            }
+            self.exit_now = true;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,131 @@
+//! The in-window panel (egui) around the widgets of [`super::panel`], and the status line.
+
+use super::*;
+
+impl Viewer {
+    pub(super) fn run_panel(&mut self) -> egui::FullOutput {
+        let input = self.egui_state.take_egui_input(&self.window);
+        let mut params = self.params.clone();
+        let mut view = self.view;
+        let mut geometry = self.geometry;
+        let mut preset_choice: Option<String> = None;
+        let mut reset = false;
+        let mut save = false;
+        let mut screenshot = false;
+        let mut refused = None;
+        let visible = self.panel_visible;
+        let max_tess = self.max_tessellation();
+        let tess_supported = self.device.info().tessellation;
+        let fps_line = self.fps_line();
+        let message = self.message.clone();
+        let mut save_path = self.save_path.clone();
+        let preset_name = self.preset.clone();
+        let output = self.egui_ctx.run_ui(input, |ui| {
+            if !visible {
+                return;
+            }
+            egui::Panel::left("properties")
+                .resizable(true)
+                .default_size(320.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        ui.heading("vkcrystal");
+                        ui.label(&fps_line);
+                        ui.separator();
+                        egui::ComboBox::from_label("preset")
+                            .selected_text(&preset_name)
+                            .show_ui(ui, |ui| {
+                                for (name, _) in crate::core::presets::BUILTIN {
+                                    if ui.selectable_label(preset_name == *name, *name).clicked() {
+                                        preset_choice = Some(name.to_string());
+                                    }
+                                }
+                            });
+                        ui.horizontal(|ui| {
+                            reset = ui.button("Reset to preset").clicked();
+                            screenshot = ui.button("Screenshot").clicked();
+                        });
+                        ui.horizontal(|ui| {
+                            ui.text_edit_singleline(&mut save_path);
+                            save = ui.button("Save preset").clicked();
+                        });
+                        egui::ComboBox::from_label("view")
+                            .selected_text(view.name())
+                            .show_ui(ui, |ui| {
+                                for v in View::ALL {
+                                    ui.selectable_value(&mut view, v, v.name());
+                                }
+                            });
+                        egui::ComboBox::from_label("geometry")
+                            .selected_text(geometry.name())
+                            .show_ui(ui, |ui| {
+                                if tess_supported {
+                                    ui.selectable_value(
+                                        &mut geometry,
+                                        Geometry::Tessellated,
+                                        "tessellated",
+                                    );
+                                }
+                                ui.selectable_value(&mut geometry, Geometry::Mesh, "mesh");
+                            });
+                        ui.separator();
+                        refused = panel::property_widgets(ui, &mut params, max_tess);
+                        if let Some((is_error, text)) = &message {
+                            ui.separator();
+                            let color = if *is_error {
+                                egui::Color32::from_rgb(255, 110, 110)
+                            } else {
+                                egui::Color32::from_rgb(150, 220, 150)
+                            };
+                            ui.colored_label(color, text);
+                        }
+                        ui.separator();
+                        ui.label(
+                            "drag: orbit · shift/right drag: light · scroll: zoom\n\
+                         r: reset camera · h/F1: panel · p/F12: screenshot · Esc: quit",
+                        );
+                    });
+                });
+        });
+        self.save_path = save_path;
+        self.params = params;
+        self.view = view;
+        self.geometry = geometry;
+        if let Some(e) = refused {
+            self.message = Some((true, e));
+        }
+        if let Some(name) = preset_choice {
+            if let Some(p) = crate::core::presets::builtin(&name) {
+                self.params = p.params.clone();
+                self.preset_params = p.params;
+                self.preset = name;
+            }
+        }
+        if reset {
+            self.params = self.preset_params.clone();
+        }
+        if save {
+            let text = self.params.to_toml("saved from vkcrystal view");
+            self.message = Some(match std::fs::write(&self.save_path, text) {
+                Ok(()) => (false, format!("saved {}", self.save_path)),
+                Err(e) => (true, format!("{}: {e}", self.save_path)),
+            });
+        }
+        if screenshot {
+            self.screenshot_next = Some(timestamped_name());
+        }
+        output
+    }
+
+    pub(super) fn fps_line(&self) -> String {
+        if self.frame_times.is_empty() {
+            return "frame time: -".into();
+        }
+        let mean = self.frame_times.iter().sum::<f64>() / self.frame_times.len() as f64;
+        format!(
+            "frame time {:.1} ms · {:.1} frames/s",
+            mean * 1e3,
+            1.0 / mean
+        )
+    }
+}
