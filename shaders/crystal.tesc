@@ -11,7 +11,7 @@ layout(location = 0) in vec3 in_position[];
 layout(location = 0) out vec3 out_position[];
 
 // 1: adaptive levels and culling (the default); 0: every patch uniformly at the highest level,
-// as the original's fixed mesh (the reference). Mirrored by `crystal::spec_id::ADAPTIVE`.
+// as the original's fixed mesh (the reference). Mirrored by `core::renderer::spec_id::ADAPTIVE`.
 layout(constant_id = 2) const bool ADAPTIVE = true;
 
 // Target length of a generated edge on screen, in pixels.

@@ -778,6 +778,14 @@ fn bad_frames_are_refused_before_anything_is_recorded() {
     };
     let err = renderer.prepare(&bad_scale).unwrap_err();
     assert!(err.to_string().contains("scale"), "{err}");
+    // A sample count the device lacks is refused when the renderer is made.
+    let mut bad = options;
+    bad.format.samples = vk::SampleCountFlags::TYPE_64;
+    // SAFETY: as in host_render.
+    let err = unsafe { CrystalRenderer::new(&host.host_device(), Allocator::Own, &bad) }
+        .err()
+        .expect("64 samples are refused");
+    assert!(err.to_string().contains("samples"), "{err}");
     let too_high = CrystalParams {
         tessellation: 255,
         ..CrystalParams::default()

@@ -1,4 +1,4 @@
-// The background pass's push-constant block, mirrored by `BackgroundPush` in `src/push.rs`.
+// The background pass's push-constant block, mirrored by `BackgroundPush` in `src/core/push.rs`.
 #ifndef BACKGROUND_PUSH_GLSL
 #define BACKGROUND_PUSH_GLSL
 layout(push_constant, std430) uniform BackgroundPush {

@@ -1,6 +1,6 @@
 // Integer hash of integer lattice cells: the same bits on every device and on the CPU.
 // pcg3d from Jarzynski & Olano, "Hash Functions for GPU Rendering", JCGT 9(3), 2020.
-// Mirrored once in Rust by `src/noise.rs`.
+// Mirrored once in Rust by `src/core/noise.rs`.
 #ifndef HASH_GLSL
 #define HASH_GLSL
 

@@ -1,5 +1,5 @@
 // The crystal's push-constant block: every property and the camera, 128 bytes.
-// Mirrored once in Rust by `src/push.rs` (`PushConstants`); a test compares the member offsets
+// Mirrored once in Rust by `src/core/push.rs` (`PushConstants`); a test compares the member offsets
 // of the compiled SPIR-V with the Rust struct. Colours are sRGB bytes as the user gave them
 // (unorm 4x8, alpha byte unused) and are decoded to linear light in `color.glsl`.
 #ifndef PUSH_CONSTANTS_GLSL

@@ -1,6 +1,6 @@
 // 3D Voronoi noise: nearest feature point distance F1, the nearest cell's random value r and
 // the edge distance E (distance to the nearest bisector plane), all in cell units.
-// Mirrored once in Rust by `src/noise.rs`.
+// Mirrored once in Rust by `src/core/noise.rs`.
 #ifndef VORONOI_GLSL
 #define VORONOI_GLSL
 

@@ -178,10 +178,31 @@ impl CrystalRenderer {
     ) -> Result<Self, Error> {
         let info = device.info();
         let format = options.format;
-        if options.mode == RenderMode::DynamicRendering && format.color == vk::Format::UNDEFINED {
+        if info.api_version < vk::API_VERSION_1_3 {
+            return Err(Error::Unsupported(format!(
+                "{} supports Vulkan {}; vkcrystal needs 1.3 (dynamic cull mode{})",
+                info.name,
+                info.api_version_string(),
+                if options.mode == RenderMode::DynamicRendering {
+                    ", dynamic rendering"
+                } else {
+                    ""
+                }
+            )));
+        }
+        if format.color == vk::Format::UNDEFINED {
             return Err(Error::Usage(
                 "RendererOptions: the colour format is UNDEFINED".into(),
             ));
+        }
+        if !info.sample_counts.contains(format.samples) || format.samples.as_raw().count_ones() != 1
+        {
+            return Err(Error::Input(format!(
+                "RendererOptions: {} samples per pixel are not supported by {} (supported: {:?})",
+                format.samples.as_raw(),
+                info.name,
+                info.sample_counts
+            )));
         }
         let mut stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
         if info.tessellation {
