@@ -20,13 +20,7 @@ use vkcrystal::{
 };
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("ash_host: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    support::exit_code("ash_host", run())
 }
 
 fn run() -> HostResult<()> {
@@ -195,12 +189,7 @@ fn run() -> HostResult<()> {
     for image in [msaa, resolved, depth] {
         host.destroy_image(image);
     }
-    if host.messages() > 0 {
-        return Err(format!(
-            "{} validation messages (printed above)",
-            host.messages()
-        ));
-    }
+    host.check_messages()?;
     println!("{output}");
     Ok(())
 }

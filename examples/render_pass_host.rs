@@ -18,60 +18,7 @@ use vkcrystal::{
 };
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("render_pass_host: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-/// One colour (UNORM, kept for a copy) and one depth attachment, one subpass.
-fn render_pass(host: &Host, color: vk::Format, depth: vk::Format) -> HostResult<vk::RenderPass> {
-    let attachments = [
-        vk::AttachmentDescription::default()
-            .format(color)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
-            .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
-        vk::AttachmentDescription::default()
-            .format(depth)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
-            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
-    ];
-    let color_refs = [vk::AttachmentReference {
-        attachment: 0,
-        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-    }];
-    let depth_ref = vk::AttachmentReference {
-        attachment: 1,
-        layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-    };
-    let subpasses = [vk::SubpassDescription::default()
-        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-        .color_attachments(&color_refs)
-        .depth_stencil_attachment(&depth_ref)];
-    // The colour is copied after the pass: make its writes visible to the copy.
-    let dependencies = [vk::SubpassDependency::default()
-        .src_subpass(0)
-        .dst_subpass(vk::SUBPASS_EXTERNAL)
-        .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-        .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
-        .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
-    let info = vk::RenderPassCreateInfo::default()
-        .attachments(&attachments)
-        .subpasses(&subpasses)
-        .dependencies(&dependencies);
-    // SAFETY: every pointer in `info` outlives the call.
-    unsafe { host.device.create_render_pass(&info, None) }
-        .map_err(|e| format!("vkCreateRenderPass failed: {e}"))
+    support::exit_code("render_pass_host", run())
 }
 
 fn run() -> HostResult<()> {
@@ -84,7 +31,7 @@ fn run() -> HostResult<()> {
         height: 400,
     };
     let (color_format, depth_format) = (vk::Format::R8G8B8A8_UNORM, vk::Format::D32_SFLOAT);
-    let pass = render_pass(&host, color_format, depth_format)?;
+    let pass = host.color_depth_pass(color_format, depth_format)?;
     let options = RendererOptions {
         mode: RenderMode::RenderPass {
             render_pass: pass,
@@ -229,12 +176,7 @@ fn run() -> HostResult<()> {
     }
     host.destroy_image(color);
     host.destroy_image(depth);
-    if host.messages() > 0 {
-        return Err(format!(
-            "{} validation messages (printed above)",
-            host.messages()
-        ));
-    }
+    host.check_messages()?;
     println!("{output}");
     Ok(())
 }

@@ -54,50 +54,6 @@ fn bytes_per_pixel(format: vk::Format) -> u64 {
     }
 }
 
-fn make_pass(host: &Host, color: vk::Format, depth: vk::Format) -> vk::RenderPass {
-    let attachments = [
-        vk::AttachmentDescription::default()
-            .format(color)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
-            .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
-        vk::AttachmentDescription::default()
-            .format(depth)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(vk::ImageLayout::UNDEFINED)
-            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
-    ];
-    let color_refs = [vk::AttachmentReference {
-        attachment: 0,
-        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-    }];
-    let depth_ref = vk::AttachmentReference {
-        attachment: 1,
-        layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-    };
-    let subpasses = [vk::SubpassDescription::default()
-        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-        .color_attachments(&color_refs)
-        .depth_stencil_attachment(&depth_ref)];
-    let dependencies = [vk::SubpassDependency::default()
-        .src_subpass(0)
-        .dst_subpass(vk::SUBPASS_EXTERNAL)
-        .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-        .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
-        .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
-    let info = vk::RenderPassCreateInfo::default()
-        .attachments(&attachments)
-        .subpasses(&subpasses)
-        .dependencies(&dependencies);
-    // SAFETY (the host's): a valid create info.
-    unsafe { host.device.create_render_pass(&info, None) }.unwrap()
-}
-
 impl Target {
     fn new(
         host: &Host,
@@ -285,7 +241,9 @@ impl Target {
 fn host_render(host: &Host, allocator: Allocator, scene: &mut Scene<'_>) -> image::RgbaImage {
     let pass = match scene.options.mode {
         RenderMode::RenderPass { .. } => {
-            let pass = make_pass(host, scene.options.format.color, scene.options.format.depth);
+            let pass = host
+                .color_depth_pass(scene.options.format.color, scene.options.format.depth)
+                .unwrap();
             scene.options.mode = RenderMode::RenderPass {
                 render_pass: pass,
                 subpass: 0,

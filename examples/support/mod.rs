@@ -235,6 +235,14 @@ impl Host {
         self.messages.load(Ordering::SeqCst)
     }
 
+    /// An error if the validation layer reported anything.
+    pub fn check_messages(&self) -> HostResult<()> {
+        match self.messages() {
+            0 => Ok(()),
+            n => Err(format!("{n} validation messages (printed above)")),
+        }
+    }
+
     /// Whether the validation layer is on.
     pub fn validation(&self) -> bool {
         self.debug.is_some()
@@ -354,6 +362,58 @@ impl Host {
             extent,
             allocation: Some(allocation),
         })
+    }
+
+    /// A render pass of one subpass: a colour attachment (cleared, stored, left in
+    /// TRANSFER_SRC_OPTIMAL for a copy) and a depth attachment (cleared).
+    pub fn color_depth_pass(
+        &self,
+        color: vk::Format,
+        depth: vk::Format,
+    ) -> HostResult<vk::RenderPass> {
+        let attachments = [
+            vk::AttachmentDescription::default()
+                .format(color)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .initial_layout(vk::ImageLayout::UNDEFINED)
+                .final_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
+            vk::AttachmentDescription::default()
+                .format(depth)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .initial_layout(vk::ImageLayout::UNDEFINED)
+                .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
+        ];
+        let color_refs = [vk::AttachmentReference {
+            attachment: 0,
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        }];
+        let depth_ref = vk::AttachmentReference {
+            attachment: 1,
+            layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+        };
+        let subpasses = [vk::SubpassDescription::default()
+            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+            .color_attachments(&color_refs)
+            .depth_stencil_attachment(&depth_ref)];
+        // The colour is copied after the pass: make its writes visible to the copy.
+        let dependencies = [vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
+        let info = vk::RenderPassCreateInfo::default()
+            .attachments(&attachments)
+            .subpasses(&subpasses)
+            .dependencies(&dependencies);
+        // SAFETY: every pointer in `info` outlives the call.
+        unsafe { self.device.create_render_pass(&info, None) }
+            .map_err(|e| format!("vkCreateRenderPass failed: {e}"))
     }
 
     /// A host-visible buffer of `size` bytes to copy images into.
@@ -744,6 +804,17 @@ pub fn camera(
     };
     projection.y_axis.y = -projection.y_axis.y;
     (view, projection)
+}
+
+/// The exit code of an example's `run`: 0, or 1 with its error on stderr.
+pub fn exit_code(name: &str, result: HostResult<()>) -> std::process::ExitCode {
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
 }
 
 /// Writes RGBA8 pixels (already sRGB-encoded) as a PNG, atomically: a temporary file in the
