@@ -15,6 +15,9 @@
 //! - **Pipelines are made on demand** by [`CrystalRenderer::prepare`], one per (geometry,
 //!   view, colour mode) a frame uses, and kept. Both transparency passes share one pipeline:
 //!   the cull mode is dynamic state.
+//! - **Threads.** `CrystalRenderer` is `Send + Sync`: `cmd_draw` takes `&self`, so several
+//!   threads may record it into different command buffers at once; `prepare` takes
+//!   `&mut self`.
 //! - **What can go wrong is found before recording**: `prepare` and `cmd_draw` check the
 //!   frame against the device (tessellation level, wireframe support, viewport size) and return
 //!   an [`Error`] without touching the command buffer.
@@ -551,5 +554,14 @@ impl CrystalRenderer {
         rec.set_viewport_scissor(frame.area);
         rec.end_label();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_renderer_can_be_shared_between_recording_threads() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<super::CrystalRenderer>();
     }
 }
