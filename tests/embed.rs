@@ -317,6 +317,7 @@ fn headless(params: &CrystalParams, width: u32, height: u32) -> image::RgbaImage
 
 fn assert_same(name: &str, expected: &image::RgbaImage, actual: &image::RgbaImage, bound: f32) {
     let (map, mean) = common::flip(expected, actual);
+    eprintln!("{name}: mean FLIP {mean:.4} (bound {bound})");
     if mean > bound {
         common::save_failure(name, actual, &map);
     }
@@ -350,14 +351,14 @@ fn every_render_mode_and_colour_target_gives_the_headless_picture() {
             RenderMode::DynamicRendering,
             vk::Format::R8G8B8A8_SRGB,
             vk::Format::D32_SFLOAT,
-            0.005,
+            0.001,
         ),
         (
             "dynamic BGRA sRGB D16",
             RenderMode::DynamicRendering,
             vk::Format::B8G8R8A8_SRGB,
             vk::Format::D16_UNORM,
-            0.005,
+            0.001,
         ),
         (
             "dynamic UNORM",
@@ -378,14 +379,14 @@ fn every_render_mode_and_colour_target_gives_the_headless_picture() {
             RenderMode::DynamicRendering,
             vk::Format::R8G8B8A8_SRGB,
             vk::Format::D32_SFLOAT_S8_UINT,
-            0.005,
+            0.001,
         ),
         (
             "render pass sRGB",
             render_pass,
             vk::Format::R8G8B8A8_SRGB,
             vk::Format::D32_SFLOAT,
-            0.005,
+            0.001,
         ),
         (
             "render pass UNORM",
@@ -442,7 +443,7 @@ fn a_viewport_rectangle_draws_inside_it_only() {
     };
     let picture = host_render(&host, Allocator::Own, &mut scene);
     let inside = image::imageops::crop_imm(&picture, 40, 30, SIZE, SIZE).to_image();
-    assert_same("embed viewport rectangle", &expected, &inside, 0.005);
+    assert_same("embed viewport rectangle", &expected, &inside, 0.001);
     for (x, y, p) in picture.enumerate_pixels() {
         let outside = x < 40 || y < 30 || x >= 40 + SIZE || y >= 30 + SIZE;
         if outside {
@@ -479,7 +480,7 @@ fn reverse_z_and_a_host_camera_equal_to_the_orbit_camera_give_the_same_picture()
         clear: [0.0, 0.0, 0.0, 1.0],
     };
     let picture = host_render(&host, Allocator::Own, &mut scene);
-    assert_same("embed reverse-Z", &expected, &picture, 0.005);
+    assert_same("embed reverse-Z", &expected, &picture, 0.001);
 
     // The host's own view and projection looking from the orbit camera's position, the
     // crystal moved, turned and scaled in the host's world by as much as the camera.
@@ -517,7 +518,7 @@ fn reverse_z_and_a_host_camera_equal_to_the_orbit_camera_give_the_same_picture()
         clear: [0.0, 0.0, 0.0, 1.0],
     };
     let picture = host_render(&host, Allocator::Shared(host.allocator()), &mut scene);
-    assert_same("embed host camera", &expected, &picture, 0.01);
+    assert_same("embed host camera", &expected, &picture, 0.002);
 }
 
 #[test]
@@ -659,7 +660,7 @@ fn three_frames_in_flight_with_other_properties_each_frame() {
                 &format!("embed in flight {i}"),
                 &expected[i],
                 &picture,
-                0.005,
+                0.001,
             );
             checked += 1;
         }

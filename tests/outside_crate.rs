@@ -64,7 +64,12 @@ image = {{ version = "0.25", default-features = false, features = ["png"] }}
     .unwrap();
     copy("Cargo.lock", &dir.join("Cargo.lock"));
     copy("examples/ash_host.rs", &dir.join("src/main.rs"));
-    copy("examples/support/mod.rs", &dir.join("src/support/mod.rs"));
+    for file in ["mod.rs", "floor.rs", "resources.rs"] {
+        copy(
+            &format!("examples/support/{file}"),
+            &dir.join("src/support").join(file),
+        );
+    }
     for stage in ["vert", "frag"] {
         let name = format!("floor.{stage}.spv");
         copy(
