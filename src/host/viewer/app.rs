@@ -1,6 +1,13 @@
 //! The event loop's side: winit's callbacks handed to the [`Viewer`], and the clean exit.
 
-use super::*;
+use super::{Viewer, ViewerOptions};
+use crate::error::Error;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::ActiveEventLoop;
+use winit::window::WindowId;
 
 pub(super) struct App {
     pub(super) options: ViewerOptions,

@@ -1,6 +1,9 @@
 //! Screenshots: the readback of a finished frame written as a PNG, and its default name.
 
-use super::*;
+use super::Viewer;
+use crate::error::Error;
+use crate::vk::vk;
+use std::path::PathBuf;
 
 impl Viewer {
     /// After slot `i`'s fence has signalled: free its egui textures, save its screenshot.

@@ -1,7 +1,11 @@
 //! One frame: acquire, record the crystal and the panel, submit, present, recreate when
 //! stale.
 
-use super::*;
+use super::{Viewer, FRAMES_IN_FLIGHT};
+use crate::core::renderer::Frame;
+use crate::error::Error;
+use crate::vk::{vk, Acquired, Attachment, Buffer, MemoryLocation};
+use std::time::Instant;
 
 impl Viewer {
     pub(super) fn draw(&mut self) -> Result<(), Error> {

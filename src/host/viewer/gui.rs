@@ -1,6 +1,8 @@
 //! The in-window panel (egui) around the widgets of [`super::panel`], and the status line.
 
-use super::*;
+use super::{panel, timestamped_name, Viewer};
+use crate::core::options::Geometry;
+use crate::core::push::View;
 
 impl Viewer {
     pub(super) fn run_panel(&mut self) -> egui::FullOutput {

@@ -1,7 +1,11 @@
 //! Input: window events, the orbit camera and the light under the mouse, keys, and the
 //! programmatic resize storm of the tests.
 
-use super::*;
+use super::{timestamped_name, Viewer};
+use crate::error::Error;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::keyboard::{Key, NamedKey};
 
 impl Viewer {
     pub(super) fn request_exit(&mut self) {

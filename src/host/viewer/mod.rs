@@ -22,22 +22,19 @@ use reload::watch_file;
 use crate::core::options::{Geometry, RendererOptions, TargetFormat};
 use crate::core::params::CrystalParams;
 use crate::core::push::View;
-use crate::core::renderer::{CrystalRenderer, Frame};
+use crate::core::renderer::CrystalRenderer;
 use crate::error::Error;
 use crate::vk::{
-    vk, window_extensions, Acquired, Attachment, Buffer, CommandPool, Device, Fence, Image,
-    Instance, InstanceOptions, MemoryLocation, Semaphore, Surface, Swapchain,
+    vk, window_extensions, Buffer, CommandPool, Device, Fence, Image, Instance, InstanceOptions,
+    Semaphore, Surface, Swapchain,
 };
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Instant;
-use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalSize;
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{Key, NamedKey};
-use winit::window::{Window, WindowId};
+use winit::window::Window;
 
 /// Frames the CPU may record ahead of the GPU.
 pub const FRAMES_IN_FLIGHT: usize = 2;

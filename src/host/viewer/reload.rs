@@ -1,7 +1,11 @@
 //! Hot reload: the watched preset file, applied live when it changes; a broken file keeps the
 //! last good properties and shows its error.
 
-use super::*;
+use super::Viewer;
+use crate::core::params::CrystalParams;
+use crate::error::Error;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
 
 impl Viewer {
     pub(super) fn poll_reload(&mut self) {
