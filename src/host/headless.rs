@@ -293,6 +293,9 @@ impl HeadlessRenderer {
             ..Frame::new(params, self.target.extent())
         };
         self.renderer.prepare(&frame)?;
+        // Each frame is waited for, so other levels' meshes can go at once.
+        let keep = (options.geometry == Geometry::Mesh).then_some(params.tessellation);
+        self.renderer.release_meshes_when_idle(keep)?;
         let clear = if options.transparent_background {
             [0.0; 4]
         } else {

@@ -428,6 +428,19 @@ impl CrystalRenderer {
         self.meshes.retain(|m| Some(m.level) == keep);
     }
 
+    /// For vkcrystal's own hosts (nothing else submits to their device): frees the mesh
+    /// path's icosphere of every level but `keep`, after waiting for the device if there is
+    /// any to free. This keeps the viewer's memory flat while its tessellation slider moves.
+    #[cfg_attr(not(feature = "headless"), allow(dead_code))]
+    pub(crate) fn release_meshes_when_idle(&mut self, keep: Option<u32>) -> Result<(), Error> {
+        if self.meshes.iter().all(|m| Some(m.level) == keep) {
+            return Ok(());
+        }
+        self.device.wait_idle()?;
+        self.meshes.retain(|m| Some(m.level) == keep);
+        Ok(())
+    }
+
     /// The guard band factor for `area`: as close to [`GUARD_BAND`] as the device's viewport
     /// limits allow around it, at least 1.
     fn guard_band(&self, area: vk::Rect2D) -> f32 {

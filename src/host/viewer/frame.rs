@@ -2,6 +2,7 @@
 //! stale.
 
 use super::{Viewer, FRAMES_IN_FLIGHT};
+use crate::core::options::Geometry;
 use crate::core::renderer::Frame;
 use crate::error::Error;
 use crate::vk::{vk, Acquired, Attachment, Buffer, MemoryLocation};
@@ -69,6 +70,8 @@ impl Viewer {
             self.params.tessellation = self.params.tessellation.min(self.max_tessellation());
             return Ok(());
         }
+        let keep = (self.geometry == Geometry::Mesh).then_some(self.params.tessellation);
+        self.renderer.release_meshes_when_idle(keep)?;
         let capture_path = self.screenshot_next.take();
         let capture = match &capture_path {
             Some(_) if swapchain.can_copy() => Some(Buffer::new(
