@@ -169,7 +169,7 @@ impl RendererOptions {
 
 /// The optional device features the host enabled on its device. Without `tessellation` only
 /// [`Geometry::Mesh`] can be drawn; without `fill_mode_non_solid` no wireframe view.
-pub use crate::vk::ExternalFeatures as DeviceFeatures;
+pub use crate::vk::DeviceFeatures;
 
 /// The host's Vulkan objects a [`crate::CrystalRenderer`] is made on. It never destroys them,
 /// never submits to a queue and never waits on the device.

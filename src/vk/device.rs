@@ -77,7 +77,7 @@ pub struct Device {
 
 /// The optional features a host enabled on the device it gives vkcrystal.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct ExternalFeatures {
+pub struct DeviceFeatures {
     /// `tessellationShader`.
     pub tessellation: bool,
     /// `fillModeNonSolid`.
@@ -232,7 +232,7 @@ impl Device {
         // checked as supported.
         let raw =
             unsafe { raw_instance.create_device(physical, &info, None) }.check("vkCreateDevice")?;
-        let features = ExternalFeatures {
+        let features = DeviceFeatures {
             tessellation,
             fill_mode_non_solid,
             pipeline_statistics,
@@ -295,7 +295,7 @@ impl Device {
         physical: vk::PhysicalDevice,
         raw: &ash::Device,
         allocator: Option<Arc<Mutex<Allocator>>>,
-        features: ExternalFeatures,
+        features: DeviceFeatures,
         debug_utils: bool,
         pipeline_cache: vk::PipelineCache,
     ) -> VkResult<Arc<Self>> {
@@ -522,7 +522,7 @@ struct Parts {
     queue: vk::Queue,
     queue_family: u32,
     allocator: Arc<Mutex<Allocator>>,
-    features: ExternalFeatures,
+    features: DeviceFeatures,
     debug_utils: bool,
     owned: bool,
     pipeline_cache: vk::PipelineCache,

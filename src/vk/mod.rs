@@ -41,7 +41,7 @@ mod sync;
 pub use ash::vk;
 pub use cache::default_cache_path;
 pub use debug::MessageCounts;
-pub use device::{Device, DeviceInfo, ExternalFeatures};
+pub use device::{Device, DeviceFeatures, DeviceInfo};
 pub use instance::{Instance, InstanceOptions};
 
 pub(crate) use commands::{Attachment, CommandPool, Recorder};
