@@ -151,33 +151,42 @@ impl Placement {
         aspect: f32,
         reverse_z: bool,
     ) -> Self {
-        let light = Vec3::from(params.light_direction).normalize();
         match camera {
             Camera::Orbit => {
-                let orbit = OrbitCamera::from_params(params);
-                Self {
-                    object_to_clip: orbit.view_proj_depth(
-                        aspect,
-                        crate::core::push::crystal_radius(params),
-                        reverse_z,
-                    ),
-                    eye: orbit.position(),
-                    light,
-                }
+                Self::orbit(&OrbitCamera::from_params(params), params, aspect, reverse_z)
             }
             Camera::Host {
                 view,
                 projection,
                 model,
             } => {
-                let to_object = model.matrix().inverse();
+                let to_world = model.matrix();
                 let eye_world = view.inverse().transform_point3(Vec3::ZERO);
+                let light = Vec3::from(params.light_direction).normalize();
                 Self {
-                    object_to_clip: *projection * *view * model.matrix(),
-                    eye: to_object.transform_point3(eye_world),
+                    object_to_clip: *projection * *view * to_world,
+                    eye: to_world.inverse().transform_point3(eye_world),
                     light: (model.rotation.inverse() * light).normalize(),
                 }
             }
+        }
+    }
+
+    /// The placement of an orbit camera (object and world space are one).
+    pub fn orbit(
+        orbit: &OrbitCamera,
+        params: &crate::core::params::CrystalParams,
+        aspect: f32,
+        reverse_z: bool,
+    ) -> Self {
+        Self {
+            object_to_clip: orbit.view_proj_depth(
+                aspect,
+                crate::core::push::crystal_radius(params),
+                reverse_z,
+            ),
+            eye: orbit.position(),
+            light: Vec3::from(params.light_direction).normalize(),
         }
     }
 }

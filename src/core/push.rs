@@ -92,36 +92,22 @@ pub fn crystal_radius(params: &CrystalParams) -> f32 {
 }
 
 impl PushConstants {
-    /// Packs properties, camera and view for a render area of `viewport` pixels.
+    /// Packs properties, an orbit camera and the view for a render area of `viewport` pixels
+    /// (no guard band, depth 0..1).
     pub fn new(
         params: &CrystalParams,
         camera: &OrbitCamera,
         viewport: (u32, u32),
         view: View,
     ) -> Self {
-        Self::with_guard_band(params, camera, viewport, view, 1.0)
-    }
-
-    /// As [`PushConstants::new`] for a viewport `guard` times larger than the render area (see
-    /// `Recorder::set_guard_band_viewport`): the projection shrinks by the same factor.
-    pub fn with_guard_band(
-        params: &CrystalParams,
-        camera: &OrbitCamera,
-        viewport: (u32, u32),
-        view: View,
-        guard: f32,
-    ) -> Self {
         let aspect = viewport.0 as f32 / viewport.1.max(1) as f32;
-        let placement = Placement {
-            object_to_clip: camera.view_proj(aspect, crystal_radius(params)),
-            eye: camera.position(),
-            light: Vec3::from(params.light_direction).normalize(),
-        };
-        Self::placed(params, &placement, viewport, view, guard)
+        let placement = Placement::orbit(camera, params, aspect, false);
+        Self::placed(params, &placement, viewport, view, 1.0)
     }
 
     /// Packs properties, a [`Placement`] and the view for a render area of `viewport`
-    /// pixels drawn through a viewport `guard` times larger.
+    /// pixels drawn through a viewport `guard` times larger (see
+    /// `Recorder::set_guard_band_viewport`): the projection shrinks by the same factor.
     pub fn placed(
         params: &CrystalParams,
         placement: &Placement,

@@ -261,15 +261,18 @@ impl Device {
         };
         // SAFETY: `raw` and the queue family are ours, created above.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
-        let device = Self::assemble(Parts {
-            instance,
+        let info = describe(&instance.raw, physical, Some(queue_family), features);
+        let debug_utils =
+            debug_utils.then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
+        let device = Arc::new(Self {
             raw,
+            instance,
             physical,
             queue,
             queue_family,
-            allocator,
-            features,
+            allocator: Some(allocator),
             debug_utils,
+            info,
             owned: true,
             pipeline_cache,
             owns_cache: true,
@@ -304,107 +307,21 @@ impl Device {
             // SAFETY: forwarded from the caller's contract.
             None => unsafe { new_allocator(instance, physical, raw)? },
         };
-        Ok(Self::assemble(Parts {
+        Ok(Arc::new(Self {
+            raw: raw.clone(),
             // SAFETY: forwarded from the caller's contract.
             instance: unsafe { Instance::of_host(instance.clone()) },
-            raw: raw.clone(),
             physical,
             queue: vk::Queue::null(),
             queue_family: 0,
-            allocator,
-            features,
-            debug_utils,
+            allocator: Some(allocator),
+            debug_utils: debug_utils.then(|| ash::ext::debug_utils::Device::new(instance, raw)),
+            info: describe(instance, physical, None, features),
             owned: false,
             pipeline_cache,
             owns_cache: false,
             pipeline_cache_path: None,
         }))
-    }
-
-    fn assemble(parts: Parts) -> Arc<Self> {
-        let Parts {
-            instance,
-            raw,
-            physical,
-            queue,
-            queue_family,
-            allocator,
-            features,
-            debug_utils,
-            owned,
-            pipeline_cache,
-            owns_cache,
-            pipeline_cache_path,
-        } = parts;
-        let raw_instance = &instance.raw;
-        // SAFETY: queries on a physical device of this instance.
-        let (props, families) = unsafe {
-            (
-                raw_instance.get_physical_device_properties(physical),
-                raw_instance.get_physical_device_queue_family_properties(physical),
-            )
-        };
-        let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
-        // SAFETY: the chain holds a core 1.2 struct; the device supports 1.3.
-        unsafe { raw_instance.get_physical_device_properties2(physical, &mut props2) };
-        let driver = format!(
-            "{} ({})",
-            driver_props
-                .driver_name_as_c_str()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            driver_props
-                .driver_info_as_c_str()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        );
-        let debug_utils =
-            debug_utils.then(|| ash::ext::debug_utils::Device::new(raw_instance, &raw));
-        let limits = &props.limits;
-        let info = DeviceInfo {
-            name: props
-                .device_name_as_c_str()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            device_type: props.device_type,
-            api_version: props.api_version,
-            driver,
-            max_image_dimension_2d: limits.max_image_dimension2_d,
-            max_tessellation_level: if features.tessellation {
-                limits.max_tessellation_generation_level
-            } else {
-                0
-            },
-            max_push_constants_size: limits.max_push_constants_size,
-            max_viewport: limits.max_viewport_dimensions,
-            viewport_bounds: limits.viewport_bounds_range,
-            sample_counts: limits.framebuffer_color_sample_counts
-                & limits.framebuffer_depth_sample_counts,
-            timestamp_period: limits.timestamp_period,
-            timestamp_valid_bits: if queue == vk::Queue::null() {
-                0
-            } else {
-                families[queue_family as usize].timestamp_valid_bits
-            },
-            tessellation: features.tessellation,
-            fill_mode_non_solid: features.fill_mode_non_solid,
-            pipeline_statistics: features.pipeline_statistics,
-        };
-        Arc::new(Self {
-            raw,
-            instance,
-            physical,
-            queue,
-            queue_family,
-            allocator: Some(allocator),
-            debug_utils,
-            info,
-            owned,
-            pipeline_cache,
-            owns_cache,
-            pipeline_cache_path,
-        })
     }
 
     /// The allocator every buffer and image takes its memory from.
@@ -514,20 +431,62 @@ impl Drop for Device {
     }
 }
 
-/// What [`Device::assemble`] puts together.
-struct Parts {
-    instance: Arc<Instance>,
-    raw: ash::Device,
+/// What vkcrystal knows of `physical` with `features` enabled; timestamps are read only on
+/// vkcrystal's own queue (`queue_family`).
+fn describe(
+    instance: &ash::Instance,
     physical: vk::PhysicalDevice,
-    queue: vk::Queue,
-    queue_family: u32,
-    allocator: Arc<Mutex<Allocator>>,
+    queue_family: Option<u32>,
     features: DeviceFeatures,
-    debug_utils: bool,
-    owned: bool,
-    pipeline_cache: vk::PipelineCache,
-    owns_cache: bool,
-    pipeline_cache_path: Option<std::path::PathBuf>,
+) -> DeviceInfo {
+    // SAFETY: queries on a physical device of this instance.
+    let (props, families) = unsafe {
+        (
+            instance.get_physical_device_properties(physical),
+            instance.get_physical_device_queue_family_properties(physical),
+        )
+    };
+    let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
+    // SAFETY: the chain holds a core 1.2 struct; the device supports 1.3.
+    unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
+    let driver = format!(
+        "{} ({})",
+        driver_props
+            .driver_name_as_c_str()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        driver_props
+            .driver_info_as_c_str()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    );
+    let limits = &props.limits;
+    DeviceInfo {
+        name: props
+            .device_name_as_c_str()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        device_type: props.device_type,
+        api_version: props.api_version,
+        driver,
+        max_image_dimension_2d: limits.max_image_dimension2_d,
+        max_tessellation_level: if features.tessellation {
+            limits.max_tessellation_generation_level
+        } else {
+            0
+        },
+        max_push_constants_size: limits.max_push_constants_size,
+        max_viewport: limits.max_viewport_dimensions,
+        viewport_bounds: limits.viewport_bounds_range,
+        sample_counts: limits.framebuffer_color_sample_counts
+            & limits.framebuffer_depth_sample_counts,
+        timestamp_period: limits.timestamp_period,
+        timestamp_valid_bits: queue_family.map_or(0, |f| families[f as usize].timestamp_valid_bits),
+        tessellation: features.tessellation,
+        fill_mode_non_solid: features.fill_mode_non_solid,
+        pipeline_statistics: features.pipeline_statistics,
+    }
 }
 
 /// A gpu-allocator on `device`.

@@ -53,10 +53,6 @@ struct Style {
     quality: Quality,
 }
 
-fn quality_of(style: &Style) -> Quality {
-    style.quality
-}
-
 #[derive(clap::Args)]
 struct Look {
     #[command(flatten)]
@@ -194,10 +190,6 @@ fn params_of(style: &Style) -> Result<CrystalParams, Error> {
     Ok(params)
 }
 
-fn view_of(style: &Style) -> View {
-    style.view
-}
-
 fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOptions {
     let geometry = match look.style.geometry {
         Some(g) => g,
@@ -210,10 +202,10 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
         width: look.width,
         height: look.height,
         samples: look.style.samples,
-        view: view_of(&look.style),
+        view: look.style.view,
         geometry,
         transparent_background: false,
-        quality: quality_of(&look.style),
+        quality: look.style.quality,
     }
 }
 
@@ -326,7 +318,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     PresentArg::Immediate => vkcrystal::vk::vk::PresentModeKHR::IMMEDIATE,
                 },
                 samples: style.samples,
-                view: view_of(&style),
+                view: style.view,
                 geometry: style.geometry.unwrap_or_default(),
                 validation: cli.validation,
                 exit_after_frames,
@@ -334,7 +326,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 resize_storm,
                 hide_panel,
                 screenshot_with_panel,
-                quality: quality_of(&style),
+                quality: style.quality,
             })?;
             if cli.validation {
                 eprintln!("vkcrystal: validation: {messages} messages");

@@ -425,6 +425,10 @@ impl CrystalRenderer {
     /// No command buffer that recorded this renderer drawing the mesh path at another level is
     /// pending execution.
     pub unsafe fn release_unused_meshes(&mut self, keep: Option<u32>) {
+        self.keep_only_mesh(keep);
+    }
+
+    fn keep_only_mesh(&mut self, keep: Option<u32>) {
         self.meshes.retain(|m| Some(m.level) == keep);
     }
 
@@ -437,7 +441,7 @@ impl CrystalRenderer {
             return Ok(());
         }
         self.device.wait_idle()?;
-        self.meshes.retain(|m| Some(m.level) == keep);
+        self.keep_only_mesh(keep);
         Ok(())
     }
 
@@ -467,6 +471,10 @@ impl CrystalRenderer {
 
     /// The push constants the frame's crystal is drawn with.
     pub fn push_constants(&self, frame: &Frame<'_>) -> PushConstants {
+        self.push_constants_with(frame, self.guard_band(frame.area))
+    }
+
+    fn push_constants_with(&self, frame: &Frame<'_>, guard: f32) -> PushConstants {
         let (w, h) = (frame.area.extent.width, frame.area.extent.height);
         let aspect = w as f32 / h.max(1) as f32;
         let placement = Placement::of(
@@ -475,13 +483,7 @@ impl CrystalRenderer {
             aspect,
             self.options.reverse_z(),
         );
-        PushConstants::placed(
-            frame.params,
-            &placement,
-            (w, h),
-            frame.view,
-            self.guard_band(frame.area),
-        )
+        PushConstants::placed(frame.params, &placement, (w, h), frame.view, guard)
     }
 
     /// Records the frame into `cmd`: viewport, scissor, cull mode, pipelines, push constants
@@ -528,8 +530,8 @@ impl CrystalRenderer {
                 Some(mesh)
             }
         };
-        let push = self.push_constants(frame);
         let guard = self.guard_band(frame.area);
+        let push = self.push_constants_with(frame, guard);
 
         rec.begin_label("vkcrystal");
         if frame.background {
