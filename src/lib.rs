@@ -99,7 +99,7 @@ pub use crate::core::options::{
 };
 pub use crate::core::params::{ColorMode, CrystalParams, ParamError};
 pub use crate::core::push::{PushConstants, View};
-pub use crate::core::renderer::{CrystalRenderer, Frame};
+pub use crate::core::renderer::{CrystalRenderer, Frame, Tile};
 pub use ash;
 pub use error::Error;
 

@@ -82,7 +82,7 @@ fn crystal_push_block_matches_rust_struct() {
 
 #[test]
 fn background_push_block_matches_rust_struct() {
-    let rust = rust_members!(BackgroundPush: top_color, bottom_color);
+    let rust = rust_members!(BackgroundPush: top_color, bottom_color, rows_start, rows_scale);
     assert_eq!(
         members(vkcrystal::spirv::BACKGROUND_VERT, "BackgroundPush"),
         rust

@@ -82,9 +82,14 @@ pub struct BackgroundPush {
     pub top_color: u32,
     /// Bottom of the gradient, sRGB unorm 4x8.
     pub bottom_color: u32,
+    /// Where the drawn rows start in the whole image, as a part of its height (0 unless a
+    /// tile is drawn).
+    pub rows_start: f32,
+    /// How much of the whole image's height the drawn rows are (1 unless a tile is drawn).
+    pub rows_scale: f32,
 }
 
-const _: () = assert!(std::mem::size_of::<BackgroundPush>() == 8);
+const _: () = assert!(std::mem::size_of::<BackgroundPush>() == 16);
 
 /// A bound on the crystal's radius: 1 + displacement x the largest edge distance (below 1).
 pub fn crystal_radius(params: &CrystalParams) -> f32 {
@@ -152,11 +157,14 @@ impl PushConstants {
 }
 
 impl BackgroundPush {
-    /// The gradient of a set of properties.
-    pub fn new(params: &CrystalParams) -> Self {
+    /// The gradient of a set of properties over rows `[start, scale]` of the whole image
+    /// (as parts of its height: `[0.0, 1.0]` for the whole).
+    pub fn new(params: &CrystalParams, [rows_start, rows_scale]: [f32; 2]) -> Self {
         Self {
             top_color: params.background_top.pack(),
             bottom_color: params.background_bottom.pack(),
+            rows_start,
+            rows_scale,
         }
     }
 }

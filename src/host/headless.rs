@@ -3,7 +3,7 @@
 use crate::core::options::{Geometry, Quality, RendererOptions, Shading, TargetFormat};
 use crate::core::params::CrystalParams;
 use crate::core::push::View;
-use crate::core::renderer::{CrystalRenderer, Frame};
+use crate::core::renderer::{CrystalRenderer, Frame, Tile};
 use crate::error::Error;
 use crate::vk::{
     vk, Buffer, CommandPool, Device, Fence, Image, ImageDesc, Instance, InstanceOptions,
@@ -83,7 +83,15 @@ pub struct RenderOptions {
     pub transparent_background: bool,
     /// Shading quality.
     pub quality: Quality,
+    /// Supersampling, 1 to [`MAX_SUPERSAMPLE`]: each side is rendered this many times larger
+    /// (in tiles of at most [`MAX_TILE`] pixels a side) and box-filtered down in linear light.
+    pub supersample: u32,
 }
+
+/// The highest [`RenderOptions::supersample`].
+pub const MAX_SUPERSAMPLE: u32 = 4;
+/// The largest side of one tile of a supersampled render (what the target holds at once).
+pub const MAX_TILE: u32 = 2048;
 
 impl Default for RenderOptions {
     fn default() -> Self {
@@ -95,8 +103,119 @@ impl Default for RenderOptions {
             geometry: Geometry::Tessellated,
             transparent_background: false,
             quality: Quality::Default,
+            supersample: 1,
         }
     }
+}
+
+/// How a render is laid out in tiles: the output size, the factor, the whole supersampled
+/// image and the largest tile (the target's size).
+#[derive(Debug, Clone, Copy)]
+struct Tiling {
+    output: vk::Extent2D,
+    factor: u32,
+    full: vk::Extent2D,
+    tile: vk::Extent2D,
+}
+
+impl Tiling {
+    fn of(options: &RenderOptions) -> Result<Self, Error> {
+        let factor = options.supersample;
+        if !(1..=MAX_SUPERSAMPLE).contains(&factor) {
+            return Err(Error::Input(format!(
+                "supersample = {factor}: must be 1 to {MAX_SUPERSAMPLE}"
+            )));
+        }
+        let output = vk::Extent2D {
+            width: options.width,
+            height: options.height,
+        };
+        let full = vk::Extent2D {
+            width: options.width.saturating_mul(factor),
+            height: options.height.saturating_mul(factor),
+        };
+        // Tiles hold whole output pixels, so that each output pixel is filtered from one tile.
+        let side = |n: u32| {
+            if factor == 1 {
+                n
+            } else {
+                n.min(MAX_TILE / factor * factor)
+            }
+        };
+        let tile = vk::Extent2D {
+            width: side(full.width),
+            height: side(full.height),
+        };
+        Ok(Self {
+            output,
+            factor,
+            full,
+            tile,
+        })
+    }
+
+    /// Each tile's rectangle in the whole supersampled image, row by row.
+    fn tiles(&self) -> impl Iterator<Item = vk::Rect2D> + '_ {
+        let (tw, th) = (self.tile.width, self.tile.height);
+        (0..self.full.height)
+            .step_by(th as usize)
+            .flat_map(move |y| {
+                (0..self.full.width)
+                    .step_by(tw as usize)
+                    .map(move |x| vk::Rect2D {
+                        offset: vk::Offset2D {
+                            x: x as i32,
+                            y: y as i32,
+                        },
+                        extent: vk::Extent2D {
+                            width: tw.min(self.full.width - x),
+                            height: th.min(self.full.height - y),
+                        },
+                    })
+            })
+    }
+}
+
+/// Sums a supersampled tile's pixels (sRGB bytes, decoded to linear light) into the output
+/// pixels they cover.
+fn accumulate(sums: &mut [[f32; 4]], tiling: &Tiling, rect: vk::Rect2D, pixels: &[u8]) {
+    use crate::core::color::srgb_to_linear;
+    let decode: Vec<f32> = (0..=255u8)
+        .map(|b| srgb_to_linear(b as f32 / 255.0))
+        .collect();
+    let row_len = tiling.tile.width as usize * 4;
+    let n = tiling.factor as usize;
+    let out_w = tiling.output.width as usize;
+    let (x0, y0) = (rect.offset.x as usize, rect.offset.y as usize);
+    for y in 0..rect.extent.height as usize {
+        let row = &pixels[y * row_len..][..rect.extent.width as usize * 4];
+        let out_row = (y0 + y) / n * out_w;
+        for (x, px) in row.chunks_exact(4).enumerate() {
+            let sum = &mut sums[out_row + (x0 + x) / n];
+            for c in 0..3 {
+                sum[c] += decode[px[c] as usize];
+            }
+            sum[3] += px[3] as f32 / 255.0;
+        }
+    }
+}
+
+/// The filtered image from the sums of `factor` x `factor` samples: sRGB bytes, colour still
+/// premultiplied as in the target.
+fn resolve_sums(sums: &[[f32; 4]], factor: u32) -> Vec<u8> {
+    use crate::core::color::linear_to_srgb;
+    let scale = 1.0 / (factor * factor) as f32;
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    sums.iter()
+        .flat_map(|s| {
+            [
+                byte(linear_to_srgb(s[0] * scale)),
+                byte(linear_to_srgb(s[1] * scale)),
+                byte(linear_to_srgb(s[2] * scale)),
+                byte(s[3] * scale),
+            ]
+        })
+        .collect()
 }
 
 /// Multisampled colour, resolve, depth and readback buffer of one size.
@@ -124,14 +243,8 @@ fn target_format(samples: vk::SampleCountFlags) -> TargetFormat {
 impl OffscreenTarget {
     /// Checks the size against the device before allocating anything, then allocates.
     pub fn new(device: &Arc<Device>, width: u32, height: u32, samples: u32) -> Result<Self, Error> {
+        Self::check_size(device, width, height)?;
         let info = device.info();
-        let max = info.max_image_dimension_2d;
-        if width == 0 || height == 0 || width > max || height > max {
-            return Err(Error::Input(format!(
-                "image size {width}x{height} is impossible on this device: each side must be \
-                 1 to {max} (maxImageDimension2D)"
-            )));
-        }
         let samples = sample_flags(samples)?;
         if !info.sample_counts.contains(samples) {
             return Err(Error::Input(format!(
@@ -172,6 +285,18 @@ impl OffscreenTarget {
             depth,
             readback,
         })
+    }
+
+    /// Checks an image size against the device.
+    fn check_size(device: &Device, width: u32, height: u32) -> Result<(), Error> {
+        let max = device.info().max_image_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(Error::Input(format!(
+                "image size {width}x{height} is impossible on this device: each side must be \
+                 1 to {max} (maxImageDimension2D)"
+            )));
+        }
+        Ok(())
     }
 
     /// The formats the crystal's pipelines must match.
@@ -234,13 +359,18 @@ impl OffscreenTarget {
 pub struct HeadlessRenderer {
     device: Arc<Device>,
     renderer: CrystalRenderer,
+    tiling: Tiling,
     target: OffscreenTarget,
     pool: CommandPool,
     fence: Fence,
+    /// The last supersampled render, filtered (None without supersampling).
+    filtered: Option<Vec<u8>>,
 }
 
 impl HeadlessRenderer {
-    /// Creates the target and the pipelines of `options.quality`.
+    /// Creates the target (of `options`' size, or of one tile of a supersampled render) and
+    /// the pipelines of `options.quality`. Later renders take the size and the supersampling
+    /// from these options.
     pub fn new(device: &Arc<Device>, options: &RenderOptions) -> Result<Self, Error> {
         Self::with_shading(device, options, options.quality.shading())
     }
@@ -251,7 +381,17 @@ impl HeadlessRenderer {
         options: &RenderOptions,
         shading: Shading,
     ) -> Result<Self, Error> {
-        let target = OffscreenTarget::new(device, options.width, options.height, options.samples)?;
+        let tiling = Tiling::of(options)?;
+        if tiling.factor > 1 {
+            // The output itself must be a possible image, as without supersampling.
+            OffscreenTarget::check_size(device, options.width, options.height)?;
+        }
+        let target = OffscreenTarget::new(
+            device,
+            tiling.tile.width,
+            tiling.tile.height,
+            options.samples,
+        )?;
         let renderer = CrystalRenderer::on_device(
             device,
             &RendererOptions {
@@ -263,9 +403,11 @@ impl HeadlessRenderer {
         Ok(Self {
             device: device.clone(),
             renderer,
+            tiling,
             target,
             pool: CommandPool::new(device, "headless commands")?,
             fence: Fence::new(device, "headless frame done")?,
+            filtered: None,
         })
     }
 
@@ -292,7 +434,41 @@ impl HeadlessRenderer {
             background: !options.transparent_background,
             ..Frame::new(params, self.target.extent())
         };
-        self.renderer.prepare(&frame)?;
+        if self.tiling.factor == 1 {
+            self.filtered = None;
+            return self.render_frame(&frame, options, &mut around);
+        }
+        let tiling = self.tiling;
+        let mut sums =
+            vec![[0.0f32; 4]; tiling.output.width as usize * tiling.output.height as usize];
+        for rect in tiling.tiles() {
+            let tile = Frame {
+                area: vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent: rect.extent,
+                },
+                tile: Some(Tile {
+                    full: tiling.full,
+                    origin: rect.offset,
+                }),
+                ..frame
+            };
+            self.render_frame(&tile, options, &mut around)?;
+            accumulate(&mut sums, &tiling, rect, self.target.pixels());
+        }
+        self.filtered = Some(resolve_sums(&sums, tiling.factor));
+        Ok(())
+    }
+
+    /// Records, submits and waits for one frame into the target.
+    fn render_frame(
+        &mut self,
+        frame: &Frame<'_>,
+        options: &RenderOptions,
+        around: &mut impl FnMut(&mut Recorder<'_>, bool),
+    ) -> Result<(), Error> {
+        let params = frame.params;
+        self.renderer.prepare(frame)?;
         // Each frame is waited for, so other levels' meshes can go at once.
         let keep = (options.geometry == Geometry::Mesh).then_some(params.tessellation);
         self.renderer.release_meshes_when_idle(keep)?;
@@ -306,7 +482,7 @@ impl HeadlessRenderer {
             let mut rec = self.pool.begin()?;
             around(&mut rec, true);
             self.target.begin(&mut rec, clear);
-            let recorded = self.renderer.record(&mut rec, &frame);
+            let recorded = self.renderer.record(&mut rec, frame);
             self.target.end_and_copy(&mut rec);
             around(&mut rec, false);
             recorded
@@ -333,8 +509,10 @@ impl HeadlessRenderer {
 
     /// The last rendered frame as an image (straight alpha with a transparent background).
     pub fn read_image(&self, options: &RenderOptions) -> image::RgbaImage {
-        let extent = self.target.extent();
-        let mut pixels = self.target.pixels().to_vec();
+        let (extent, mut pixels) = match &self.filtered {
+            Some(filtered) => (self.tiling.output, filtered.clone()),
+            None => (self.target.extent(), self.target.pixels().to_vec()),
+        };
         if options.transparent_background {
             unpremultiply(&mut pixels);
         }

@@ -95,6 +95,11 @@ enum Command {
         /// Leave the background fully transparent (RGBA PNG).
         #[arg(long)]
         transparent_background: bool,
+        /// Supersampling for print-quality stills: each side rendered N times larger (in tiles
+        /// where needed) and box-filtered down in linear light, N x N shading samples per pixel.
+        #[arg(long, value_name = "N", default_value_t = 1,
+              value_parser = clap::value_parser!(u32).range(1..=vkcrystal::host::headless::MAX_SUPERSAMPLE as i64))]
+        supersample: u32,
         /// Print where the time goes: instance, device, pipelines, first draw, readback, PNG.
         #[arg(long)]
         timings: bool,
@@ -206,6 +211,7 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
         geometry,
         transparent_background: false,
         quality: look.style.quality,
+        supersample: 1,
     }
 }
 
@@ -235,6 +241,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             look,
             output,
             transparent_background,
+            supersample,
             timings,
         } => {
             let start = Instant::now();
@@ -244,6 +251,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let messages = ctx.messages();
             let mut options = options_of(&look, Some(&ctx.device));
             options.transparent_background = transparent_background;
+            options.supersample = supersample;
             let mut steps: Vec<(&str, std::time::Duration)> =
                 vec![("instance", t_instance), ("device", t_device)];
             let image = (|| {

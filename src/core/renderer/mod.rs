@@ -56,6 +56,50 @@ pub struct Frame<'a> {
     /// Draw the sky gradient first, over the whole area (false: what the host drew, or its
     /// clear colour, stays behind the crystal).
     pub background: bool,
+    /// Draw only one tile of a larger image into `area` (None: the whole image is `area`).
+    pub tile: Option<Tile>,
+}
+
+/// One tile of an image larger than the frame's area: the crystal, its tessellation and the
+/// sky gradient are placed as in the whole image, and `area` shows the rectangle of it that
+/// starts at `origin` and has the area's size. Tiles of one image put side by side give the
+/// image one render of the whole would give, up to the rasterizer's rounding along triangle
+/// edges (how `--supersample` renders images larger than the target it holds at once).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tile {
+    /// The whole image, in pixels.
+    pub full: vk::Extent2D,
+    /// The tile's top-left pixel in the whole image.
+    pub origin: vk::Offset2D,
+}
+
+impl Tile {
+    /// The clip-space transform from the whole image to a tile of `size` pixels: scales and
+    /// shifts x and y so that the tile's rectangle becomes the whole of clip space.
+    pub fn clip_transform(&self, size: vk::Extent2D) -> glam::Mat4 {
+        let axis = |full: u32, origin: i32, size: u32| {
+            let scale = full as f32 / size.max(1) as f32;
+            (
+                scale,
+                scale - 2.0 * origin as f32 / size.max(1) as f32 - 1.0,
+            )
+        };
+        let (sx, tx) = axis(self.full.width, self.origin.x, size.width);
+        let (sy, ty) = axis(self.full.height, self.origin.y, size.height);
+        glam::Mat4::from_cols(
+            glam::Vec4::new(sx, 0.0, 0.0, 0.0),
+            glam::Vec4::new(0.0, sy, 0.0, 0.0),
+            glam::Vec4::Z,
+            glam::Vec4::new(tx, ty, 0.0, 1.0),
+        )
+    }
+
+    /// The tile's rows as a part of the whole image's height: (first, count) / height, for the
+    /// sky gradient.
+    fn rows(&self, height: u32) -> [f32; 2] {
+        let full = self.full.height.max(1) as f32;
+        [self.origin.y as f32 / full, height as f32 / full]
+    }
 }
 
 impl<'a> Frame<'a> {
@@ -72,6 +116,7 @@ impl<'a> Frame<'a> {
             view: View::Shaded,
             geometry: Geometry::Tessellated,
             background: true,
+            tile: None,
         }
     }
 }
@@ -366,6 +411,19 @@ impl CrystalRenderer {
                 a.offset.x, a.offset.y
             )));
         }
+        if let Some(tile) = &frame.tile {
+            let inside = |origin: i32, size: u32, full: u32| {
+                origin >= 0 && origin as i64 + size as i64 <= full as i64
+            };
+            if !inside(tile.origin.x, w, tile.full.width)
+                || !inside(tile.origin.y, h, tile.full.height)
+            {
+                return Err(Error::Input(format!(
+                    "the tile at ({}, {}) of {w}x{h} pixels must lie within its {}x{} image",
+                    tile.origin.x, tile.origin.y, tile.full.width, tile.full.height
+                )));
+            }
+        }
         if let Camera::Host { model, .. } = &frame.camera {
             if !(model.scale.is_finite() && model.scale > 0.0) {
                 return Err(Error::Input(format!(
@@ -476,13 +534,18 @@ impl CrystalRenderer {
 
     fn push_constants_with(&self, frame: &Frame<'_>, guard: f32) -> PushConstants {
         let (w, h) = (frame.area.extent.width, frame.area.extent.height);
-        let aspect = w as f32 / h.max(1) as f32;
-        let placement = Placement::of(
+        let whole = frame.tile.map_or(frame.area.extent, |t| t.full);
+        let aspect = whole.width as f32 / whole.height.max(1) as f32;
+        let mut placement = Placement::of(
             &frame.camera,
             frame.params,
             aspect,
             self.options.reverse_z(),
         );
+        if let Some(tile) = &frame.tile {
+            placement.object_to_clip =
+                tile.clip_transform(frame.area.extent) * placement.object_to_clip;
+        }
         PushConstants::placed(frame.params, &placement, (w, h), frame.view, guard)
     }
 
@@ -540,7 +603,12 @@ impl CrystalRenderer {
             rec.bind_pipeline(&self.background);
             rec.push_constants(
                 &self.background_layout,
-                bytemuck::bytes_of(&BackgroundPush::new(frame.params)),
+                bytemuck::bytes_of(&BackgroundPush::new(
+                    frame.params,
+                    frame
+                        .tile
+                        .map_or([0.0, 1.0], |t| t.rows(frame.area.extent.height)),
+                )),
             );
             rec.draw(3);
             rec.end_label();
