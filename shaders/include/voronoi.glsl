@@ -10,6 +10,12 @@ struct Voronoi {
     float f1;     // distance to the nearest feature point
     float value;  // the nearest cell's random value in [0, 1)
     float edge;   // distance to the nearest cell border
+    // voronoi() only: the facet x lies on and its surroundings. A plane's xyz is the unit normal
+    // of a bisector, pointing away from the nearest site, and w its offset in x's coordinates,
+    // so w - dot(x, xyz) is the signed distance to it (positive on the nearest site's side).
+    vec4 facet;          // the nearest bisector: edge = its distance
+    vec4 ridge;          // the second nearest: the facet beyond the nearest ridge
+    float across_value;  // the random value of the cell beyond the nearest bisector
 };
 
 // The cell's random value in [0, 1): the top 24 bits of a second hash round.
@@ -56,8 +62,13 @@ Voronoi voronoi(vec3 x, uint seed) {
     // First pass: the nearest feature point.
     NearestSite m = nearest_site(x, seed);
 
-    // Second pass: the distance to the bisector plane between the nearest point and each other.
+    // Second pass: the distance to the bisector plane between the nearest point and each other,
+    // keeping the nearest two (their normals and the nearest one's cell).
     float edge = 1e30;
+    float second = 1e30;
+    vec3 facet_normal = vec3(0.0, 0.0, 1.0);
+    vec3 ridge_normal = vec3(0.0, 0.0, 1.0);
+    ivec3 across = m.offset;
     for (int k = -1; k <= 1; ++k) {
         for (int j = -1; j <= 1; ++j) {
             for (int i = -1; i <= 1; ++i) {
@@ -67,8 +78,18 @@ Voronoi voronoi(vec3 x, uint seed) {
                 }
                 vec3 to_point =
                     vec3(offset) + hash_to_unit(cell_hash(m.cell + offset, seed)) - m.local;
-                vec3 between = to_point - m.to_point;
-                edge = min(edge, dot(0.5 * (m.to_point + to_point), normalize(between)));
+                vec3 normal = normalize(to_point - m.to_point);
+                float d = dot(0.5 * (m.to_point + to_point), normal);
+                if (d < edge) {
+                    second = edge;
+                    ridge_normal = facet_normal;
+                    edge = d;
+                    facet_normal = normal;
+                    across = offset;
+                } else if (d < second) {
+                    second = d;
+                    ridge_normal = normal;
+                }
             }
         }
     }
@@ -77,6 +98,10 @@ Voronoi voronoi(vec3 x, uint seed) {
     result.f1 = sqrt(m.d2);
     result.value = cell_value(m.cell + m.offset, seed);
     result.edge = max(edge, 0.0);
+    // Distances are measured from x: moving x by t changes them by -dot(t, normal).
+    result.facet = vec4(facet_normal, edge + dot(x, facet_normal));
+    result.ridge = vec4(ridge_normal, second + dot(x, ridge_normal));
+    result.across_value = cell_value(m.cell + across, seed);
     return result;
 }
 
@@ -88,6 +113,9 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
     result.f1 = sqrt(m.d2);
     result.value = cell_value(m.cell + m.offset, seed);
     result.edge = 0.0;
+    result.facet = vec4(0.0);
+    result.ridge = vec4(0.0);
+    result.across_value = result.value;
     return result;
 }
 
@@ -165,6 +193,9 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 value
     result.f1 = sqrt(best_d2);
     result.value = values[0];
     result.edge = max(d[0], 0.0);
+    result.facet = planes[0];  // what the fragment stages rebuild the facets from
+    result.ridge = planes[1];
+    result.across_value = values[1];
     return result;
 }
 
