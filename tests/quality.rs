@@ -3,6 +3,10 @@
 //! highest level and the exact noise in every fragment), at issue 4's 1280x720: close enough
 //! that the fast path is the same crystal. The bound covers both the fragment stage's
 //! shortcut and the geometry the adaptive tessellation leaves out.
+//!
+//! And the default render against a ground truth (issue 9): the same view supersampled 4x per
+//! side (`render --supersample 4`: 64 geometry samples and 16 shading samples per pixel,
+//! box-filtered in linear light), for every preset at 512x512 and 1024x1024.
 
 mod common;
 
@@ -12,9 +16,43 @@ use vkcrystal::{CrystalParams, Quality};
 /// The largest mean FLIP allowed between the two qualities (issue 4).
 const MAX_MEAN_FLIP: f32 = 0.02;
 
+/// The presets, each tested.
+const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
+
+/// The largest mean FLIP allowed between a default render and its 4x supersampled ground
+/// truth, by image side (issue 9's targets; the README has the measured values).
+const MAX_FLIP_VS_SUPERSAMPLED: [(u32, f32); 2] = [(512, 0.015), (1024, 0.010)];
+
+#[test]
+fn default_render_matches_supersampled_ground_truth() {
+    let mut failures = Vec::new();
+    for (size, bound) in MAX_FLIP_VS_SUPERSAMPLED {
+        for preset in PRESETS {
+            let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
+            let plain = RenderOptions {
+                width: size,
+                height: size,
+                ..Default::default()
+            };
+            let truth = RenderOptions {
+                supersample: 4,
+                ..plain
+            };
+            let image = common::render(&params, &plain);
+            let (map, mean) = common::flip(&common::render(&params, &truth), &image);
+            eprintln!("{preset} {size}x{size}: mean FLIP against 4x supersampled {mean:.4}");
+            if mean > bound {
+                common::save_failure(&format!("supersampled-{preset}-{size}"), &image, &map);
+                failures.push(format!("{preset} at {size}: {mean:.4} > {bound}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("; "));
+}
+
 #[test]
 fn default_quality_matches_reference_within_flip_bound() {
-    for preset in ["seed", "amethyst", "emerald", "ice", "cells", "backlit"] {
+    for preset in PRESETS {
         let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
         let fast = RenderOptions {
             width: 1280,

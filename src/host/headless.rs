@@ -434,6 +434,21 @@ impl HeadlessRenderer {
             background: !options.transparent_background,
             ..Frame::new(params, self.target.extent())
         };
+        let made_for = (self.tiling.output, self.tiling.factor);
+        let asked = (
+            vk::Extent2D {
+                width: options.width,
+                height: options.height,
+            },
+            options.supersample,
+        );
+        if asked != made_for {
+            return Err(Error::Usage(format!(
+                "this HeadlessRenderer was made for {}x{} pixels, supersampled {}x; the options ask \
+                 for {}x{}, {}x: make a renderer for them",
+                made_for.0.width, made_for.0.height, made_for.1, asked.0.width, asked.0.height, asked.1
+            )));
+        }
         if self.tiling.factor == 1 {
             self.filtered = None;
             return self.render_frame(&frame, options, &mut around);
