@@ -238,3 +238,10 @@ fn render_writes_the_png_and_prints_its_path() {
     let image = image::open(&path).expect("a PNG was written");
     assert_eq!((image.width(), image.height()), (64, 48));
 }
+
+#[test]
+fn supersample_out_of_range() {
+    expect_bad(&["--supersample", "0"], &["--supersample", "1..=4"]);
+    expect_bad(&["--supersample", "5"], &["--supersample", "1..=4"]);
+    expect_bad(&["--supersample", "two"], &["--supersample"]);
+}

@@ -76,3 +76,56 @@ fn default_quality_matches_reference_within_flip_bound() {
         );
     }
 }
+
+/// A supersampled render is made of tiles (at most 2048 pixels a side): 600x400 at 4x is
+/// 2400x1600, a full tile and a partial one. Against one render of the whole 2400x1600 image,
+/// filtered here the same way, only the rasterizer's rounding along triangle edges may differ
+/// (the sky gradient and the crystal continue across the tile seam).
+#[test]
+fn supersampled_tiles_match_one_large_render() {
+    let params: CrystalParams = vkcrystal::core::presets::builtin("seed").unwrap().params;
+    let tiled = RenderOptions {
+        width: 600,
+        height: 400,
+        supersample: 4,
+        ..Default::default()
+    };
+    let whole = RenderOptions {
+        width: 2400,
+        height: 1600,
+        ..Default::default()
+    };
+    let tiled_image = common::render(&params, &tiled);
+    let big = common::render(&params, &whole);
+    let linear = |b: u8| vkcrystal::core::color::srgb_to_linear(b as f32 / 255.0);
+    let filtered = image::RgbaImage::from_fn(600, 400, |x, y| {
+        let mut sum = [0.0f32; 3];
+        for j in 0..4 {
+            for i in 0..4 {
+                let p = big.get_pixel(x * 4 + i, y * 4 + j);
+                for c in 0..3 {
+                    sum[c] += linear(p[c]);
+                }
+            }
+        }
+        let byte =
+            |v: f32| (vkcrystal::core::color::linear_to_srgb(v / 16.0) * 255.0).round() as u8;
+        image::Rgba([byte(sum[0]), byte(sum[1]), byte(sum[2]), 255])
+    });
+    let (map, mean) = common::flip(&filtered, &tiled_image);
+    eprintln!("tiled 4x against one 2400x1600 render: mean FLIP {mean:.5}");
+    if mean > 0.001 {
+        common::save_failure("supersampled-tiles", &tiled_image, &map);
+    }
+    assert!(
+        mean <= 0.001,
+        "tiled supersampling differs: mean FLIP {mean:.5}"
+    );
+    // The seam column (x = 512 in the output: pixel 2048 of the whole) is no worse than the rest.
+    let values = map.to_vec();
+    let seam: f32 = (0..400).map(|y| values[y * 600 + 512]).sum::<f32>() / 400.0;
+    assert!(
+        seam <= 0.01,
+        "the tile seam shows: mean FLIP {seam:.4} along it"
+    );
+}
