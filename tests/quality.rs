@@ -129,3 +129,44 @@ fn supersampled_tiles_match_one_large_render() {
         "the tile seam shows: mean FLIP {seam:.4} along it"
     );
 }
+
+/// With a transparent background the supersampled image has straight alpha like the plain
+/// one: composited over grey, the two agree as closely as two antialiasing levels can, and
+/// the background stays fully transparent.
+#[test]
+fn supersampled_transparent_background_has_straight_alpha() {
+    let params: CrystalParams = vkcrystal::core::presets::builtin("seed").unwrap().params;
+    let plain = RenderOptions {
+        width: 256,
+        height: 256,
+        transparent_background: true,
+        ..Default::default()
+    };
+    let supersampled = RenderOptions {
+        supersample: 2,
+        ..plain
+    };
+    let over_grey = |image: &image::RgbaImage| {
+        use vkcrystal::core::color::{linear_to_srgb, srgb_to_linear};
+        image::RgbaImage::from_fn(256, 256, |x, y| {
+            let p = image.get_pixel(x, y);
+            let a = p[3] as f32 / 255.0;
+            let c = |v: u8| {
+                let lin = srgb_to_linear(v as f32 / 255.0) * a + 0.2 * (1.0 - a);
+                (linear_to_srgb(lin) * 255.0).round() as u8
+            };
+            image::Rgba([c(p[0]), c(p[1]), c(p[2]), 255])
+        })
+    };
+    let a = common::render(&params, &plain);
+    let b = common::render(&params, &supersampled);
+    assert_eq!(
+        b.get_pixel(0, 0)[3],
+        0,
+        "the background must stay transparent"
+    );
+    assert_eq!(b.get_pixel(128, 128)[3], a.get_pixel(128, 128)[3]);
+    let (_, mean) = common::flip(&over_grey(&a), &over_grey(&b));
+    eprintln!("transparent, plain against 2x supersampled, over grey: mean FLIP {mean:.4}");
+    assert!(mean <= 0.03, "mean FLIP {mean:.4}");
+}

@@ -15,7 +15,7 @@
 // - antialiasing: a ridge or a valley is a crease inside a triangle, which MSAA cannot see. The
 //   fragment measures its distance in pixels to the nearest crease (the crease's linear
 //   function over its screen gradient), shades the facet beyond it too and blends the two by
-//   the pixel's coverage (a box filter's ramp).
+//   the pixel's coverage (a ramp one pixel wide).
 // What to show and how to colour are specialisation constants (spec_constants.glsl).
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
@@ -133,8 +133,8 @@ vec3 facet_normal(vec4 plane, float e, vec3 u, vec3 dx, vec3 dy, vec3 V) {
     return gl_FrontFacing ? N : -N;
 }
 
-// One facet's colour in linear light (alpha separate) at sphere point u, where its edge
-// distance is `e` and its cell's random value `cell_value`.
+// One facet's colour in linear light (alpha separate), seen along V with normal N, where its
+// edge distance is `e` and its cell's random value `cell_value`.
 vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value) {
     if (VIEW == VIEW_NORMALS) {
         return vec4(srgb_to_linear(N * 0.5 + 0.5), 1.0);

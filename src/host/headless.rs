@@ -176,13 +176,15 @@ impl Tiling {
     }
 }
 
-/// Sums a supersampled tile's pixels (sRGB bytes, decoded to linear light) into the output
-/// pixels they cover.
-fn accumulate(sums: &mut [[f32; 4]], tiling: &Tiling, rect: vk::Rect2D, pixels: &[u8]) {
-    use crate::core::color::srgb_to_linear;
-    let decode: Vec<f32> = (0..=255u8)
-        .map(|b| srgb_to_linear(b as f32 / 255.0))
-        .collect();
+/// Sums a supersampled tile's pixels (sRGB bytes, decoded to linear light by `decode`) into
+/// the output pixels they cover.
+fn accumulate(
+    sums: &mut [[f32; 4]],
+    tiling: &Tiling,
+    rect: vk::Rect2D,
+    pixels: &[u8],
+    decode: &[f32; 256],
+) {
     let row_len = tiling.tile.width as usize * 4;
     let n = tiling.factor as usize;
     let out_w = tiling.output.width as usize;
@@ -200,19 +202,22 @@ fn accumulate(sums: &mut [[f32; 4]], tiling: &Tiling, rect: vk::Rect2D, pixels: 
     }
 }
 
-/// The filtered image from the sums of `factor` x `factor` samples: sRGB bytes, colour still
-/// premultiplied as in the target.
+/// The filtered image from the sums of `factor` x `factor` samples, as sRGB bytes with straight
+/// alpha: the target's colour is premultiplied (see [`unpremultiply`]), divided back here in
+/// linear light before the one rounding to bytes.
 fn resolve_sums(sums: &[[f32; 4]], factor: u32) -> Vec<u8> {
     use crate::core::color::linear_to_srgb;
     let scale = 1.0 / (factor * factor) as f32;
     let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     sums.iter()
         .flat_map(|s| {
+            let alpha = s[3] * scale;
+            let colour = if alpha > 0.0 { scale / alpha } else { 0.0 };
             [
-                byte(linear_to_srgb(s[0] * scale)),
-                byte(linear_to_srgb(s[1] * scale)),
-                byte(linear_to_srgb(s[2] * scale)),
-                byte(s[3] * scale),
+                byte(linear_to_srgb(s[0] * colour)),
+                byte(linear_to_srgb(s[1] * colour)),
+                byte(linear_to_srgb(s[2] * colour)),
+                byte(alpha),
             ]
         })
         .collect()
@@ -454,6 +459,8 @@ impl HeadlessRenderer {
             return self.render_frame(&frame, options, &mut around);
         }
         let tiling = self.tiling;
+        let decode: [f32; 256] =
+            std::array::from_fn(|b| crate::core::color::srgb_to_linear(b as f32 / 255.0));
         let mut sums =
             vec![[0.0f32; 4]; tiling.output.width as usize * tiling.output.height as usize];
         for rect in tiling.tiles() {
@@ -469,7 +476,7 @@ impl HeadlessRenderer {
                 ..frame
             };
             self.render_frame(&tile, options, &mut around)?;
-            accumulate(&mut sums, &tiling, rect, self.target.pixels());
+            accumulate(&mut sums, &tiling, rect, self.target.pixels(), &decode);
         }
         self.filtered = Some(resolve_sums(&sums, tiling.factor));
         Ok(())
@@ -524,13 +531,17 @@ impl HeadlessRenderer {
 
     /// The last rendered frame as an image (straight alpha with a transparent background).
     pub fn read_image(&self, options: &RenderOptions) -> image::RgbaImage {
-        let (extent, mut pixels) = match &self.filtered {
+        let (extent, pixels) = match &self.filtered {
+            // Filtered with straight alpha already.
             Some(filtered) => (self.tiling.output, filtered.clone()),
-            None => (self.target.extent(), self.target.pixels().to_vec()),
+            None => {
+                let mut pixels = self.target.pixels().to_vec();
+                if options.transparent_background {
+                    unpremultiply(&mut pixels);
+                }
+                (self.target.extent(), pixels)
+            }
         };
-        if options.transparent_background {
-            unpremultiply(&mut pixels);
-        }
         image::RgbaImage::from_raw(extent.width, extent.height, pixels)
             .expect("readback holds width x height RGBA pixels")
     }
