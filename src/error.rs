@@ -30,22 +30,29 @@ pub enum Error {
         /// Why.
         source: std::io::Error,
     },
-    /// Encoding the PNG failed.
+    /// Encoding the image failed.
     #[cfg(feature = "headless")]
-    #[error("{path}: PNG encoding failed: {source}")]
-    Png {
+    #[error("{path}: {format} encoding failed: {source}")]
+    Encode {
         /// The file.
         path: String,
+        /// The format.
+        format: &'static str,
         /// Why.
         source: image::ImageError,
     },
+    /// The work was interrupted ([`crate::host::interrupt`]); nothing was written.
+    #[error("interrupted; nothing was written")]
+    Interrupted,
 }
 
 impl Error {
-    /// 2 for bad input, 1 for runtime failures.
+    /// 2 for bad input, 1 for runtime failures (an interruption's code is the signal's:
+    /// the program knows which).
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Param(_) | Error::Input(_) => 2,
+            Error::Interrupted => 130,
             _ => 1,
         }
     }
@@ -64,6 +71,10 @@ impl Error {
                 "install a Vulkan driver; without a GPU, Mesa's lavapipe works: \
                  apt-get install libvulkan1 mesa-vulkan-drivers \
                  (select it with VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json)",
+            ),
+            Error::Vulkan(VkError::Timeout { .. }) => Some(
+                "the GPU stopped answering; try again, a lower tessellation level or a smaller \
+                 image, or raise the bound with VKCRYSTAL_GPU_TIMEOUT=seconds",
             ),
             Error::Vulkan(e) if e.is_device_lost() => Some(
                 "the device was lost (driver reset or crash); try again, a lower tessellation \

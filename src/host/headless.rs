@@ -11,8 +11,39 @@ use crate::vk::{
 };
 use std::sync::Arc;
 
-/// The colour format of offscreen renders: blending in linear light, sRGB bytes out.
+/// The colour format of 8-bit offscreen renders: blending in linear light, sRGB bytes out.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+/// The colour format of [`Precision::Float16`] renders: linear light, unclamped.
+pub const FLOAT_COLOR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+
+/// What the colour target holds, chosen by what the output needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// sRGB-encoded bytes ([`COLOR_FORMAT`]): 8-bit files.
+    #[default]
+    Srgb8,
+    /// Linear half floats ([`FLOAT_COLOR_FORMAT`]), highlights above 1.0 kept: 16-bit and
+    /// floating-point files.
+    Float16,
+}
+
+impl Precision {
+    /// The colour format of the target.
+    pub fn format(self) -> vk::Format {
+        match self {
+            Precision::Srgb8 => COLOR_FORMAT,
+            Precision::Float16 => FLOAT_COLOR_FORMAT,
+        }
+    }
+
+    /// Bytes per pixel of the target.
+    fn bytes(self) -> usize {
+        match self {
+            Precision::Srgb8 => 4,
+            Precision::Float16 => 8,
+        }
+    }
+}
 /// The depth format of offscreen renders.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
@@ -86,6 +117,8 @@ pub struct RenderOptions {
     /// Supersampling, 1 to [`MAX_SUPERSAMPLE`]: each side is rendered this many times larger
     /// (in tiles of at most [`MAX_TILE`] pixels a side) and box-filtered down in linear light.
     pub supersample: u32,
+    /// What the colour target holds (see [`crate::host::output::ImageSpec::precision`]).
+    pub precision: Precision,
 }
 
 /// The highest [`RenderOptions::supersample`].
@@ -104,6 +137,7 @@ impl Default for RenderOptions {
             transparent_background: false,
             quality: Quality::Default,
             supersample: 1,
+            precision: Precision::Srgb8,
         }
     }
 }
@@ -176,43 +210,77 @@ impl Tiling {
     }
 }
 
-/// Sums a supersampled tile's pixels (sRGB bytes, decoded to linear light by `decode`) into
-/// the output pixels they cover.
+/// Decodes the target's pixels to linear light (premultiplied, as the target holds them).
+struct Decoder {
+    precision: Precision,
+    srgb: [f32; 256],
+}
+
+impl Decoder {
+    fn new(precision: Precision) -> Self {
+        Self {
+            precision,
+            srgb: std::array::from_fn(|b| crate::core::color::srgb_to_linear(b as f32 / 255.0)),
+        }
+    }
+
+    /// Pixel `i` of `pixels` as linear RGBA.
+    #[inline]
+    fn pixel(&self, pixels: &[u8], i: usize) -> [f32; 4] {
+        match self.precision {
+            Precision::Srgb8 => {
+                let px = &pixels[i * 4..i * 4 + 4];
+                [
+                    self.srgb[px[0] as usize],
+                    self.srgb[px[1] as usize],
+                    self.srgb[px[2] as usize],
+                    px[3] as f32 / 255.0,
+                ]
+            }
+            Precision::Float16 => {
+                let px = &pixels[i * 8..i * 8 + 8];
+                std::array::from_fn(|c| {
+                    half::f16::from_le_bytes([px[2 * c], px[2 * c + 1]]).to_f32()
+                })
+            }
+        }
+    }
+}
+
+/// Sums a supersampled tile's pixels (in linear light) into the output pixels they cover.
 fn accumulate(
     sums: &mut [[f32; 4]],
     tiling: &Tiling,
     rect: vk::Rect2D,
     pixels: &[u8],
-    decode: &[f32; 256],
+    decode: &Decoder,
 ) {
-    let row_len = tiling.tile.width as usize * 4;
     let n = tiling.factor as usize;
     let out_w = tiling.output.width as usize;
     let (x0, y0) = (rect.offset.x as usize, rect.offset.y as usize);
     for y in 0..rect.extent.height as usize {
-        let row = &pixels[y * row_len..][..rect.extent.width as usize * 4];
+        let row = y * tiling.tile.width as usize;
         let out_row = (y0 + y) / n * out_w;
-        for (x, px) in row.chunks_exact(4).enumerate() {
+        for x in 0..rect.extent.width as usize {
+            let px = decode.pixel(pixels, row + x);
             let sum = &mut sums[out_row + (x0 + x) / n];
-            for c in 0..3 {
-                sum[c] += decode[px[c] as usize];
+            for c in 0..4 {
+                sum[c] += px[c];
             }
-            sum[3] += px[3] as f32 / 255.0;
         }
     }
 }
 
-/// The filtered image from the sums of `factor` x `factor` samples, as sRGB bytes with straight
-/// alpha: the target's colour is premultiplied (see [`unpremultiply`]), divided back here in
+/// Linear premultiplied RGBA as sRGB bytes with straight alpha: colour divided by alpha in
 /// linear light before the one rounding to bytes.
-fn resolve_sums(sums: &[[f32; 4]], factor: u32) -> Vec<u8> {
+fn srgb_bytes(linear: &[[f32; 4]]) -> Vec<u8> {
     use crate::core::color::linear_to_srgb;
-    let scale = 1.0 / (factor * factor) as f32;
     let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-    sums.iter()
+    linear
+        .iter()
         .flat_map(|s| {
-            let alpha = s[3] * scale;
-            let colour = if alpha > 0.0 { scale / alpha } else { 0.0 };
+            let alpha = s[3].clamp(0.0, 1.0);
+            let colour = if alpha > 0.0 { 1.0 / alpha } else { 0.0 };
             [
                 byte(linear_to_srgb(s[0] * colour)),
                 byte(linear_to_srgb(s[1] * colour)),
@@ -227,6 +295,7 @@ fn resolve_sums(sums: &[[f32; 4]], factor: u32) -> Vec<u8> {
 pub(crate) struct OffscreenTarget {
     extent: vk::Extent2D,
     samples: vk::SampleCountFlags,
+    precision: Precision,
     color_msaa: Option<Image>,
     resolve: Image,
     depth: Image,
@@ -241,13 +310,15 @@ fn sample_flags(samples: u32) -> Result<vk::SampleCountFlags, Error> {
     }
 }
 
-fn target_format(samples: vk::SampleCountFlags) -> TargetFormat {
-    TargetFormat::new(COLOR_FORMAT, DEPTH_FORMAT, samples)
-}
-
 impl OffscreenTarget {
     /// Checks the size against the device before allocating anything, then allocates.
-    pub fn new(device: &Arc<Device>, width: u32, height: u32, samples: u32) -> Result<Self, Error> {
+    pub fn new(
+        device: &Arc<Device>,
+        width: u32,
+        height: u32,
+        samples: u32,
+        precision: Precision,
+    ) -> Result<Self, Error> {
         Self::check_size(device, width, height)?;
         let info = device.info();
         let samples = sample_flags(samples)?;
@@ -257,19 +328,22 @@ impl OffscreenTarget {
                 samples.as_raw()
             )));
         }
+        if !device.supports_color_format(precision.format()) {
+            return Err(Error::Unsupported(format!(
+                "this device cannot render to {:?}",
+                precision.format()
+            )));
+        }
         let extent = vk::Extent2D { width, height };
-        let (color_msaa, depth) = crate::host::target::transient_attachments(
-            device,
-            "offscreen",
-            extent,
-            target_format(samples),
-        )?;
+        let format = TargetFormat::new(precision.format(), DEPTH_FORMAT, samples);
+        let (color_msaa, depth) =
+            crate::host::target::transient_attachments(device, "offscreen", extent, format)?;
         let resolve = Image::new(
             device,
             "offscreen colour",
             ImageDesc {
                 extent,
-                format: COLOR_FORMAT,
+                format: precision.format(),
                 usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
                 samples: vk::SampleCountFlags::TYPE_1,
                 aspect: vk::ImageAspectFlags::COLOR,
@@ -278,13 +352,14 @@ impl OffscreenTarget {
         let readback = Buffer::new(
             device,
             "readback",
-            width as u64 * height as u64 * 4,
+            width as u64 * height as u64 * precision.bytes() as u64,
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
         Ok(Self {
             extent,
             samples,
+            precision,
             color_msaa,
             resolve,
             depth,
@@ -306,7 +381,7 @@ impl OffscreenTarget {
 
     /// The formats the crystal's pipelines must match.
     pub fn format(&self) -> TargetFormat {
-        target_format(self.samples)
+        TargetFormat::new(self.precision.format(), DEPTH_FORMAT, self.samples)
     }
 
     /// The size.
@@ -354,7 +429,8 @@ impl OffscreenTarget {
         rec.buffer_to_host_barrier(&self.readback);
     }
 
-    /// The last copied pixels: RGBA, sRGB-encoded, rows top to bottom.
+    /// The last copied pixels, rows top to bottom: RGBA, sRGB-encoded bytes or linear half
+    /// floats (the target's [`Precision`]).
     pub fn pixels(&self) -> &[u8] {
         self.readback.mapped()
     }
@@ -368,8 +444,9 @@ pub struct HeadlessRenderer {
     target: OffscreenTarget,
     pool: CommandPool,
     fence: Fence,
-    /// The last supersampled render, filtered (None without supersampling).
-    filtered: Option<Vec<u8>>,
+    /// The last supersampled render, filtered: linear, premultiplied (None without
+    /// supersampling).
+    filtered: Option<Vec<[f32; 4]>>,
 }
 
 impl HeadlessRenderer {
@@ -396,6 +473,7 @@ impl HeadlessRenderer {
             tiling.tile.width,
             tiling.tile.height,
             options.samples,
+            options.precision,
         )?;
         let renderer = CrystalRenderer::on_device(
             device,
@@ -439,28 +517,36 @@ impl HeadlessRenderer {
             background: !options.transparent_background,
             ..Frame::new(params, self.target.extent())
         };
-        let made_for = (self.tiling.output, self.tiling.factor);
+        let made_for = (self.tiling.output, self.tiling.factor, self.target.precision);
         let asked = (
             vk::Extent2D {
                 width: options.width,
                 height: options.height,
             },
             options.supersample,
+            options.precision,
         );
         if asked != made_for {
             return Err(Error::Usage(format!(
-                "this HeadlessRenderer was made for {}x{} pixels, supersampled {}x; the options ask \
-                 for {}x{}, {}x: make a renderer for them",
-                made_for.0.width, made_for.0.height, made_for.1, asked.0.width, asked.0.height, asked.1
+                "this HeadlessRenderer was made for {}x{} pixels, supersampled {}x, {:?}; the \
+                 options ask for {}x{}, {}x, {:?}: make a renderer for them",
+                made_for.0.width,
+                made_for.0.height,
+                made_for.1,
+                made_for.2,
+                asked.0.width,
+                asked.0.height,
+                asked.1,
+                asked.2
             )));
         }
+        crate::host::interrupt::check()?;
         if self.tiling.factor == 1 {
             self.filtered = None;
             return self.render_frame(&frame, options, &mut around);
         }
         let tiling = self.tiling;
-        let decode: [f32; 256] =
-            std::array::from_fn(|b| crate::core::color::srgb_to_linear(b as f32 / 255.0));
+        let decode = Decoder::new(self.target.precision);
         let mut sums =
             vec![[0.0f32; 4]; tiling.output.width as usize * tiling.output.height as usize];
         for rect in tiling.tiles() {
@@ -475,10 +561,15 @@ impl HeadlessRenderer {
                 }),
                 ..frame
             };
+            crate::host::interrupt::check()?;
             self.render_frame(&tile, options, &mut around)?;
             accumulate(&mut sums, &tiling, rect, self.target.pixels(), &decode);
         }
-        self.filtered = Some(resolve_sums(&sums, tiling.factor));
+        let scale = 1.0 / (tiling.factor * tiling.factor) as f32;
+        for s in &mut sums {
+            *s = s.map(|v| v * scale);
+        }
+        self.filtered = Some(sums);
         Ok(())
     }
 
@@ -529,21 +620,56 @@ impl HeadlessRenderer {
         Ok(self.read_image(options))
     }
 
-    /// The last rendered frame as an image (straight alpha with a transparent background).
+    /// The last rendered frame as an 8-bit sRGB image (straight alpha with a transparent
+    /// background).
     pub fn read_image(&self, options: &RenderOptions) -> image::RgbaImage {
-        let (extent, pixels) = match &self.filtered {
-            // Filtered with straight alpha already.
-            Some(filtered) => (self.tiling.output, filtered.clone()),
-            None => {
+        let extent = self.tiling.output;
+        let pixels = match (&self.filtered, self.target.precision) {
+            (Some(filtered), _) => srgb_bytes(filtered),
+            (None, Precision::Float16) => srgb_bytes(&self.linear_pixels()),
+            (None, Precision::Srgb8) => {
                 let mut pixels = self.target.pixels().to_vec();
                 if options.transparent_background {
                     unpremultiply(&mut pixels);
                 }
-                (self.target.extent(), pixels)
+                pixels
             }
         };
         image::RgbaImage::from_raw(extent.width, extent.height, pixels)
             .expect("readback holds width x height RGBA pixels")
+    }
+
+    /// The last rendered frame in linear light, colour premultiplied by alpha (as OpenEXR
+    /// keeps it), unclamped with [`Precision::Float16`].
+    pub fn read_linear(&self) -> image::Rgba32FImage {
+        let extent = self.tiling.output;
+        let linear = match &self.filtered {
+            Some(filtered) => filtered.clone(),
+            None => self.linear_pixels(),
+        };
+        image::Rgba32FImage::from_raw(
+            extent.width,
+            extent.height,
+            linear.into_iter().flatten().collect(),
+        )
+        .expect("width x height RGBA pixels")
+    }
+
+    /// The target's pixels in linear light (premultiplied).
+    fn linear_pixels(&self) -> Vec<[f32; 4]> {
+        let decode = Decoder::new(self.target.precision);
+        let extent = self.target.extent();
+        let pixels = self.target.pixels();
+        (0..extent.width as usize * extent.height as usize)
+            .map(|i| decode.pixel(pixels, i))
+            .collect()
+    }
+}
+
+impl Drop for HeadlessRenderer {
+    fn drop(&mut self) {
+        // An error between a submission and its wait may leave work pending.
+        self.device.idle_before_teardown();
     }
 }
 

@@ -5,6 +5,9 @@
 
 #[cfg(feature = "headless")]
 pub mod headless;
+pub mod interrupt;
+#[cfg(feature = "headless")]
+pub mod output;
 #[cfg(any(feature = "headless", feature = "viewer"))]
 pub(crate) mod target;
 #[cfg(feature = "viewer")]

@@ -289,11 +289,10 @@ pub fn plot(points: &[SweepPoint], title: &str, path: &Path) -> Result<(), Error
         draw_line(&mut chart, data, GREEN, None)?;
         root.present().map_err(plot_err)?;
     }
-    image::RgbImage::from_raw(w, h, buffer)
-        .expect("plot buffer")
-        .save(path)
-        .map_err(|source| Error::Png {
-            path: path.display().to_string(),
-            source,
-        })
+    let rgba = image::DynamicImage::ImageRgb8(
+        image::RgbImage::from_raw(w, h, buffer).expect("plot buffer"),
+    )
+    .to_rgba8();
+    let spec = crate::host::output::ImageSpec::for_path(path, None, None, false)?;
+    crate::host::output::save_image(path, crate::host::output::Pixels::Srgb8(&rgba), &spec)
 }

@@ -3,7 +3,7 @@
 //! Mesa's own shader cache, `MESA_SHADER_CACHE_DIR`, instead).
 
 use super::device::Device;
-use super::{Check, VkResult};
+use super::{call, VkResult};
 use ash::vk;
 use std::path::{Path, PathBuf};
 
@@ -44,8 +44,10 @@ pub(crate) fn create(
         .filter(|d| header_matches(d, props))
         .unwrap_or_default();
     let info = vk::PipelineCacheCreateInfo::default().initial_data(&initial);
-    // SAFETY: the initial data was checked against this device's header.
-    unsafe { device.create_pipeline_cache(&info, None) }.check("vkCreatePipelineCache")
+    call("vkCreatePipelineCache", "pipeline cache", || {
+        // SAFETY: the initial data was checked against this device's header.
+        unsafe { device.create_pipeline_cache(&info, None) }
+    })
 }
 
 impl Device {
@@ -61,9 +63,13 @@ impl Device {
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir)?;
         }
-        let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, &data)?;
-        std::fs::rename(&tmp, path)?;
-        Ok(data.len())
+        // A file of this process's own, renamed into place: processes saving at once never
+        // mix their bytes, and a reader sees an old or a new file, never half of one.
+        let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+        let written = std::fs::write(&tmp, &data).and_then(|()| std::fs::rename(&tmp, path));
+        if written.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        written.map(|()| data.len())
     }
 }

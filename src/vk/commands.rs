@@ -5,7 +5,7 @@ use super::memory::{Buffer, Image};
 use super::pipeline::{Pipeline, PipelineLayout};
 use super::query::QueryPool;
 use super::sync::Fence;
-use super::{Check, VkResult};
+use super::{call, VkResult};
 use ash::vk;
 use std::sync::Arc;
 
@@ -14,31 +14,35 @@ pub struct CommandPool {
     device: Arc<Device>,
     pool: vk::CommandPool,
     buffer: vk::CommandBuffer,
+    name: String,
 }
 
 impl CommandPool {
-    /// Creates a resettable pool on the graphics queue family and one primary buffer.
+    /// Creates a pool on the graphics queue family and one primary buffer. The pool is reset
+    /// as a whole before each recording (cheaper than resetting single buffers, and what the
+    /// best-practices layer asks for).
     pub fn new(device: &Arc<Device>, name: &str) -> VkResult<Self> {
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        // SAFETY: a valid create info on a live device.
-        let pool =
-            unsafe { device.raw.create_command_pool(&info, None) }.check("vkCreateCommandPool")?;
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT);
+        let pool = call("vkCreateCommandPool", name, || {
+            // SAFETY: a valid create info on a live device.
+            unsafe { device.raw.create_command_pool(&info, None) }
+        })?;
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        // SAFETY: `pool` is live; one buffer is allocated from it.
-        let buffer = match unsafe { device.raw.allocate_command_buffers(&alloc) } {
+        let allocated = call("vkAllocateCommandBuffers", name, || {
+            // SAFETY: `pool` is live; one buffer is allocated from it.
+            unsafe { device.raw.allocate_command_buffers(&alloc) }
+        });
+        let buffer = match allocated {
             Ok(b) => b[0],
-            Err(result) => {
+            Err(e) => {
                 // SAFETY: the pool has no buffers in use.
                 unsafe { device.raw.destroy_command_pool(pool, None) };
-                return Err(super::VkError::Call {
-                    what: "vkAllocateCommandBuffers",
-                    result,
-                });
+                return Err(e);
             }
         };
         device.name(pool, name);
@@ -47,6 +51,7 @@ impl CommandPool {
             device: device.clone(),
             pool,
             buffer,
+            name: name.to_string(),
         })
     }
 
@@ -54,17 +59,19 @@ impl CommandPool {
     pub fn begin(&mut self) -> VkResult<Recorder<'_>> {
         let info = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the buffer is not pending (submit_and_wait waits for completion).
-        unsafe {
-            self.device
-                .raw
-                .reset_command_buffer(self.buffer, vk::CommandBufferResetFlags::empty())
-                .check("vkResetCommandBuffer")?;
-            self.device
-                .raw
-                .begin_command_buffer(self.buffer, &info)
-                .check("vkBeginCommandBuffer")?;
-        }
+        let (device, pool, buffer) = (&self.device, self.pool, self.buffer);
+        call("vkResetCommandPool", &self.name, || {
+            // SAFETY: the buffer is not pending (its owner waited for its fence).
+            unsafe {
+                device
+                    .raw
+                    .reset_command_pool(pool, vk::CommandPoolResetFlags::empty())
+            }
+        })?;
+        call("vkBeginCommandBuffer", &self.name, || {
+            // SAFETY: the buffer was just reset with its pool.
+            unsafe { device.raw.begin_command_buffer(buffer, &info) }
+        })?;
         Ok(Recorder {
             device: &self.device,
             cmd: self.buffer,
@@ -74,7 +81,8 @@ impl CommandPool {
     /// Ends recording, submits to the graphics queue and waits on `fence` (then resets it).
     pub fn submit_and_wait(&mut self, fence: &Fence) -> VkResult<()> {
         self.submit(None, None, fence)?;
-        fence.wait_and_reset()
+        fence.wait_for(&self.name)?;
+        fence.reset()
     }
 
     /// Ends recording and submits to the graphics queue: waits for `wait` at
@@ -85,8 +93,11 @@ impl CommandPool {
         signal: Option<&super::Semaphore>,
         fence: &Fence,
     ) -> VkResult<()> {
-        // SAFETY: the buffer is in the recording state (begin() was called).
-        unsafe { self.device.raw.end_command_buffer(self.buffer) }.check("vkEndCommandBuffer")?;
+        let (device, buffer) = (&self.device, self.buffer);
+        call("vkEndCommandBuffer", &self.name, || {
+            // SAFETY: the buffer is in the recording state (begin() was called).
+            unsafe { device.raw.end_command_buffer(buffer) }
+        })?;
         let buffers = [self.buffer];
         let waits: Vec<vk::Semaphore> = wait.iter().map(|s| s.raw()).collect();
         let stages: Vec<vk::PipelineStageFlags> = wait
@@ -99,14 +110,17 @@ impl CommandPool {
             .wait_semaphores(&waits)
             .wait_dst_stage_mask(&stages)
             .signal_semaphores(&signals);
-        // SAFETY: the fence is unsignalled (its owner resets it before recording); the
-        // semaphores are live and used as the swapchain protocol requires.
-        unsafe {
-            self.device
-                .raw
-                .queue_submit(self.device.queue, &[submit], fence.raw)
-                .check("vkQueueSubmit")
-        }
+        let _queue = device.lock_queue();
+        call("vkQueueSubmit", &self.name, || {
+            // SAFETY: the fence is unsignalled (its owner resets it before recording); the
+            // semaphores are live and used as the swapchain protocol requires; the queue lock
+            // is held.
+            unsafe {
+                device
+                    .raw
+                    .queue_submit(device.queue, &[submit], fence.raw)
+            }
+        })
     }
 
     /// The pool handle (for libraries that upload through their own command buffers).
@@ -117,6 +131,9 @@ impl CommandPool {
 
 impl Drop for CommandPool {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: submit_and_wait leaves nothing pending; the pool frees its buffer.
         unsafe { self.device.raw.destroy_command_pool(self.pool, None) };
     }

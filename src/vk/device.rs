@@ -1,10 +1,11 @@
 //! Physical device choice, the logical device, its queue and the memory allocator.
 
 use super::instance::Instance;
-use super::{Check, VkError, VkResult};
+use super::{call, fault, VkError, VkResult};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// What the renderer knows about the device it runs on.
 #[derive(Debug, Clone)]
@@ -73,6 +74,27 @@ pub struct Device {
     /// vkcrystal created the pipeline cache (and destroys it).
     owns_cache: bool,
     pipeline_cache_path: Option<std::path::PathBuf>,
+    /// Held for every use of the queue (submit, present, wait idle): renderers on several
+    /// threads share one device.
+    queue_lock: Mutex<()>,
+    /// The bound of every fence and device wait, in nanoseconds.
+    wait_timeout_ns: AtomicU64,
+    /// A wait ran past its bound: what is still pending may never finish, so nothing made
+    /// from this device is destroyed any more (a leak instead of a hang).
+    hung: AtomicBool,
+}
+
+/// The default bound of a GPU wait: generous (a 16384² reference render on lavapipe takes
+/// minutes); `VKCRYSTAL_GPU_TIMEOUT=seconds` or [`Device::set_wait_timeout`] changes it.
+pub const DEFAULT_WAIT_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(300);
+
+fn initial_wait_timeout() -> u64 {
+    std::env::var("VKCRYSTAL_GPU_TIMEOUT")
+        .ok()
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .map(|s| (s * 1e9) as u64)
+        .unwrap_or(DEFAULT_WAIT_TIMEOUT.as_nanos() as u64)
 }
 
 /// The optional features a host enabled on the device it gives vkcrystal.
@@ -118,9 +140,10 @@ impl Device {
         cache_file: Option<std::path::PathBuf>,
     ) -> VkResult<Arc<Self>> {
         let raw_instance = &instance.raw;
-        // SAFETY: enumeration on a live instance.
-        let physicals = unsafe { raw_instance.enumerate_physical_devices() }
-            .check("vkEnumeratePhysicalDevices")?;
+        let physicals = call("vkEnumeratePhysicalDevices", "", || {
+            // SAFETY: enumeration on a live instance.
+            unsafe { raw_instance.enumerate_physical_devices() }
+        })?;
         if physicals.is_empty() {
             return Err(VkError::NoDevice(
                 "the Vulkan loader found no device (no driver installed?)".into(),
@@ -214,9 +237,10 @@ impl Device {
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
         let extensions = [ash::khr::swapchain::NAME.as_ptr()];
-        // SAFETY: enumeration on a physical device of this instance.
-        let available = unsafe { raw_instance.enumerate_device_extension_properties(physical) }
-            .check("vkEnumerateDeviceExtensionProperties")?;
+        let available = call("vkEnumerateDeviceExtensionProperties", "", || {
+            // SAFETY: enumeration on a physical device of this instance.
+            unsafe { raw_instance.enumerate_device_extension_properties(physical) }
+        })?;
         // Swapchains only where the instance can make surfaces (a window host).
         let has_swapchain = instance.surface
             && available
@@ -228,10 +252,11 @@ impl Device {
             .enabled_features(&features)
             .enabled_extension_names(ext_slice)
             .push_next(&mut f13);
-        // SAFETY: all pointers in `info` refer to locals alive for the call; the features were
-        // checked as supported.
-        let raw =
-            unsafe { raw_instance.create_device(physical, &info, None) }.check("vkCreateDevice")?;
+        let raw = call("vkCreateDevice", "vkcrystal device", || {
+            // SAFETY: all pointers in `info` refer to locals alive for the call; the features
+            // were checked as supported.
+            unsafe { raw_instance.create_device(physical, &info, None) }
+        })?;
         let features = DeviceFeatures {
             tessellation,
             fill_mode_non_solid,
@@ -277,6 +302,9 @@ impl Device {
             pipeline_cache,
             owns_cache: true,
             pipeline_cache_path: cache_file,
+            queue_lock: Mutex::new(()),
+            wait_timeout_ns: AtomicU64::new(initial_wait_timeout()),
+            hung: AtomicBool::new(false),
         });
         device.name(device.raw.handle(), "vkcrystal device");
         device.name(device.queue, "graphics queue");
@@ -321,6 +349,9 @@ impl Device {
             pipeline_cache,
             owns_cache: false,
             pipeline_cache_path: None,
+            queue_lock: Mutex::new(()),
+            wait_timeout_ns: AtomicU64::new(initial_wait_timeout()),
+            hung: AtomicBool::new(false),
         }))
     }
 
@@ -388,8 +419,49 @@ impl Device {
     /// Waits until the device is idle (vkcrystal's own device only: its hosts wait on it
     /// before replacing what a frame in flight might use).
     pub(crate) fn wait_idle(&self) -> VkResult<()> {
-        // SAFETY: no other thread submits to this device's queue during the call.
-        unsafe { self.raw.device_wait_idle() }.check("vkDeviceWaitIdle")
+        let _queue = self.lock_queue();
+        call("vkDeviceWaitIdle", "vkcrystal device", || {
+            // SAFETY: the queue lock is held: no other thread uses the queue during the call.
+            unsafe { self.raw.device_wait_idle() }
+        })
+    }
+
+    /// Waits for the device before an owner destroys what its work may still use (after an
+    /// error between a submission and its fence wait). Not a fault point; skipped on a host's
+    /// device (vkcrystal submits nothing there) and once a wait ran past its bound.
+    pub fn idle_before_teardown(&self) {
+        if self.owned && !self.is_hung() {
+            let _queue = self.lock_queue();
+            // SAFETY: vkcrystal's own device; the queue lock is held.
+            let _ = unsafe { self.raw.device_wait_idle() };
+        }
+    }
+
+    /// Locks the queue for one submission, presentation or idle wait.
+    pub(crate) fn lock_queue(&self) -> MutexGuard<'_, ()> {
+        self.queue_lock.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Sets the bound of every later fence and device wait (default [`DEFAULT_WAIT_TIMEOUT`],
+    /// or `VKCRYSTAL_GPU_TIMEOUT` seconds): a wait past it fails with [`VkError::Timeout`].
+    pub fn set_wait_timeout(&self, timeout: std::time::Duration) {
+        let ns = timeout.as_nanos().clamp(1, u64::MAX as u128) as u64;
+        self.wait_timeout_ns.store(ns, Ordering::Relaxed);
+    }
+
+    /// The bound of a fence wait.
+    pub fn wait_timeout(&self) -> std::time::Duration {
+        std::time::Duration::from_nanos(self.wait_timeout_ns.load(Ordering::Relaxed))
+    }
+
+    /// Records that a wait ran past its bound: from now on objects are leaked, not destroyed.
+    pub(crate) fn mark_hung(&self) {
+        self.hung.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether a wait on this device ran past its bound (see [`VkError::Timeout`]).
+    pub fn is_hung(&self) -> bool {
+        self.hung.load(Ordering::SeqCst)
     }
 
     /// Whether `format` can be a colour attachment with blending, resolved and copied.
@@ -413,6 +485,17 @@ impl Drop for Device {
         // Every object created from this device holds an Arc<Device>, so none is alive: the
         // allocator (if this was its last owner) frees its memory blocks, then what vkcrystal
         // created goes. A host's device is neither waited on nor destroyed.
+        if self.is_hung() {
+            // Work may still be pending and never finish: waiting could hang and destroying
+            // could crash, so the device and its memory are left to the process's end.
+            log::warn!("the device stopped answering; its objects are not destroyed");
+            // The instance must outlive the device that is never destroyed.
+            std::mem::forget(self.instance.clone());
+            if let Some(allocator) = self.allocator.take() {
+                std::mem::forget(allocator);
+            }
+            return;
+        }
         if self.owned {
             // SAFETY: vkcrystal's own device; its queue is used by no one else.
             let _ = unsafe { self.raw.device_wait_idle() };
@@ -499,6 +582,7 @@ unsafe fn new_allocator(
     physical: vk::PhysicalDevice,
     device: &ash::Device,
 ) -> VkResult<Arc<Mutex<Allocator>>> {
+    fault::point("gpu_allocator::Allocator::new", "the allocator")?;
     Allocator::new(&AllocatorCreateDesc {
         instance: instance.clone(),
         device: device.clone(),

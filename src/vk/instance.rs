@@ -1,7 +1,7 @@
 //! The Vulkan entry, instance and debug messenger.
 
 use super::debug::{self, MessageCounts};
-use super::{Check, VkError, VkResult};
+use super::{call, VkError, VkResult};
 use ash::vk;
 use std::ffi::{c_char, CStr};
 use std::sync::Arc;
@@ -39,18 +39,20 @@ impl Instance {
         // SAFETY: loading the system loader library; ash checks it exports vkGetInstanceProcAddr.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| VkError::Loader(e.to_string()))?;
 
-        // SAFETY: plain enumeration calls on a loaded entry.
-        let layers = unsafe { entry.enumerate_instance_layer_properties() }
-            .check("vkEnumerateInstanceLayerProperties")?;
+        let layers = call("vkEnumerateInstanceLayerProperties", "", || {
+            // SAFETY: a plain enumeration call on a loaded entry.
+            unsafe { entry.enumerate_instance_layer_properties() }
+        })?;
         let has_layer = layers
             .iter()
             .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
         if options.validation && !has_layer {
             return Err(VkError::NoValidationLayer);
         }
-        // SAFETY: as above.
-        let extensions = unsafe { entry.enumerate_instance_extension_properties(None) }
-            .check("vkEnumerateInstanceExtensionProperties")?;
+        let extensions = call("vkEnumerateInstanceExtensionProperties", "", || {
+            // SAFETY: a plain enumeration call on a loaded entry.
+            unsafe { entry.enumerate_instance_extension_properties(None) }
+        })?;
         let has_ext = |name: &CStr| {
             extensions
                 .iter()
@@ -98,8 +100,10 @@ impl Instance {
             // Messages during vkCreateInstance/vkDestroyInstance reach the counter too.
             info = info.push_next(&mut features).push_next(&mut messenger_info);
         }
-        // SAFETY: every pointer in `info` refers to locals that outlive the call.
-        let raw = unsafe { entry.create_instance(&info, None) }.check("vkCreateInstance")?;
+        let raw = call("vkCreateInstance", "vkcrystal", || {
+            // SAFETY: every pointer in `info` refers to locals that outlive the call.
+            unsafe { entry.create_instance(&info, None) }
+        })?;
 
         let debug_utils = debug_utils.then(|| ash::ext::debug_utils::Instance::new(&entry, &raw));
         let mut messenger = vk::DebugUtilsMessengerEXT::null();
@@ -110,17 +114,17 @@ impl Instance {
                     .message_type(debug::types())
                     .pfn_user_callback(Some(debug::callback))
                     .user_data(Arc::as_ptr(&counts) as *mut std::ffi::c_void);
-                // SAFETY: the user-data pointer stays valid: `counts` lives in `Self`, which
-                // destroys the messenger before dropping it.
-                messenger = match unsafe { du.create_debug_utils_messenger(&info, None) } {
+                let created = call("vkCreateDebugUtilsMessengerEXT", "messenger", || {
+                    // SAFETY: the user-data pointer stays valid: `counts` lives in `Self`,
+                    // which destroys the messenger before dropping it.
+                    unsafe { du.create_debug_utils_messenger(&info, None) }
+                });
+                messenger = match created {
                     Ok(m) => m,
-                    Err(result) => {
+                    Err(e) => {
                         // SAFETY: nothing else was created from the instance yet.
                         unsafe { raw.destroy_instance(None) };
-                        return Err(VkError::Call {
-                            what: "vkCreateDebugUtilsMessengerEXT",
-                            result,
-                        });
+                        return Err(e);
                     }
                 };
             }

@@ -1,7 +1,7 @@
 //! Buffers and images with memory from gpu-allocator.
 
 use super::device::Device;
-use super::{Check, VkError, VkResult};
+use super::{call, fault, VkError, VkResult};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 pub use gpu_allocator::MemoryLocation;
@@ -14,6 +14,11 @@ fn allocate(
     location: MemoryLocation,
     linear: bool,
 ) -> VkResult<Allocation> {
+    fault::point("vkAllocateMemory", name)?;
+    if location != MemoryLocation::GpuOnly {
+        // gpu-allocator maps host-visible blocks when it allocates them.
+        fault::point("vkMapMemory", name)?;
+    }
     device
         .allocator()
         .lock()
@@ -58,8 +63,10 @@ impl Buffer {
             .size(size.max(4))
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: a valid create info on a live device.
-        let raw = unsafe { device.raw.create_buffer(&info, None) }.check("vkCreateBuffer")?;
+        let raw = call("vkCreateBuffer", name, || {
+            // SAFETY: a valid create info on a live device.
+            unsafe { device.raw.create_buffer(&info, None) }
+        })?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
         let allocation = match allocate(device, name, requirements, location, true) {
@@ -70,19 +77,19 @@ impl Buffer {
                 return Err(e);
             }
         };
-        // SAFETY: the allocation satisfies the buffer's requirements and outlives the binding.
-        let bound = unsafe {
-            device
-                .raw
-                .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
-        };
+        // SAFETY: the memory handle is only bound to this object, never freed here.
+        let memory = (unsafe { allocation.memory() }, allocation.offset());
         let buffer = Self {
             device: device.clone(),
             raw,
             allocation: Some(allocation),
             size,
         };
-        bound.check("vkBindBufferMemory")?;
+        call("vkBindBufferMemory", name, || {
+            // SAFETY: the allocation satisfies the buffer's requirements and outlives the
+            // binding.
+            unsafe { device.raw.bind_buffer_memory(raw, memory.0, memory.1) }
+        })?;
         device.name(raw, name);
         Ok(buffer)
     }
@@ -139,6 +146,10 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            std::mem::forget(self.allocation.take());
+            return;
+        }
         // SAFETY: owners destroy GPU objects only after the work using them has completed.
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
         free(&self.device, self.allocation.take());
@@ -187,8 +198,10 @@ impl Image {
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: a valid create info on a live device.
-        let raw = unsafe { device.raw.create_image(&info, None) }.check("vkCreateImage")?;
+        let raw = call("vkCreateImage", name, || {
+            // SAFETY: a valid create info on a live device.
+            unsafe { device.raw.create_image(&info, None) }
+        })?;
         // SAFETY: `raw` was just created from this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         let allocation = match allocate(device, name, requirements, MemoryLocation::GpuOnly, false)
@@ -207,22 +220,23 @@ impl Image {
             allocation: None,
             desc,
         };
-        // SAFETY: the allocation satisfies the image's requirements and outlives the binding.
-        unsafe {
-            device
-                .raw
-                .bind_image_memory(raw, allocation.memory(), allocation.offset())
-        }
-        .check("vkBindImageMemory")?;
+        // SAFETY: the memory handle is only bound to this object, never freed here.
+        let memory = (unsafe { allocation.memory() }, allocation.offset());
         image.allocation = Some(allocation);
+        call("vkBindImageMemory", name, || {
+            // SAFETY: the allocation satisfies the image's requirements and outlives the
+            // binding.
+            unsafe { device.raw.bind_image_memory(raw, memory.0, memory.1) }
+        })?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(desc.format)
             .subresource_range(Self::range(desc.aspect));
-        // SAFETY: the image is bound to memory; the view matches its format and aspect.
-        image.view =
-            unsafe { device.raw.create_image_view(&view_info, None) }.check("vkCreateImageView")?;
+        image.view = call("vkCreateImageView", name, || {
+            // SAFETY: the image is bound to memory; the view matches its format and aspect.
+            unsafe { device.raw.create_image_view(&view_info, None) }
+        })?;
         device.name(raw, name);
         device.name(image.view, &format!("{name} view"));
         Ok(image)
@@ -256,6 +270,10 @@ impl Image {
 
 impl Drop for Image {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            std::mem::forget(self.allocation.take());
+            return;
+        }
         // SAFETY: owners destroy GPU objects only after the work using them has completed.
         unsafe {
             if self.view != vk::ImageView::null() {

@@ -26,6 +26,8 @@ mod cache;
 mod commands;
 mod debug;
 mod device;
+/// Fault injection for tests (feature `fault-injection`).
+pub mod fault;
 mod instance;
 mod memory;
 mod pipeline;
@@ -41,7 +43,7 @@ mod sync;
 pub use ash::vk;
 pub use cache::default_cache_path;
 pub use debug::MessageCounts;
-pub use device::{Device, DeviceFeatures, DeviceInfo};
+pub use device::{Device, DeviceFeatures, DeviceInfo, DEFAULT_WAIT_TIMEOUT};
 pub use instance::{Instance, InstanceOptions};
 
 pub(crate) use commands::{Attachment, CommandPool, Recorder};
@@ -62,12 +64,34 @@ pub enum VkError {
     #[error("the Vulkan loader could not be loaded ({0})")]
     Loader(String),
     /// A Vulkan call failed.
-    #[error("{what} failed: {result}")]
+    #[error(
+        "{what}{} failed: {result:?}{}",
+        for_object(.object),
+        injected.map(|n| format!(", injected at fault point {n}")).unwrap_or_default()
+    )]
     Call {
-        /// What was being done.
+        /// The call.
         what: &'static str,
+        /// The object it was for (its debug name), or empty.
+        object: String,
         /// The result code.
         result: vk::Result,
+        /// Made to fail by fault injection ([`fault`]): the fault point's number.
+        injected: Option<u64>,
+    },
+    /// A wait for the GPU ran past its bound ([`Device::set_wait_timeout`]): the device stopped
+    /// answering while doing `label`.
+    #[error(
+        "the GPU did not finish '{label}' within {seconds} s ({what}); the device is hung or far \
+         too slow for this request (VKCRYSTAL_GPU_TIMEOUT=seconds sets the bound)"
+    )]
+    Timeout {
+        /// The wait.
+        what: &'static str,
+        /// The debug label of the work waited for.
+        label: String,
+        /// The bound.
+        seconds: f64,
     },
     /// No physical device offers what the renderer needs.
     #[error("no usable Vulkan device: {0}")]
@@ -109,15 +133,29 @@ impl VkError {
     }
 }
 
+fn for_object(object: &str) -> String {
+    if object.is_empty() {
+        String::new()
+    } else {
+        format!(" for '{object}'")
+    }
+}
+
 /// Result of the Vulkan layer.
 pub type VkResult<T> = Result<T, VkError>;
 
-pub(crate) trait Check<T> {
-    fn check(self, what: &'static str) -> VkResult<T>;
-}
-
-impl<T> Check<T> for Result<T, vk::Result> {
-    fn check(self, what: &'static str) -> VkResult<T> {
-        self.map_err(|result| VkError::Call { what, result })
-    }
+/// Makes the fallible Vulkan call `what` for `object` (its debug name): a fault point
+/// ([`fault`]) first, then `f`, its error naming both.
+pub(crate) fn call<T>(
+    what: &'static str,
+    object: &str,
+    f: impl FnOnce() -> Result<T, vk::Result>,
+) -> VkResult<T> {
+    fault::point(what, object)?;
+    f().map_err(|result| VkError::Call {
+        what,
+        object: object.to_string(),
+        result,
+        injected: None,
+    })
 }

@@ -2,7 +2,7 @@
 //! pass).
 
 use super::device::Device;
-use super::{Check, VkError, VkResult};
+use super::{call, VkError, VkResult};
 use ash::vk;
 use std::sync::Arc;
 
@@ -22,9 +22,10 @@ impl ShaderModule {
             }
         })?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
-        // SAFETY: `words` is SPIR-V produced by the build script from our shaders.
-        let raw = unsafe { device.raw.create_shader_module(&info, None) }
-            .check("vkCreateShaderModule")?;
+        let raw = call("vkCreateShaderModule", name, || {
+            // SAFETY: `words` is SPIR-V produced by the build script from our shaders.
+            unsafe { device.raw.create_shader_module(&info, None) }
+        })?;
         device.name(raw, name);
         Ok(Self {
             device: device.clone(),
@@ -40,6 +41,9 @@ impl ShaderModule {
 
 impl Drop for ShaderModule {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: modules are only needed while pipelines are created.
         unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
     }
@@ -66,9 +70,10 @@ impl PipelineLayout {
             size,
         }];
         let info = vk::PipelineLayoutCreateInfo::default().push_constant_ranges(&ranges);
-        // SAFETY: a valid create info on a live device.
-        let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }
-            .check("vkCreatePipelineLayout")?;
+        let raw = call("vkCreatePipelineLayout", name, || {
+            // SAFETY: a valid create info on a live device.
+            unsafe { device.raw.create_pipeline_layout(&info, None) }
+        })?;
         device.name(raw, name);
         Ok(Self {
             device: device.clone(),
@@ -90,6 +95,9 @@ impl PipelineLayout {
 
 impl Drop for PipelineLayout {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: pipelines using this layout hold an Arc to it and are gone.
         unsafe { self.device.raw.destroy_pipeline_layout(self.raw, None) };
     }
@@ -293,16 +301,15 @@ impl Pipeline {
         if has_tessellation {
             info = info.tessellation_state(&tessellation);
         }
-        // SAFETY: every pointer in `info` refers to locals alive for the call; the modules and
-        // layout are live objects of this device.
-        let raw = unsafe {
-            device
-                .raw
-                .create_graphics_pipelines(device.pipeline_cache(), &[info], None)
-        }
-        .map_err(|(_, result)| VkError::Call {
-            what: "vkCreateGraphicsPipelines",
-            result,
+        let raw = call("vkCreateGraphicsPipelines", desc.name, || {
+            // SAFETY: every pointer in `info` refers to locals alive for the call; the modules
+            // and layout are live objects of this device.
+            unsafe {
+                device
+                    .raw
+                    .create_graphics_pipelines(device.pipeline_cache(), &[info], None)
+            }
+            .map_err(|(_, result)| result)
         })?[0];
         device.name(raw, desc.name);
         Ok(Self {
@@ -320,6 +327,9 @@ impl Pipeline {
 
 impl Drop for Pipeline {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: owners destroy pipelines only after the work using them has completed.
         unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
     }

@@ -1,7 +1,7 @@
 //! Query pools: timestamps and pipeline statistics.
 
 use super::device::Device;
-use super::{Check, VkResult};
+use super::{call, VkResult};
 use ash::vk;
 use std::sync::Arc;
 
@@ -56,9 +56,11 @@ impl QueryPool {
             .query_type(kind)
             .query_count(count)
             .pipeline_statistics(flags);
-        // SAFETY: a valid create info; statistics are only asked for where the feature is on.
-        let raw =
-            unsafe { device.raw.create_query_pool(&info, None) }.check("vkCreateQueryPool")?;
+        let raw = call("vkCreateQueryPool", name, || {
+            // SAFETY: a valid create info; statistics are only asked for where the feature is
+            // on.
+            unsafe { device.raw.create_query_pool(&info, None) }
+        })?;
         device.name(raw, name);
         Ok(Self {
             device: device.clone(),
@@ -78,14 +80,15 @@ impl QueryPool {
         macro_rules! read {
             ($k:literal) => {{
                 let mut data = vec![[0u64; $k]; n];
-                // SAFETY: every query was reset and written by a completed submission; the
-                // slice holds exactly `count` queries of `$k` 64-bit values each.
-                unsafe {
-                    self.device
-                        .raw
-                        .get_query_pool_results(self.raw, 0, &mut data, flags)
-                }
-                .check("vkGetQueryPoolResults")?;
+                call("vkGetQueryPoolResults", "", || {
+                    // SAFETY: every query was reset and written by a completed submission; the
+                    // slice holds exactly `count` queries of `$k` 64-bit values each.
+                    unsafe {
+                        self.device
+                            .raw
+                            .get_query_pool_results(self.raw, 0, &mut data, flags)
+                    }
+                })?;
                 data.into_iter().flatten().collect()
             }};
         }
@@ -101,6 +104,9 @@ impl QueryPool {
 
 impl Drop for QueryPool {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: no submission using the pool is pending.
         unsafe { self.device.raw.destroy_query_pool(self.raw, None) };
     }

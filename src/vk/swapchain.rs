@@ -2,7 +2,7 @@
 
 use super::device::Device;
 use super::instance::Instance;
-use super::{Check, Semaphore, VkError, VkResult};
+use super::{call, Semaphore, VkError, VkResult};
 use ash::vk;
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle, RawDisplayHandle};
 use std::ffi::CStr;
@@ -10,7 +10,14 @@ use std::sync::Arc;
 
 /// The instance extensions a window on `display` needs.
 pub fn window_extensions(display: RawDisplayHandle) -> VkResult<Vec<&'static CStr>> {
-    let names = ash_window::enumerate_required_extensions(display).check("surface extensions")?;
+    let names = ash_window::enumerate_required_extensions(display).map_err(|result| {
+        VkError::Call {
+            what: "ash_window::enumerate_required_extensions",
+            object: String::new(),
+            result,
+            injected: None,
+        }
+    })?;
     // SAFETY: ash-window returns pointers to static NUL-terminated extension names.
     Ok(names
         .iter()
@@ -46,11 +53,11 @@ impl Surface {
             .window_handle()
             .map_err(|e| VkError::NoDevice(format!("no window handle: {e}")))?
             .as_raw();
-        // SAFETY: the handles belong to `window`, which the surface keeps alive; the instance
-        // was created with the surface extensions for this display.
-        let raw =
+        let raw = call("vkCreate*SurfaceKHR", "window surface", || {
+            // SAFETY: the handles belong to `window`, which the surface keeps alive; the
+            // instance was created with the surface extensions for this display.
             unsafe { ash_window::create_surface(entry, &instance.raw, display, handle, None) }
-                .check("vkCreate*SurfaceKHR")?;
+        })?;
         Ok(Self {
             instance: instance.clone(),
             loader: ash::khr::surface::Instance::new(entry, &instance.raw),
@@ -61,15 +68,16 @@ impl Surface {
 
     /// Whether the device's graphics queue can present to this surface.
     pub fn supported_by(&self, device: &Device) -> VkResult<bool> {
-        // SAFETY: the physical device and the surface belong to the same instance.
-        unsafe {
-            self.loader.get_physical_device_surface_support(
-                device.physical,
-                device.queue_family,
-                self.raw,
-            )
-        }
-        .check("vkGetPhysicalDeviceSurfaceSupportKHR")
+        call("vkGetPhysicalDeviceSurfaceSupportKHR", "window surface", || {
+            // SAFETY: the physical device and the surface belong to the same instance.
+            unsafe {
+                self.loader.get_physical_device_surface_support(
+                    device.physical,
+                    device.queue_family,
+                    self.raw,
+                )
+            }
+        })
     }
 }
 
@@ -119,23 +127,19 @@ impl Swapchain {
         old: Option<&Swapchain>,
     ) -> VkResult<Self> {
         let physical = device.physical;
-        // SAFETY: queries on a surface and physical device of one instance.
-        let (caps, formats, modes) = unsafe {
-            (
-                surface
-                    .loader
-                    .get_physical_device_surface_capabilities(physical, surface.raw)
-                    .check("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?,
-                surface
-                    .loader
-                    .get_physical_device_surface_formats(physical, surface.raw)
-                    .check("vkGetPhysicalDeviceSurfaceFormatsKHR")?,
-                surface
-                    .loader
-                    .get_physical_device_surface_present_modes(physical, surface.raw)
-                    .check("vkGetPhysicalDeviceSurfacePresentModesKHR")?,
-            )
-        };
+        let (loader, raw) = (&surface.loader, surface.raw);
+        let caps = call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", "window surface", || {
+            // SAFETY: a query on a surface and physical device of one instance.
+            unsafe { loader.get_physical_device_surface_capabilities(physical, raw) }
+        })?;
+        let formats = call("vkGetPhysicalDeviceSurfaceFormatsKHR", "window surface", || {
+            // SAFETY: as above.
+            unsafe { loader.get_physical_device_surface_formats(physical, raw) }
+        })?;
+        let modes = call("vkGetPhysicalDeviceSurfacePresentModesKHR", "window surface", || {
+            // SAFETY: as above.
+            unsafe { loader.get_physical_device_surface_present_modes(physical, raw) }
+        })?;
         let preferred = [vk::Format::B8G8R8A8_SRGB, vk::Format::R8G8B8A8_SRGB];
         let chosen = preferred
             .iter()
@@ -185,9 +189,11 @@ impl Swapchain {
             .clipped(true)
             .old_swapchain(old.map(|o| o.raw).unwrap_or_default());
         let loader = ash::khr::swapchain::Device::new(&device.instance.raw, &device.raw);
-        // SAFETY: the surface supports these parameters (queried above); the old swapchain,
-        // if any, is retired by this call and destroyed by its owner afterwards.
-        let raw = unsafe { loader.create_swapchain(&info, None) }.check("vkCreateSwapchainKHR")?;
+        let raw = call("vkCreateSwapchainKHR", "swapchain", || {
+            // SAFETY: the surface supports these parameters (queried above); the old
+            // swapchain, if any, is retired by this call and destroyed by its owner afterwards.
+            unsafe { loader.create_swapchain(&info, None) }
+        })?;
         device.name(raw, "swapchain");
         let mut swapchain = Self {
             device: device.clone(),
@@ -201,9 +207,10 @@ impl Swapchain {
             extent,
             present_mode: mode,
         };
-        // SAFETY: `raw` is a live swapchain.
-        swapchain.images = unsafe { swapchain.loader.get_swapchain_images(raw) }
-            .check("vkGetSwapchainImagesKHR")?;
+        swapchain.images = call("vkGetSwapchainImagesKHR", "swapchain", || {
+            // SAFETY: `raw` is a live swapchain.
+            unsafe { swapchain.loader.get_swapchain_images(raw) }
+        })?;
         for (i, &image) in swapchain.images.clone().iter().enumerate() {
             device.name(image, &format!("swapchain image {i}"));
             let view_info = vk::ImageViewCreateInfo::default()
@@ -211,10 +218,12 @@ impl Swapchain {
                 .view_type(vk::ImageViewType::TYPE_2D)
                 .format(chosen.format)
                 .subresource_range(super::memory::Image::range(vk::ImageAspectFlags::COLOR));
-            // SAFETY: the image belongs to this swapchain; the view matches its format.
-            let view = unsafe { device.raw.create_image_view(&view_info, None) }
-                .check("vkCreateImageView")?;
-            device.name(view, &format!("swapchain image {i} view"));
+            let name = format!("swapchain image {i} view");
+            let view = call("vkCreateImageView", &name, || {
+                // SAFETY: the image belongs to this swapchain; the view matches its format.
+                unsafe { device.raw.create_image_view(&view_info, None) }
+            })?;
+            device.name(view, &name);
             swapchain.views.push(view);
             swapchain
                 .render_finished
@@ -225,18 +234,34 @@ impl Swapchain {
 
     /// Acquires the next image, signalling `signal` when it is ready.
     pub fn acquire(&self, signal: &Semaphore) -> VkResult<Acquired> {
-        // SAFETY: the semaphore is unsignalled with no pending wait (the frame's fence was
-        // waited on before reuse).
-        match unsafe {
-            self.loader
-                .acquire_next_image(self.raw, u64::MAX, signal.raw(), vk::Fence::null())
-        } {
+        let timeout = self.device.wait_timeout();
+        let ns = timeout.as_nanos().min(u64::MAX as u128) as u64;
+        let acquired = call("vkAcquireNextImageKHR", "swapchain", || {
+            // SAFETY: the semaphore is unsignalled with no pending wait (the frame's fence was
+            // waited on before reuse).
+            unsafe {
+                self.loader
+                    .acquire_next_image(self.raw, ns, signal.raw(), vk::Fence::null())
+            }
+        });
+        match acquired {
             Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
-            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
-            Err(result) => Err(VkError::Call {
-                what: "vkAcquireNextImageKHR",
-                result,
-            }),
+            Err(VkError::Call {
+                result: vk::Result::ERROR_OUT_OF_DATE_KHR,
+                ..
+            }) => Ok(Acquired::OutOfDate),
+            Err(VkError::Call {
+                result: vk::Result::TIMEOUT | vk::Result::NOT_READY,
+                ..
+            }) => {
+                self.device.mark_hung();
+                Err(VkError::Timeout {
+                    what: "vkAcquireNextImageKHR",
+                    label: "the next swapchain image".into(),
+                    seconds: timeout.as_secs_f64(),
+                })
+            }
+            Err(e) => Err(e),
         }
     }
 
@@ -250,14 +275,19 @@ impl Swapchain {
             .wait_semaphores(&waits)
             .swapchains(&swapchains)
             .image_indices(&indices);
-        // SAFETY: the image was acquired and its rendering submitted signalling `waits`.
-        match unsafe { self.loader.queue_present(self.device.queue, &info) } {
+        let _queue = self.device.lock_queue();
+        let presented = call("vkQueuePresentKHR", "swapchain", || {
+            // SAFETY: the image was acquired and its rendering submitted signalling `waits`;
+            // the queue lock is held.
+            unsafe { self.loader.queue_present(self.device.queue, &info) }
+        });
+        match presented {
             Ok(suboptimal) => Ok(suboptimal),
-            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(true),
-            Err(result) => Err(VkError::Call {
-                what: "vkQueuePresentKHR",
-                result,
-            }),
+            Err(VkError::Call {
+                result: vk::Result::ERROR_OUT_OF_DATE_KHR,
+                ..
+            }) => Ok(true),
+            Err(e) => Err(e),
         }
     }
 
@@ -309,6 +339,9 @@ impl Swapchain {
 
 impl Drop for Swapchain {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: the owner waits for the device before dropping a swapchain in use.
         unsafe {
             for &view in &self.views {

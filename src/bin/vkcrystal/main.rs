@@ -5,7 +5,10 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::host::output::{self, ImageSpec, Pixels};
 use vkcrystal::{CrystalParams, Error, Geometry, Named, Quality, View};
 
 #[derive(Parser)]
@@ -85,14 +88,21 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a crystal to a PNG file.
+    /// Render a crystal to an image file (PNG, JPEG, WebP, TIFF or OpenEXR, by extension).
     Render {
         #[command(flatten)]
         look: Look,
-        /// Output PNG file.
+        /// Output file: .png, .jpg/.jpeg, .webp (lossless), .tif/.tiff or .exr (linear float
+        /// colour and alpha, premultiplied, highlights above 1.0 kept). Written atomically.
         #[arg(short, long, default_value = "crystal.png")]
         output: PathBuf,
-        /// Leave the background fully transparent (RGBA PNG).
+        /// Bits per channel: 8, or 16 for PNG and TIFF (rendered in floating point).
+        #[arg(long, value_name = "BITS", value_parser = clap::value_parser!(u32).range(1..=64))]
+        bit_depth: Option<u32>,
+        /// JPEG quality, 1 to 100 (default 92).
+        #[arg(long, value_name = "Q", value_parser = clap::value_parser!(u8).range(1..=100))]
+        jpeg_quality: Option<u8>,
+        /// Leave the background fully transparent (alpha; not for JPEG).
         #[arg(long)]
         transparent_background: bool,
         /// Supersampling for print-quality stills: each side rendered N times larger (in tiles
@@ -117,7 +127,7 @@ enum Command {
         /// Exit after this many frames.
         #[arg(long, value_name = "N")]
         exit_after_frames: Option<u64>,
-        /// Write the last frame (without the panel) to this PNG at exit.
+        /// Write the last frame (without the panel) to this PNG at exit (atomically).
         #[arg(long, value_name = "PATH")]
         screenshot: Option<PathBuf>,
         /// Start with the panel hidden (h or F1 toggles it).
@@ -155,6 +165,12 @@ enum Command {
     },
 }
 
+/// A render read back in the form its file needs.
+enum Rendered {
+    Srgb8(image::RgbaImage),
+    Linear(image::Rgba32FImage),
+}
+
 fn parse_samples(text: &str) -> Result<u32, String> {
     match text {
         "1" => Ok(1),
@@ -172,11 +188,34 @@ fn pipeline_cache() -> Option<PathBuf> {
     }
 }
 
+/// Routes Ctrl-C and SIGTERM to the library's interrupt flag; returns where the signal's
+/// number lands.
+fn install_signal_handlers() -> Arc<AtomicUsize> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let which = Arc::new(AtomicUsize::new(0));
+    for signal in [SIGINT, SIGTERM] {
+        let flag = vkcrystal::host::interrupt::flag().clone();
+        if let Err(e) = signal_hook::flag::register(signal, flag)
+            .and_then(|_| signal_hook::flag::register_usize(signal, which.clone(), signal as usize))
+        {
+            log::warn!("cannot handle signal {signal}: {e}");
+        }
+    }
+    which
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
+    let signal = install_signal_handlers();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(Error::Interrupted) => {
+            let signal = signal.load(Ordering::SeqCst);
+            eprintln!("vkcrystal: interrupted; nothing was written");
+            // 128 + the signal, as shells report it (130 for Ctrl-C, 143 for SIGTERM).
+            ExitCode::from(128 + if signal == 0 { 2 } else { signal as u8 })
+        }
         Err(e) => {
             eprintln!("vkcrystal: error: {e}");
             if let Some(advice) = e.advice() {
@@ -212,6 +251,7 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
         transparent_background: false,
         quality: look.style.quality,
         supersample: 1,
+        precision: Default::default(),
     }
 }
 
@@ -240,18 +280,25 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Render {
             look,
             output,
+            bit_depth,
+            jpeg_quality,
             transparent_background,
             supersample,
             timings,
         } => {
             let start = Instant::now();
-            // Input is checked before any Vulkan object exists.
+            // Input, the output's format and its folder are checked before any Vulkan object
+            // exists.
             let params = params_of(&look.style)?;
+            let spec =
+                ImageSpec::for_path(&output, bit_depth, jpeg_quality, transparent_background)?;
+            let target = output::check_output_path(&output)?;
             let (ctx, [t_instance, t_device]) = Context::timed(cli.validation, pipeline_cache())?;
             let messages = ctx.messages();
             let mut options = options_of(&look, Some(&ctx.device));
             options.transparent_background = transparent_background;
             options.supersample = supersample;
+            options.precision = spec.precision();
             let mut steps: Vec<(&str, std::time::Duration)> =
                 vec![("instance", t_instance), ("device", t_device)];
             let image = (|| {
@@ -262,7 +309,14 @@ fn run(cli: Cli) -> Result<(), Error> {
                 renderer.draw(&params, &options)?;
                 steps.push(("first draw (submit to idle)", t.elapsed()));
                 let t = Instant::now();
-                let image = renderer.read_image(&options);
+                let image = match spec.precision() {
+                    vkcrystal::host::headless::Precision::Srgb8 => {
+                        Rendered::Srgb8(renderer.read_image(&options))
+                    }
+                    vkcrystal::host::headless::Precision::Float16 => {
+                        Rendered::Linear(renderer.read_linear())
+                    }
+                };
                 steps.push(("readback", t.elapsed()));
                 Ok::<_, Error>(image)
             })();
@@ -282,19 +336,21 @@ fn run(cli: Cli) -> Result<(), Error> {
                 );
             }
             let image = image?;
+            vkcrystal::host::interrupt::check()?;
             let t = Instant::now();
-            image.save(&output).map_err(|source| Error::Png {
-                path: output.display().to_string(),
-                source,
-            })?;
-            steps.push(("PNG encode and write", t.elapsed()));
+            let pixels = match &image {
+                Rendered::Srgb8(i) => Pixels::Srgb8(i),
+                Rendered::Linear(i) => Pixels::Linear(i),
+            };
+            output::save_image(&target, pixels, &spec)?;
+            steps.push(("encode and write", t.elapsed()));
             println!("{}", output.display());
             if timings {
                 for (name, d) in &steps {
                     eprintln!("{name:<28} {:>8.1} ms", d.as_secs_f64() * 1e3);
                 }
                 eprintln!(
-                    "{:<28} {:>8.1} ms (process start to PNG written: add the loader's start)",
+                    "{:<28} {:>8.1} ms (process start to file written: add the loader's start)",
                     "total",
                     start.elapsed().as_secs_f64() * 1e3
                 );
@@ -312,6 +368,10 @@ fn run(cli: Cli) -> Result<(), Error> {
             screenshot_with_panel,
         } => {
             let params = params_of(&style)?;
+            if let Some(path) = &screenshot {
+                ImageSpec::for_path(path, Some(8), None, false)?;
+                output::check_output_path(path)?;
+            }
             let watch = vkcrystal::core::presets::builtin(&style.preset)
                 .is_none()
                 .then(|| PathBuf::from(&style.preset));
@@ -381,22 +441,19 @@ fn run(cli: Cli) -> Result<(), Error> {
             ..
         } => {
             let params = params_of(&look.style)?;
+            if !sweep_dir.is_dir() {
+                return Err(Error::Input(format!(
+                    "--sweep-dir {}: the folder does not exist",
+                    sweep_dir.display()
+                )));
+            }
+            let csv = output::check_output_path(&sweep_dir.join("bench-sweep.csv"))?;
+            let png = output::check_output_path(&sweep_dir.join("bench-sweep.png"))?;
             let points = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
                 vkcrystal::tools::sweep::run(&ctx.device, &params, &options, frames)
             })?;
-            std::fs::create_dir_all(&sweep_dir).map_err(|source| Error::Io {
-                path: sweep_dir.display().to_string(),
-                source,
-            })?;
-            let csv = sweep_dir.join("bench-sweep.csv");
-            std::fs::write(&csv, vkcrystal::tools::sweep::to_csv(&points)).map_err(|source| {
-                Error::Io {
-                    path: csv.display().to_string(),
-                    source,
-                }
-            })?;
-            let png = sweep_dir.join("bench-sweep.png");
+            output::write_bytes_atomic(&csv, vkcrystal::tools::sweep::to_csv(&points).as_bytes())?;
             vkcrystal::tools::sweep::plot(
                 &points,
                 &format!(

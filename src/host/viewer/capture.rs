@@ -30,7 +30,15 @@ impl Viewer {
             }
             let image = image::RgbaImage::from_raw(extent.width, extent.height, pixels)
                 .expect("screenshot size");
-            match image.save(&path) {
+            let saved = crate::host::output::ImageSpec::for_path(&path, Some(8), None, false)
+                .and_then(|spec| {
+                    crate::host::output::save_image(
+                        &path,
+                        crate::host::output::Pixels::Srgb8(&image),
+                        &spec,
+                    )
+                });
+            match saved {
                 Ok(()) => {
                     eprintln!("vkcrystal view: screenshot {}", path.display());
                     self.message = Some((false, format!("screenshot {}", path.display())));

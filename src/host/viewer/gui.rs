@@ -108,7 +108,8 @@ impl Viewer {
         }
         if save {
             let text = self.params.to_toml("saved from vkcrystal view");
-            self.message = Some(match std::fs::write(&self.save_path, text) {
+            let path = std::path::Path::new(&self.save_path);
+            self.message = Some(match crate::host::output::write_bytes_atomic(path, text.as_bytes()) {
                 Ok(()) => (false, format!("saved {}", self.save_path)),
                 Err(e) => (true, format!("{}: {e}", self.save_path)),
             });

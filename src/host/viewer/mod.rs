@@ -29,7 +29,6 @@ use crate::vk::{
     Semaphore, Surface, Swapchain,
 };
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Instant;
 use winit::dpi::PhysicalSize;
@@ -83,12 +82,9 @@ pub fn run(options: ViewerOptions) -> Result<u32, Error> {
         ))
     })?;
     event_loop.set_control_flow(ControlFlow::Poll);
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second handler (a test harness running viewers in one process) is not an error.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    // Ctrl-C and SIGTERM end the viewer normally where the program routes them to
+    // `crate::host::interrupt` (the `vkcrystal` command does).
+    let stop = crate::host::interrupt::flag().clone();
     let mut app = App {
         options,
         state: None,
