@@ -14,6 +14,9 @@ cd "$(dirname "$0")"
 # This repository compiles shaders/ with shaderc (Debian's libshaderc, linked as
 # .cargo/config.toml says); crates that depend on vkcrystal use the committed SPIR-V.
 FEATURES=(--features shader-compiler)
+# The tests also build the fault points (inert unless VKCRYSTAL_FAIL_AT is set): one build
+# serves the fault-injection sweep and every other test.
+TEST_FEATURES=(--features shader-compiler,fault-injection)
 
 PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev glslang-dev
   spirv-tools)
@@ -61,7 +64,7 @@ case "$cmd" in
   test)
     install_missing "${VIEWER_PACKAGES[@]}"
     lavapipe_env
-    cargo test --no-fail-fast "${FEATURES[@]}" "$@"
+    cargo test --no-fail-fast "${TEST_FEATURES[@]}" "$@"
     ;;
   spirv)
     install_missing

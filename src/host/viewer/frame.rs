@@ -29,8 +29,31 @@ impl Viewer {
             .extend(egui_output.textures_delta.free.drain());
         egui_output.textures_delta.clear();
 
+        // Pipelines and meshes are made before an image is acquired, so that a frame given up
+        // leaves no acquired image and no signalled semaphore behind.
+        let extent = self.swapchain.as_ref().expect("swapchain").extent();
+        let params = self.params.clone();
+        let frame = Frame {
+            view: self.view,
+            geometry: self.geometry,
+            ..Frame::new(&params, extent)
+        };
+        match self.renderer.prepare(&frame) {
+            Ok(()) => {}
+            // A runtime failure ends the viewer.
+            Err(e @ Error::Vulkan(_)) => return Err(e),
+            Err(e) => {
+                // A value the device cannot take (e.g. a tessellation level): say so, go on.
+                self.message = Some((true, e.to_string()));
+                self.params.tessellation = self.params.tessellation.min(self.max_tessellation());
+                return Ok(());
+            }
+        }
+
         let slot_index = self.slot;
-        self.slots[slot_index].fence.wait()?;
+        if self.slots[slot_index].fence_pending {
+            self.slots[slot_index].fence.wait()?;
+        }
         self.finish_slot(slot_index)?;
 
         let swapchain = self.swapchain.as_ref().expect("swapchain");
@@ -42,8 +65,6 @@ impl Viewer {
                     return Ok(());
                 }
             };
-        self.slots[slot_index].fence.reset()?;
-        let extent = swapchain.extent();
         let image = swapchain.images()[index as usize];
         let view_handle = swapchain.views()[index as usize];
 
@@ -59,17 +80,6 @@ impl Viewer {
                 .map_err(|e| Error::Unsupported(format!("egui texture upload: {e}")))?;
         }
 
-        let frame = Frame {
-            view: self.view,
-            geometry: self.geometry,
-            ..Frame::new(&self.params, extent)
-        };
-        if let Err(e) = self.renderer.prepare(&frame) {
-            // A value the device cannot take (e.g. a tessellation level): say so, keep going.
-            self.message = Some((true, e.to_string()));
-            self.params.tessellation = self.params.tessellation.min(self.max_tessellation());
-            return Ok(());
-        }
         let keep = (self.geometry == Geometry::Mesh).then_some(self.params.tessellation);
         self.renderer.release_meshes_when_idle(keep)?;
         let capture_path = self.screenshot_next.take();
@@ -178,11 +188,14 @@ impl Viewer {
             );
             recorded.and(egui_result.map_err(|e| Error::Unsupported(format!("egui draw: {e}"))))
         };
+        slot.fence.reset()?;
+        slot.fence_pending = false;
         slot.pool.submit(
             Some(&slot.image_available),
             Some(swapchain.render_finished(index)),
             &slot.fence,
         )?;
+        slot.fence_pending = true;
         slot.free_textures = std::mem::take(&mut self.pending_free);
         if let (Some(buffer), Some(path)) = (capture, capture_path) {
             slot.capture = Some((buffer, extent, swapchain.format(), path));

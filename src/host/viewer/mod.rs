@@ -105,6 +105,9 @@ struct FrameSlot {
     pool: CommandPool,
     image_available: Semaphore,
     fence: Fence,
+    /// The fence is signalled or will be (false from its reset until its submission went
+    /// through): a failed frame leaves nothing to wait for.
+    fence_pending: bool,
     /// egui textures to free once this slot's fence has signalled.
     free_textures: Vec<egui::TextureId>,
     /// A screenshot copied in this slot's submission, saved once its fence has signalled.
@@ -252,6 +255,7 @@ impl Viewer {
                 pool: CommandPool::new(&device, &format!("frame {i} commands"))?,
                 image_available: Semaphore::new(&device, &format!("image available {i}"))?,
                 fence: Fence::signaled(&device, &format!("frame {i} done"))?,
+                fence_pending: true,
                 free_textures: Vec::new(),
                 capture: None,
             });
