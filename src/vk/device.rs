@@ -80,13 +80,18 @@ pub struct Device {
     /// The bound of every fence and device wait, in nanoseconds.
     wait_timeout_ns: AtomicU64,
     /// A wait ran past its bound: what is still pending may never finish, so nothing made
-    /// from this device is destroyed any more (a leak instead of a hang).
+    /// from this device is destroyed any more (a leak instead of a hang), unless the fence
+    /// that timed out signals within a grace period before teardown.
     hung: AtomicBool,
+    hung_fence: Mutex<Option<vk::Fence>>,
 }
 
 /// The default bound of a GPU wait: generous (a 16384² reference render on lavapipe takes
 /// minutes); `VKCRYSTAL_GPU_TIMEOUT=seconds` or [`Device::set_wait_timeout`] changes it.
 pub const DEFAULT_WAIT_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(300);
+
+/// The least time teardown gives work that ran past its bound to finish after all.
+pub const HUNG_GRACE: std::time::Duration = std::time::Duration::from_secs(10);
 
 fn initial_wait_timeout() -> u64 {
     std::env::var("VKCRYSTAL_GPU_TIMEOUT")
@@ -305,6 +310,7 @@ impl Device {
             queue_lock: Mutex::new(()),
             wait_timeout_ns: AtomicU64::new(initial_wait_timeout()),
             hung: AtomicBool::new(false),
+            hung_fence: Mutex::new(None),
         });
         device.name(device.raw.handle(), "vkcrystal device");
         device.name(device.queue, "graphics queue");
@@ -352,6 +358,7 @@ impl Device {
             queue_lock: Mutex::new(()),
             wait_timeout_ns: AtomicU64::new(initial_wait_timeout()),
             hung: AtomicBool::new(false),
+            hung_fence: Mutex::new(None),
         }))
     }
 
@@ -419,6 +426,13 @@ impl Device {
     /// Waits until the device is idle (vkcrystal's own device only: its hosts wait on it
     /// before replacing what a frame in flight might use).
     pub(crate) fn wait_idle(&self) -> VkResult<()> {
+        if !self.recover_if_idle() {
+            return Err(VkError::Timeout {
+                what: "vkDeviceWaitIdle",
+                label: "work that ran past its bound before".into(),
+                seconds: self.wait_timeout().as_secs_f64(),
+            });
+        }
         let _queue = self.lock_queue();
         call("vkDeviceWaitIdle", "vkcrystal device", || {
             // SAFETY: the queue lock is held: no other thread uses the queue during the call.
@@ -430,6 +444,7 @@ impl Device {
     /// error between a submission and its fence wait). Not a fault point; skipped on a host's
     /// device (vkcrystal submits nothing there) and once a wait ran past its bound.
     pub fn idle_before_teardown(&self) {
+        self.recover_if_idle();
         if self.owned && !self.is_hung() {
             let _queue = self.lock_queue();
             // SAFETY: vkcrystal's own device; the queue lock is held.
@@ -454,9 +469,39 @@ impl Device {
         std::time::Duration::from_nanos(self.wait_timeout_ns.load(Ordering::Relaxed))
     }
 
-    /// Records that a wait ran past its bound: from now on objects are leaked, not destroyed.
-    pub(crate) fn mark_hung(&self) {
+    /// Records that a wait (on `fence`, if a fence wait) ran past its bound: from now on
+    /// objects are leaked, not destroyed, unless [`Device::recover_if_idle`] sees the work
+    /// finish.
+    pub(crate) fn mark_hung(&self, fence: Option<vk::Fence>) {
+        *self.hung_fence.lock().unwrap_or_else(|e| e.into_inner()) = fence;
         self.hung.store(true, Ordering::SeqCst);
+    }
+
+    /// After a wait ran past its bound: polls the fence that timed out for one more bound
+    /// (at least [`HUNG_GRACE`]), and if it signals, the device is treated as answering
+    /// again (teardown then waits and destroys as usual). True when not hung (any more).
+    fn recover_if_idle(&self) -> bool {
+        if !self.is_hung() {
+            return true;
+        }
+        let fence = *self.hung_fence.lock().unwrap_or_else(|e| e.into_inner());
+        let Some(fence) = fence else {
+            return false;
+        };
+        let end = std::time::Instant::now() + self.wait_timeout().max(HUNG_GRACE);
+        while std::time::Instant::now() < end {
+            // SAFETY: the fence belongs to this device and is not destroyed while it is hung.
+            match unsafe { self.raw.get_fence_status(fence) } {
+                Ok(true) => {
+                    log::info!("the work that ran past its bound has finished");
+                    self.hung.store(false, Ordering::SeqCst);
+                    return true;
+                }
+                Ok(false) => std::thread::sleep(std::time::Duration::from_millis(10)),
+                Err(_) => return false,
+            }
+        }
+        false
     }
 
     /// Whether a wait on this device ran past its bound (see [`VkError::Timeout`]).
@@ -485,7 +530,7 @@ impl Drop for Device {
         // Every object created from this device holds an Arc<Device>, so none is alive: the
         // allocator (if this was its last owner) frees its memory blocks, then what vkcrystal
         // created goes. A host's device is neither waited on nor destroyed.
-        if self.is_hung() {
+        if !self.recover_if_idle() {
             // Work may still be pending and never finish: waiting could hang and destroying
             // could crash, so the device and its memory are left to the process's end.
             log::warn!("the device stopped answering; its objects are not destroyed");

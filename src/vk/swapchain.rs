@@ -254,7 +254,7 @@ impl Swapchain {
                 result: vk::Result::TIMEOUT | vk::Result::NOT_READY,
                 ..
             }) => {
-                self.device.mark_hung();
+                self.device.mark_hung(None);
                 Err(VkError::Timeout {
                     what: "vkAcquireNextImageKHR",
                     label: "the next swapchain image".into(),

@@ -56,7 +56,7 @@ impl Fence {
                 result: vk::Result::TIMEOUT,
                 ..
             }) => {
-                self.device.mark_hung();
+                self.device.mark_hung(Some(self.raw));
                 Err(VkError::Timeout {
                     what: "vkWaitForFences",
                     label: label.to_string(),

@@ -1,0 +1,194 @@
+//! Ctrl-C and SIGTERM: `render` and `bench` stop within a second or two with exit code 130 /
+//! 143, leaving no partial and no temporary file (an existing output untouched); the viewer
+//! ends normally (exit 0). A GPU wait past its bound fails with the work's label.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("interrupt")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn start(args: &[&str], display: Option<&str>) -> Child {
+    let mut cmd = Command::new(BIN);
+    cmd.args(args)
+        .env("RUST_BACKTRACE", "0")
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    if let Some(d) = display {
+        cmd.env("DISPLAY", d);
+    }
+    cmd.spawn().expect("start vkcrystal")
+}
+
+fn signal(child: &Child, name: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+}
+
+/// Waits for the child at most `limit`; returns its exit code and stderr.
+fn finish(mut child: Child, limit: Duration) -> (Option<i32>, String) {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).ok();
+            return (status.code(), err);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("did not stop within {limit:?} of the signal");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn render_stops_on_sigint_and_sigterm_without_a_file() {
+    for (name, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = scratch(&format!("render-{name}"));
+        let out = dir.join("big.png");
+        let existing = dir.join("kept.png");
+        std::fs::write(&existing, b"old").unwrap();
+        // 8192 x 8192 shading samples in 16 tiles: many seconds on lavapipe.
+        let child = start(
+            &[
+                "render",
+                "--width",
+                "2048",
+                "--height",
+                "2048",
+                "--supersample",
+                "4",
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            None,
+        );
+        std::thread::sleep(Duration::from_millis(1500));
+        signal(&child, name);
+        let (status, stderr) = finish(child, Duration::from_secs(3));
+        assert_eq!(status, Some(code), "SIG{name}: {stderr}");
+        assert!(stderr.contains("interrupted"), "{stderr}");
+        assert_eq!(entries(&dir), vec!["kept.png".to_string()], "SIG{name}");
+        // The same into an existing file: it stays as it was.
+        let child = start(
+            &[
+                "render",
+                "--width",
+                "2048",
+                "--height",
+                "2048",
+                "--supersample",
+                "4",
+                "-o",
+                existing.to_str().unwrap(),
+            ],
+            None,
+        );
+        std::thread::sleep(Duration::from_millis(1500));
+        signal(&child, name);
+        let (status, stderr) = finish(child, Duration::from_secs(3));
+        assert_eq!(status, Some(code), "SIG{name}: {stderr}");
+        assert_eq!(std::fs::read(&existing).unwrap(), b"old");
+        assert_eq!(entries(&dir), vec!["kept.png".to_string()], "SIG{name}");
+    }
+}
+
+#[test]
+fn bench_stops_on_sigint_and_sigterm() {
+    for (name, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = scratch(&format!("bench-{name}"));
+        let child = start(
+            &[
+                "bench",
+                "--width",
+                "256",
+                "--height",
+                "256",
+                "--frames",
+                "100000",
+                "--sweep",
+                "--sweep-dir",
+                dir.to_str().unwrap(),
+            ],
+            None,
+        );
+        std::thread::sleep(Duration::from_millis(1500));
+        signal(&child, name);
+        let (status, stderr) = finish(child, Duration::from_secs(3));
+        assert_eq!(status, Some(code), "SIG{name}: {stderr}");
+        assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
+    }
+}
+
+#[test]
+fn the_viewer_ends_normally_on_sigint_and_sigterm() {
+    let x = common::XServer::start();
+    for name in ["INT", "TERM"] {
+        let child = start(&["view", "--size", "128x128"], Some(&x.display));
+        std::thread::sleep(Duration::from_millis(2000));
+        signal(&child, name);
+        let (status, stderr) = finish(child, Duration::from_secs(3));
+        assert_eq!(status, Some(0), "SIG{name}: {stderr}");
+        assert!(stderr.contains("frames"), "{stderr}");
+    }
+}
+
+/// A GPU that stops answering becomes an error naming the work, not a hang: a bound far below
+/// what a big render needs.
+#[test]
+fn a_wait_past_its_bound_fails_with_the_work_label() {
+    let dir = scratch("timeout");
+    let out = dir.join("slow.png");
+    let start_time = Instant::now();
+    let child = Command::new(BIN)
+        .args([
+            "render",
+            "--width",
+            "2048",
+            "--height",
+            "2048",
+            "--quality",
+            "reference",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .env("VKCRYSTAL_GPU_TIMEOUT", "0.001")
+        .env("RUST_BACKTRACE", "0")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (status, stderr) = finish(child, Duration::from_secs(60));
+    assert_eq!(status, Some(1), "{stderr}");
+    assert!(stderr.contains("did not finish 'headless commands'"), "{stderr}");
+    assert!(stderr.contains("VKCRYSTAL_GPU_TIMEOUT"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(entries(&dir).is_empty());
+    assert!(start_time.elapsed() < Duration::from_secs(60));
+}
