@@ -75,12 +75,25 @@ impl Context {
         validation: bool,
         cache_file: Option<std::path::PathBuf>,
     ) -> Result<(Self, [std::time::Duration; 2]), Error> {
+        Self::with_options(
+            InstanceOptions {
+                validation,
+                print_messages: validation,
+                extra_extensions: Vec::new(),
+                extra_validation: Vec::new(),
+            },
+            cache_file,
+        )
+    }
+
+    /// As [`Context::timed`] with any instance options (e.g. best-practices or GPU-assisted
+    /// validation).
+    pub fn with_options(
+        options: InstanceOptions,
+        cache_file: Option<std::path::PathBuf>,
+    ) -> Result<(Self, [std::time::Duration; 2]), Error> {
         let start = std::time::Instant::now();
-        let instance = Instance::new(InstanceOptions {
-            validation,
-            print_messages: validation,
-            extra_extensions: Vec::new(),
-        })?;
+        let instance = Instance::new(options)?;
         let instance_time = start.elapsed();
         let messages = instance.messages();
         let device = Device::with_pipeline_cache(instance, cache_file)?;

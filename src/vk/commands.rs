@@ -105,11 +105,15 @@ impl CommandPool {
             .map(|_| vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
             .collect();
         let signals: Vec<vk::Semaphore> = signal.iter().map(|s| s.raw()).collect();
-        let submit = vk::SubmitInfo::default()
-            .command_buffers(&buffers)
-            .wait_semaphores(&waits)
-            .wait_dst_stage_mask(&stages)
-            .signal_semaphores(&signals);
+        // Empty lists stay null pointers (the best-practices layer warns about a pointer set
+        // with a count of 0).
+        let mut submit = vk::SubmitInfo::default().command_buffers(&buffers);
+        if !waits.is_empty() {
+            submit = submit.wait_semaphores(&waits).wait_dst_stage_mask(&stages);
+        }
+        if !signals.is_empty() {
+            submit = submit.signal_semaphores(&signals);
+        }
         let _queue = device.lock_queue();
         call("vkQueueSubmit", &self.name, || {
             // SAFETY: the fence is unsignalled (its owner resets it before recording); the

@@ -38,6 +38,21 @@ impl MessageCounts {
     }
 }
 
+/// Messages that are expected and not counted (logged at debug level instead), each with the
+/// reason. Keep this list short: every entry hides a message from every test.
+pub const EXPECTED_MESSAGES: &[(&str, &str)] = &[(
+    // Best practices: enabling VK_EXT_debug_utils / VK_EXT_validation_features, "intended
+    // for debugging". They are enabled exactly when validation is asked for, which is
+    // debugging.
+    "UNASSIGNED-BestPractices-vkCreateInstance-specialuse-extension-debugging",
+    "the debug extensions are what --validation asks for",
+)];
+
+/// Whether a message with this id name is in [`EXPECTED_MESSAGES`].
+fn expected(id_name: &str) -> bool {
+    EXPECTED_MESSAGES.iter().any(|(id, _)| *id == id_name)
+}
+
 /// The severities the messenger subscribes to.
 pub(crate) fn severities() -> vk::DebugUtilsMessageSeverityFlagsEXT {
     vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR
@@ -64,6 +79,19 @@ pub(crate) unsafe extern "system" fn callback(
     // SAFETY: `user` is the `MessageCounts` pointer given at messenger creation; the instance
     // keeps that `Arc` alive until after the messenger is destroyed.
     let counts = unsafe { &*(user as *const MessageCounts) };
+    if !data.is_null() {
+        // SAFETY: the loader passes a valid callback-data struct for the call's duration;
+        // p_message_id_name is null or a NUL-terminated string owned by the layer.
+        let id = unsafe { (*data).p_message_id_name };
+        if !id.is_null() {
+            // SAFETY: as above.
+            let id = unsafe { CStr::from_ptr(id) }.to_string_lossy();
+            if expected(&id) {
+                log::debug!("expected validation message {id}");
+                return vk::FALSE;
+            }
+        }
+    }
     if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
         counts.errors.fetch_add(1, Ordering::SeqCst);
     } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {

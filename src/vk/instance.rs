@@ -18,6 +18,9 @@ pub struct InstanceOptions {
     pub print_messages: bool,
     /// Instance extensions a window system needs (the viewer asks its window for them).
     pub extra_extensions: Vec<&'static CStr>,
+    /// Validation features beyond synchronization validation (with `validation`), e.g.
+    /// `BEST_PRACTICES` or `GPU_ASSISTED`.
+    pub extra_validation: Vec<vk::ValidationFeatureEnableEXT>,
 }
 
 /// Owns the loader, the instance and the debug messenger.
@@ -84,7 +87,8 @@ impl Instance {
             .application_version(vk::make_api_version(0, 0, 1, 0))
             .engine_name(c"vkcrystal")
             .api_version(vk::API_VERSION_1_3);
-        let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut enables = vec![vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        enables.extend(options.extra_validation.iter().copied());
         let mut features =
             vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()

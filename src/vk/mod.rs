@@ -42,7 +42,7 @@ mod sync;
 // keep.
 pub use ash::vk;
 pub use cache::default_cache_path;
-pub use debug::MessageCounts;
+pub use debug::{MessageCounts, EXPECTED_MESSAGES};
 pub use device::{Device, DeviceFeatures, DeviceInfo, DEFAULT_WAIT_TIMEOUT};
 pub use instance::{Instance, InstanceOptions};
 

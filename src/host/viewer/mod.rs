@@ -197,6 +197,7 @@ impl Viewer {
                 .as_raw()
         };
         let instance = Instance::new(InstanceOptions {
+            extra_validation: Vec::new(),
             validation: o.validation,
             print_messages: o.validation,
             extra_extensions: window_extensions(display)?,
