@@ -124,5 +124,9 @@ fn four_processes_write_into_one_folder() {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(cache_dir, ["pipeline-cache.bin"], "temporary cache files left");
+    assert_eq!(
+        cache_dir,
+        ["pipeline-cache.bin"],
+        "temporary cache files left"
+    );
 }

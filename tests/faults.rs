@@ -73,7 +73,10 @@ fn sweep(args: &[&str], output: &Path, with: &str, display: Option<&str>) -> u64
         let (code, stderr) = run_failing(args, n, with, display);
         let context = format!("{args:?}, fault point {n} ({with}):\n{stderr}");
         assert!(!stderr.contains("panicked"), "{context}");
-        assert!(!stderr.contains("[vulkan"), "validation messages: {context}");
+        assert!(
+            !stderr.contains("[vulkan"),
+            "validation messages: {context}"
+        );
         for line in stderr.lines().filter(|l| l.contains("validation:")) {
             assert!(
                 line.ends_with(" 0 errors, 0 warnings") || line.ends_with(" 0 messages"),

@@ -186,7 +186,10 @@ fn a_wait_past_its_bound_fails_with_the_work_label() {
         .unwrap();
     let (status, stderr) = finish(child, Duration::from_secs(60));
     assert_eq!(status, Some(1), "{stderr}");
-    assert!(stderr.contains("did not finish 'headless commands'"), "{stderr}");
+    assert!(
+        stderr.contains("did not finish 'headless commands'"),
+        "{stderr}"
+    );
     assert!(stderr.contains("VKCRYSTAL_GPU_TIMEOUT"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(entries(&dir).is_empty());

@@ -99,7 +99,10 @@ fn every_format_decodes_to_the_render() {
                     "crystal.jpeg" => 24,
                     _ => 0,
                 };
-                assert!(worst <= bound, "{name}: differs from the PNG by {worst} > {bound}");
+                assert!(
+                    worst <= bound,
+                    "{name}: differs from the PNG by {worst} > {bound}"
+                );
             }
             // Rendered in half floats: the same to rounding, except that colour above 1.0 is
             // blended and resolved before it is clipped (an 8-bit target clips each sample
@@ -116,7 +119,11 @@ fn every_format_decodes_to_the_render() {
     }
     let mut keep: Vec<&str> = names.iter().map(|(n, _)| *n).collect();
     keep.push("crystal.png");
-    assert_eq!(others(&dir, &keep), Vec::<String>::new(), "files left behind");
+    assert_eq!(
+        others(&dir, &keep),
+        Vec::<String>::new(),
+        "files left behind"
+    );
 }
 
 #[test]
@@ -144,9 +151,17 @@ fn transparent_background_in_sixteen_bits() {
     let a = image::open(&p8).unwrap().to_rgba8();
     let b = image::open(&p16).unwrap().to_rgba8();
     let background = b.pixels().filter(|p| p[3] == 0).count();
-    assert!(background > 96 * 96 / 4, "the background is not transparent");
+    assert!(
+        background > 96 * 96 / 4,
+        "the background is not transparent"
+    );
     // Alpha agrees to rounding; the colours as in every_format_decodes_to_the_render.
-    let alpha = a.pixels().zip(b.pixels()).map(|(p, q)| p[3].abs_diff(q[3])).max().unwrap();
+    let alpha = a
+        .pixels()
+        .zip(b.pixels())
+        .map(|(p, q)| p[3].abs_diff(q[3]))
+        .max()
+        .unwrap();
     assert!(alpha <= 2, "8- and 16-bit alpha differ by {alpha}");
     let (darker, brighter) = brighter_only(&a, &b);
     assert!(darker <= 4, "the 16-bit render is darker by {darker}");
@@ -193,7 +208,10 @@ fn bad_outputs_are_refused_before_rendering() {
             &["--bit-depth 16", "JPEG"],
         ),
         (vec!["-o", "x.exr", "--bit-depth", "8"], &["OpenEXR"]),
-        (vec!["-o", "x.png", "--bit-depth", "12"], &["--bit-depth 12"]),
+        (
+            vec!["-o", "x.png", "--bit-depth", "12"],
+            &["--bit-depth 12"],
+        ),
         (
             vec!["-o", "x.png", "--jpeg-quality", "50"],
             &["--jpeg-quality"],

@@ -61,7 +61,11 @@ fn gpu_assisted_validation_is_clean_for_every_preset_and_geometry() {
 #[test]
 fn the_expected_messages_are_few_and_explained() {
     let list = vkcrystal::vk::EXPECTED_MESSAGES;
-    assert_eq!(list.len(), 1, "a new exception needs its reason and a review");
+    assert_eq!(
+        list.len(),
+        1,
+        "a new exception needs its reason and a review"
+    );
     for (id, why) in list {
         assert!(id.contains("specialuse-extension-debugging"), "{id}");
         assert!(!why.is_empty());

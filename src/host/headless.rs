@@ -530,7 +530,11 @@ impl HeadlessRenderer {
             background: !options.transparent_background,
             ..Frame::new(params, self.target.extent())
         };
-        let made_for = (self.tiling.output, self.tiling.factor, self.target.precision);
+        let made_for = (
+            self.tiling.output,
+            self.tiling.factor,
+            self.target.precision,
+        );
         let asked = (
             vk::Extent2D {
                 width: options.width,

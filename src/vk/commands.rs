@@ -119,11 +119,7 @@ impl CommandPool {
             // SAFETY: the fence is unsignalled (its owner resets it before recording); the
             // semaphores are live and used as the swapchain protocol requires; the queue lock
             // is held.
-            unsafe {
-                device
-                    .raw
-                    .queue_submit(device.queue, &[submit], fence.raw)
-            }
+            unsafe { device.raw.queue_submit(device.queue, &[submit], fence.raw) }
         })
     }
 

@@ -24,7 +24,11 @@ mod enabled {
     static PLAN: Mutex<Option<Option<(u64, vk::Result)>>> = Mutex::new(None);
 
     fn from_env() -> Option<(u64, vk::Result)> {
-        let at = std::env::var("VKCRYSTAL_FAIL_AT").ok()?.trim().parse::<u64>().ok()?;
+        let at = std::env::var("VKCRYSTAL_FAIL_AT")
+            .ok()?
+            .trim()
+            .parse::<u64>()
+            .ok()?;
         let with = match std::env::var("VKCRYSTAL_FAIL_WITH").as_deref() {
             Ok("device-lost") => vk::Result::ERROR_DEVICE_LOST,
             _ => vk::Result::ERROR_OUT_OF_DEVICE_MEMORY,

@@ -10,14 +10,13 @@ use std::sync::Arc;
 
 /// The instance extensions a window on `display` needs.
 pub fn window_extensions(display: RawDisplayHandle) -> VkResult<Vec<&'static CStr>> {
-    let names = ash_window::enumerate_required_extensions(display).map_err(|result| {
-        VkError::Call {
+    let names =
+        ash_window::enumerate_required_extensions(display).map_err(|result| VkError::Call {
             what: "ash_window::enumerate_required_extensions",
             object: String::new(),
             result,
             injected: None,
-        }
-    })?;
+        })?;
     // SAFETY: ash-window returns pointers to static NUL-terminated extension names.
     Ok(names
         .iter()
@@ -68,16 +67,20 @@ impl Surface {
 
     /// Whether the device's graphics queue can present to this surface.
     pub fn supported_by(&self, device: &Device) -> VkResult<bool> {
-        call("vkGetPhysicalDeviceSurfaceSupportKHR", "window surface", || {
-            // SAFETY: the physical device and the surface belong to the same instance.
-            unsafe {
-                self.loader.get_physical_device_surface_support(
-                    device.physical,
-                    device.queue_family,
-                    self.raw,
-                )
-            }
-        })
+        call(
+            "vkGetPhysicalDeviceSurfaceSupportKHR",
+            "window surface",
+            || {
+                // SAFETY: the physical device and the surface belong to the same instance.
+                unsafe {
+                    self.loader.get_physical_device_surface_support(
+                        device.physical,
+                        device.queue_family,
+                        self.raw,
+                    )
+                }
+            },
+        )
     }
 }
 
@@ -128,18 +131,30 @@ impl Swapchain {
     ) -> VkResult<Self> {
         let physical = device.physical;
         let (loader, raw) = (&surface.loader, surface.raw);
-        let caps = call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", "window surface", || {
-            // SAFETY: a query on a surface and physical device of one instance.
-            unsafe { loader.get_physical_device_surface_capabilities(physical, raw) }
-        })?;
-        let formats = call("vkGetPhysicalDeviceSurfaceFormatsKHR", "window surface", || {
-            // SAFETY: as above.
-            unsafe { loader.get_physical_device_surface_formats(physical, raw) }
-        })?;
-        let modes = call("vkGetPhysicalDeviceSurfacePresentModesKHR", "window surface", || {
-            // SAFETY: as above.
-            unsafe { loader.get_physical_device_surface_present_modes(physical, raw) }
-        })?;
+        let caps = call(
+            "vkGetPhysicalDeviceSurfaceCapabilitiesKHR",
+            "window surface",
+            || {
+                // SAFETY: a query on a surface and physical device of one instance.
+                unsafe { loader.get_physical_device_surface_capabilities(physical, raw) }
+            },
+        )?;
+        let formats = call(
+            "vkGetPhysicalDeviceSurfaceFormatsKHR",
+            "window surface",
+            || {
+                // SAFETY: as above.
+                unsafe { loader.get_physical_device_surface_formats(physical, raw) }
+            },
+        )?;
+        let modes = call(
+            "vkGetPhysicalDeviceSurfacePresentModesKHR",
+            "window surface",
+            || {
+                // SAFETY: as above.
+                unsafe { loader.get_physical_device_surface_present_modes(physical, raw) }
+            },
+        )?;
         let preferred = [vk::Format::B8G8R8A8_SRGB, vk::Format::R8G8B8A8_SRGB];
         let chosen = preferred
             .iter()

@@ -109,10 +109,12 @@ impl Viewer {
         if save {
             let text = self.params.to_toml("saved from vkcrystal view");
             let path = std::path::Path::new(&self.save_path);
-            self.message = Some(match crate::host::output::write_bytes_atomic(path, text.as_bytes()) {
-                Ok(()) => (false, format!("saved {}", self.save_path)),
-                Err(e) => (true, format!("{}: {e}", self.save_path)),
-            });
+            self.message = Some(
+                match crate::host::output::write_bytes_atomic(path, text.as_bytes()) {
+                    Ok(()) => (false, format!("saved {}", self.save_path)),
+                    Err(e) => (true, format!("{}: {e}", self.save_path)),
+                },
+            );
         }
         if screenshot {
             self.screenshot_next = Some(timestamped_name());
