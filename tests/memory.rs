@@ -58,3 +58,67 @@ fn ten_thousand_frames_in_flat_memory() {
         "resident memory grew from {warm} KiB after warm-up to {end} KiB: {samples:?}"
     );
 }
+
+/// Resident memory of process `pid`, in KiB (None once it has exited).
+fn rss_of(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+}
+
+#[test]
+fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
+    let x = common::XServer::start();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
+        .args(["view", "--size", "64x64", "--present", "immediate"])
+        .args(["--exit-after-frames", "2000"])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start the viewer");
+    let start = std::time::Instant::now();
+    let mut samples = Vec::new();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if let Some(kib) = rss_of(child.id()) {
+            samples.push((start.elapsed().as_secs_f32(), kib));
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(240),
+            "the viewer did not finish 2,000 frames in 4 minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert!(status.success(), "{stderr}");
+    assert!(stderr.contains("2000 frames"), "{stderr}");
+    // After the first fifth of the run (warm-up: pipelines, the panel's font atlas), the
+    // resident set must stop growing: 2 MiB of allocator noise at most. The last second
+    // (teardown) is left out.
+    let total = samples.last().unwrap().0;
+    let warm = samples
+        .iter()
+        .find(|(t, _)| *t >= total / 5.0)
+        .map(|s| s.1)
+        .unwrap();
+    let peak_after = samples
+        .iter()
+        .filter(|(t, _)| *t >= total / 5.0 && *t <= total - 1.0)
+        .map(|s| s.1)
+        .max()
+        .unwrap();
+    let coarse: Vec<_> = samples.iter().step_by(20).collect();
+    eprintln!("viewer: seconds, VmRSS KiB: {coarse:?}");
+    assert!(
+        peak_after <= warm + 2048,
+        "the viewer's resident memory grew from {warm} KiB to {peak_after} KiB: {coarse:?}"
+    );
+}
