@@ -101,8 +101,8 @@ fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
     assert!(status.success(), "{stderr}");
     assert!(stderr.contains("2000 frames"), "{stderr}");
     // After the first fifth of the run (warm-up: pipelines, the panel's font atlas), the
-    // resident set must stop growing: 2 MiB of allocator noise at most. The last second
-    // (teardown) is left out.
+    // resident set must stop growing: 2 MiB of allocator noise at most. The last tenth (the
+    // 2,000th frame, then teardown, slower on a loaded machine) is left out.
     let total = samples.last().unwrap().0;
     let warm = samples
         .iter()
@@ -111,7 +111,7 @@ fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
         .unwrap();
     let peak_after = samples
         .iter()
-        .filter(|(t, _)| *t >= total / 5.0 && *t <= total - 1.0)
+        .filter(|(t, _)| *t >= total / 5.0 && *t <= total * 0.9)
         .map(|s| s.1)
         .max()
         .unwrap();

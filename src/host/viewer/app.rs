@@ -51,7 +51,9 @@ impl ApplicationHandler for App {
         let Some(viewer) = self.state.as_mut() else {
             return;
         };
-        if self.stop.load(Ordering::SeqCst) {
+        if self.stop.swap(false, Ordering::SeqCst) {
+            // Handled: the viewer ends normally (its exit screenshot is still written, which
+            // an interruption left pending would refuse).
             viewer.request_exit();
         }
         viewer.poll_reload();
