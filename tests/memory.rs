@@ -28,8 +28,10 @@ fn ten_thousand_frames_in_flat_memory() {
         height: 32,
         ..Default::default()
     };
-    let mut params = vkcrystal::CrystalParams::default();
-    params.tessellation = 8;
+    let mut params = vkcrystal::CrystalParams {
+        tessellation: 8,
+        ..Default::default()
+    };
     let samples = common::with_context(|ctx| {
         let mut renderer = HeadlessRenderer::new(&ctx.device, &options).expect("renderer");
         let mut samples = Vec::new();

@@ -1,7 +1,7 @@
 //! The "done means", checked on every run: a crate outside this repository that
 //! depends on vkcrystal by path with `default-features = false` builds with none of the
 //! application's dependencies (no shaderc: no shader toolchain; no winit, egui, plotters,
-//! notify, ctrlc, clap) and draws the crystal into its own device with its own allocator.
+//! notify, signal-hook, clap) and draws the crystal into its own device with its own allocator.
 //! The crate is the `ash_host` example, copied out; it builds offline against the versions in
 //! this repository's Cargo.lock, in a target folder of its own kept between runs.
 
@@ -92,7 +92,16 @@ image = {{ version = "0.25", default-features = false, features = ["png"] }}
         ],
     );
     for banned in [
-        "shaderc", "winit", "egui", "plotters", "notify", "ctrlc", "clap", "toml", "serde",
+        "shaderc",
+        "winit",
+        "egui",
+        "plotters",
+        "notify",
+        "signal-hook",
+        "clap",
+        "toml",
+        "serde",
+        "tempfile",
     ] {
         assert!(
             !tree.lines().any(|l| l.starts_with(banned)),
