@@ -1,5 +1,5 @@
 //! Fault injection (cargo feature `fault-injection`, off by default), after SQLite's way of
-//! testing: every fallible Vulkan call of vkcrystal's goes through [`point`] first, which counts
+//! testing: every fallible Vulkan call of vkcrystal's goes through a fault point first, which counts
 //! it; `VKCRYSTAL_FAIL_AT=N` makes the N-th of the process fail *instead of being made*, with
 //! `VK_ERROR_OUT_OF_DEVICE_MEMORY`, or `VK_ERROR_DEVICE_LOST` with
 //! `VKCRYSTAL_FAIL_WITH=device-lost`. Exactly one call fails; the cleanup after it runs for
@@ -9,7 +9,7 @@
 //! waits and swapchain acquire/present; calls made while tearing down (the waits in `Drop`)
 //! are not points, since nothing could report their failure.
 //!
-//! Without the feature, [`point`] is an inline no-op.
+//! Without the feature, the fault points are inline no-ops.
 
 use super::VkResult;
 
