@@ -69,7 +69,7 @@ impl ApplicationHandler for App {
 impl App {
     pub(super) fn finish(&mut self, event_loop: &ActiveEventLoop) {
         if let Some(viewer) = self.state.take() {
-            let _ = viewer.device.wait_idle();
+            let _ = viewer.wait_frames();
             drop(viewer);
         }
         event_loop.exit();

@@ -224,7 +224,7 @@ impl Viewer {
         }
         if self.exit_requested && self.screenshot_next.is_none() {
             // The exit screenshot (if any) was submitted this frame: wait and save it.
-            self.device.wait_idle()?;
+            self.wait_frames()?;
             for i in 0..FRAMES_IN_FLIGHT {
                 self.finish_slot(i)?;
             }

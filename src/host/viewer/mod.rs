@@ -361,7 +361,7 @@ impl Viewer {
         if size.width == 0 || size.height == 0 {
             return Ok(()); // minimised: keep the old swapchain, draw nothing
         }
-        self.device.wait_idle()?;
+        self.wait_frames()?;
         self.targets = None;
         let old = self.swapchain.take();
         let new = Swapchain::new(
@@ -379,6 +379,16 @@ impl Viewer {
         self.make_targets()?;
         self.recreate = false;
         self.recreations += 1;
+        Ok(())
+    }
+
+    /// Waits for every frame in flight (each wait bounded, see [`crate::vk::Device::wait_timeout`]),
+    /// then for the device (quick by then; refused once a wait has run past its bound).
+    pub(super) fn wait_frames(&self) -> Result<(), Error> {
+        for slot in self.slots.iter().filter(|s| s.fence_pending) {
+            slot.fence.wait()?;
+        }
+        self.device.wait_idle()?;
         Ok(())
     }
 
@@ -400,7 +410,7 @@ impl Drop for Viewer {
              recreations, {} zero-size frames skipped",
             self.frames, self.recreations, self.zero_size_skips
         );
-        let _ = self.device.wait_idle();
+        let _ = self.wait_frames();
         // The egui renderer owns raw objects of our device: destroy them first.
         self.egui_renderer = None;
     }
