@@ -17,12 +17,7 @@ const RUN_LIMIT: Duration = Duration::from_secs(60);
 const MAX_POINTS: u64 = 400;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("faults")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir("faults", name)
 }
 
 /// Runs `vkcrystal --validation ARGS` with the N-th call failing; returns (exit code, stderr).

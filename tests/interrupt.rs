@@ -11,12 +11,7 @@ use std::time::{Duration, Instant};
 const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("interrupt")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir("interrupt", name)
 }
 
 fn start(args: &[&str], display: Option<&str>) -> Child {
@@ -67,52 +62,41 @@ fn entries(dir: &Path) -> Vec<String> {
     v
 }
 
+/// Starts a long render into `out` (8192 x 8192 shading samples in 16 tiles: many seconds on
+/// lavapipe), signals it after 1.5 s and returns how it ended.
+fn interrupted_render(out: &Path, name: &str) -> (Option<i32>, String) {
+    let child = start(
+        &[
+            "render",
+            "--width",
+            "2048",
+            "--height",
+            "2048",
+            "--supersample",
+            "4",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(&child, name);
+    finish(child, Duration::from_secs(3))
+}
+
 #[test]
 fn render_stops_on_sigint_and_sigterm_without_a_file() {
     for (name, code) in [("INT", 130), ("TERM", 143)] {
         let dir = scratch(&format!("render-{name}"));
-        let out = dir.join("big.png");
         let existing = dir.join("kept.png");
         std::fs::write(&existing, b"old").unwrap();
-        // 8192 x 8192 shading samples in 16 tiles: many seconds on lavapipe.
-        let child = start(
-            &[
-                "render",
-                "--width",
-                "2048",
-                "--height",
-                "2048",
-                "--supersample",
-                "4",
-                "-o",
-                out.to_str().unwrap(),
-            ],
-            None,
-        );
-        std::thread::sleep(Duration::from_millis(1500));
-        signal(&child, name);
-        let (status, stderr) = finish(child, Duration::from_secs(3));
+        // Into a new file: none appears.
+        let (status, stderr) = interrupted_render(&dir.join("big.png"), name);
         assert_eq!(status, Some(code), "SIG{name}: {stderr}");
         assert!(stderr.contains("interrupted"), "{stderr}");
         assert_eq!(entries(&dir), vec!["kept.png".to_string()], "SIG{name}");
-        // The same into an existing file: it stays as it was.
-        let child = start(
-            &[
-                "render",
-                "--width",
-                "2048",
-                "--height",
-                "2048",
-                "--supersample",
-                "4",
-                "-o",
-                existing.to_str().unwrap(),
-            ],
-            None,
-        );
-        std::thread::sleep(Duration::from_millis(1500));
-        signal(&child, name);
-        let (status, stderr) = finish(child, Duration::from_secs(3));
+        // Into an existing file: it stays as it was.
+        let (status, stderr) = interrupted_render(&existing, name);
         assert_eq!(status, Some(code), "SIG{name}: {stderr}");
         assert_eq!(std::fs::read(&existing).unwrap(), b"old");
         assert_eq!(entries(&dir), vec!["kept.png".to_string()], "SIG{name}");

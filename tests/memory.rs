@@ -102,25 +102,26 @@ fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
     assert!(status.success(), "{stderr}");
     assert!(stderr.contains("2000 frames"), "{stderr}");
-    // After the first fifth of the run (warm-up: pipelines, the panel's font atlas), the
-    // resident set must stop growing: 2 MiB of allocator noise at most. The last tenth (the
-    // 2,000th frame, then teardown, slower on a loaded machine) is left out.
+    // The resident set must stop growing after warm-up (the first fifth: pipelines, the
+    // panel's font atlas): the median over 20-40 % of the run against the median over
+    // 70-90 % (the 2,000th frame and teardown come after), within 2 MiB. Medians, so that a
+    // passing spike (a buffer freed again) does not count as growth.
     let total = samples.last().unwrap().0;
-    let warm = samples
-        .iter()
-        .find(|(t, _)| *t >= total / 5.0)
-        .map(|s| s.1)
-        .unwrap();
-    let peak_after = samples
-        .iter()
-        .filter(|(t, _)| *t >= total / 5.0 && *t <= total * 0.9)
-        .map(|s| s.1)
-        .max()
-        .unwrap();
+    let median = |from: f32, to: f32| {
+        let mut v: Vec<u64> = samples
+            .iter()
+            .filter(|(t, _)| *t >= total * from && *t <= total * to)
+            .map(|s| s.1)
+            .collect();
+        v.sort_unstable();
+        v[v.len() / 2]
+    };
+    let warm = median(0.2, 0.4);
+    let late = median(0.7, 0.9);
     let coarse: Vec<_> = samples.iter().step_by(20).collect();
     eprintln!("viewer: seconds, VmRSS KiB: {coarse:?}");
     assert!(
-        peak_after <= warm + 2048,
-        "the viewer's resident memory grew from {warm} KiB to {peak_after} KiB: {coarse:?}"
+        late <= warm + 2048,
+        "the viewer's resident memory grew from {warm} KiB to {late} KiB: {coarse:?}"
     );
 }

@@ -2,6 +2,8 @@
 //! refused before any GPU work (exit 2) without touching an existing file, and nothing is
 //! left behind but the finished file.
 
+mod common;
+
 use image::GenericImageView;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -9,12 +11,7 @@ use std::process::{Command, Output};
 const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("output")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir("output", name)
 }
 
 fn vkcrystal(args: &[&str]) -> Output {

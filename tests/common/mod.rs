@@ -92,6 +92,16 @@ pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> (nv_flip::FlipImageFloat
     (map, mean)
 }
 
+/// An empty scratch folder `target/tmp/GROUP/NAME` (emptied if it exists).
+pub fn scratch_dir(group: &str, name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create a scratch folder");
+    dir
+}
+
 /// Where failing tests leave their images.
 pub fn output_dir() -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("images");

@@ -195,8 +195,14 @@ fn install_signal_handlers() -> Arc<AtomicUsize> {
     let which = Arc::new(AtomicUsize::new(0));
     for signal in [SIGINT, SIGTERM] {
         let flag = vkcrystal::host::interrupt::flag().clone();
-        if let Err(e) = signal_hook::flag::register(signal, flag)
-            .and_then(|_| signal_hook::flag::register_usize(signal, which.clone(), signal as usize))
+        // A second signal, while the first waits for the GPU's frame to end, exits at once
+        // (registered first, so that it sees the flag the first signal set).
+        if let Err(e) =
+            signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, flag.clone())
+                .and_then(|_| signal_hook::flag::register(signal, flag))
+                .and_then(|_| {
+                    signal_hook::flag::register_usize(signal, which.clone(), signal as usize)
+                })
         {
             log::warn!("cannot handle signal {signal}: {e}");
         }
