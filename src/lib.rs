@@ -88,7 +88,7 @@
 pub mod core;
 mod error;
 pub mod host;
-#[cfg(feature = "bench")]
+#[cfg(any(feature = "bench", feature = "batch"))]
 pub mod tools;
 pub mod vk;
 

@@ -141,6 +141,49 @@ enum Command {
         #[arg(long, hide = true)]
         screenshot_with_panel: bool,
     },
+    /// Render many crystals: the jobs of a file and/or a grid of values, one device and
+    /// renderer for all, encoding overlapped with rendering. Restartable (complete outputs are
+    /// skipped) and shardable across job runners (--shard, Slurm arrays, Kubernetes Indexed
+    /// Jobs).
+    Batch {
+        #[command(flatten)]
+        look: Look,
+        /// A jobs file: TOML (`[[job]]` tables of properties) or CSV (a header row of property
+        /// names, a row a job).
+        #[arg(long, value_name = "FILE")]
+        jobs: Option<PathBuf>,
+        /// A grid axis, KEY=VALUES: `seed=0..1000` (0 to 999), `seed=1..=8`, or a list
+        /// `cell_density=2,3.5,5`. Repeatable: every combination (times every job of --jobs).
+        #[arg(long = "grid", value_name = "KEY=VALUES")]
+        grid: Vec<String>,
+        /// Output pattern: `{KEY}` is the job's value of property KEY, `{index}` its number;
+        /// the extension picks the format, as for `render`. Folders are created.
+        #[arg(short, long, value_name = "PATTERN")]
+        output: String,
+        /// Render only shard K of N (jobs whose index is K modulo N). Without it, the shard
+        /// comes from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT, or from
+        /// JOB_COMPLETION_INDEX with --shard-count.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// The shard count of a Kubernetes Indexed Job (its completions).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+        shard_count: Option<u32>,
+        /// Bits per channel: 8, or 16 for PNG and TIFF.
+        #[arg(long, value_name = "BITS", value_parser = clap::value_parser!(u32).range(1..=64))]
+        bit_depth: Option<u32>,
+        /// JPEG quality, 1 to 100 (default 92).
+        #[arg(long, value_name = "Q", value_parser = clap::value_parser!(u8).range(1..=100))]
+        jpeg_quality: Option<u8>,
+        /// Leave the background fully transparent.
+        #[arg(long)]
+        transparent_background: bool,
+        /// Encoder threads (default: the number of CPUs).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
+        encoders: Option<u32>,
+        /// List this shard's jobs (index, output, settings) and render nothing.
+        #[arg(long)]
+        dry_run: bool,
+    },
     /// List the built-in presets.
     Presets,
     /// Show the device, driver, and the limits and features the renderer uses.
@@ -405,6 +448,86 @@ fn run(cli: Cli) -> Result<(), Error> {
             if cli.validation {
                 eprintln!("vkcrystal: validation: {messages} messages");
             }
+            Ok(())
+        }
+        Command::Batch {
+            look,
+            jobs,
+            grid,
+            output,
+            shard,
+            shard_count,
+            bit_depth,
+            jpeg_quality,
+            transparent_background,
+            encoders,
+            dry_run,
+        } => {
+            use vkcrystal::tools::batch;
+            // Everything is checked before any Vulkan work.
+            let base = params_of(&look.style)?;
+            let spec = ImageSpec::for_path(
+                std::path::Path::new(&output),
+                bit_depth,
+                jpeg_quality,
+                transparent_background,
+            )?;
+            let file_jobs = match &jobs {
+                Some(path) => batch::read_jobs_file(path)?,
+                None => Vec::new(),
+            };
+            let axes = grid
+                .iter()
+                .map(|g| batch::parse_grid(g))
+                .collect::<Result<Vec<_>, _>>()?;
+            let all = batch::plan(&base, batch::combine(file_jobs, &axes)?, &output)?;
+            let total = all.len();
+            let shard = batch::shard_from(shard.as_deref(), shard_count, |v| {
+                std::env::var(v).ok()
+            })?;
+            let mine: Vec<_> = all
+                .into_iter()
+                .filter(|j| shard.is_none_or(|s| s.takes(j.index)))
+                .collect();
+            let shard_text = shard
+                .map(|s| format!("shard {}/{} of ", s.index, s.count))
+                .unwrap_or_default();
+            if dry_run {
+                for job in &mine {
+                    let settings: Vec<String> =
+                        job.settings.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                    println!("{}	{}	{}", job.index, job.output.display(), settings.join(" "));
+                }
+                eprintln!("vkcrystal batch: {} jobs ({shard_text}{total})", mine.len());
+                return Ok(());
+            }
+            let encoders = encoders.map(|n| n as usize).unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(2, |n| n.get())
+            });
+            let report = with_context(cli.validation, |ctx| {
+                let mut options = options_of(&look, Some(&ctx.device));
+                options.transparent_background = transparent_background;
+                let started = Instant::now();
+                let mut last_log = Instant::now();
+                batch::run(&ctx.device, &options, &spec, &mine, encoders, |job, done, of| {
+                    println!("{}", job.output.display());
+                    if last_log.elapsed().as_secs_f64() >= 1.0 || done == of {
+                        last_log = Instant::now();
+                        let rate = done as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                        eprintln!(
+                            "vkcrystal batch: {done}/{of} written, {rate:.1} images/s, {:.0} s left",
+                            (of - done) as f64 / rate.max(1e-9)
+                        );
+                    }
+                })
+            })?;
+            eprintln!(
+                "vkcrystal batch: {} rendered, {} skipped (complete already); {} jobs ({shard_text}{total}); {:.1} images/s",
+                report.rendered,
+                report.skipped,
+                mine.len(),
+                report.images_per_second()
+            );
             Ok(())
         }
         Command::Presets => {
