@@ -22,6 +22,8 @@ PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev 
   spirv-tools)
 # The viewer (and its tests, under Xvfb) also needs X11's client libraries.
 VIEWER_PACKAGES=(xvfb libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0)
+# The batch tests run four shards at once under GNU parallel.
+TEST_PACKAGES=(parallel)
 
 install_missing() {
   local missing=()
@@ -62,7 +64,7 @@ case "$cmd" in
     cargo run --release --quiet "${FEATURES[@]}" -- view "$@"
     ;;
   test)
-    install_missing "${VIEWER_PACKAGES[@]}"
+    install_missing "${VIEWER_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
     lavapipe_env
     cargo test --no-fail-fast "${TEST_FEATURES[@]}" "$@"
     ;;

@@ -91,9 +91,11 @@ pub fn shard_from(
     let number = |name: &str| -> Result<Option<u32>, Error> {
         match env(name) {
             None => Ok(None),
-            Some(v) => v.trim().parse().map(Some).map_err(|_| {
-                Error::Input(format!("{name}={v}: not a whole number"))
-            }),
+            Some(v) => v
+                .trim()
+                .parse()
+                .map(Some)
+                .map_err(|_| Error::Input(format!("{name}={v}: not a whole number"))),
         }
     };
     if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
@@ -144,9 +146,16 @@ pub fn parse_grid(text: &str) -> Result<(String, Vec<String>), Error> {
         )));
     }
     let range = |inclusive: bool, (a, b): (&str, &str)| -> Result<Vec<String>, Error> {
-        let a: i64 = a.trim().parse().map_err(|_| bad("a range takes whole numbers"))?;
-        let b: i64 = b.trim().parse().map_err(|_| bad("a range takes whole numbers"))?;
-        let end = if inclusive { b.checked_add(1) } else { Some(b) }.ok_or_else(|| bad("too large"))?;
+        let a: i64 = a
+            .trim()
+            .parse()
+            .map_err(|_| bad("a range takes whole numbers"))?;
+        let b: i64 = b
+            .trim()
+            .parse()
+            .map_err(|_| bad("a range takes whole numbers"))?;
+        let end =
+            if inclusive { b.checked_add(1) } else { Some(b) }.ok_or_else(|| bad("too large"))?;
         if end <= a {
             return Err(bad("the range is empty"));
         }
@@ -210,7 +219,10 @@ fn jobs_from_toml(text: &str, origin: &str) -> Result<Vec<Settings>, Error> {
         .enumerate()
         .map(|(i, job)| {
             let toml::Value::Table(job) = job else {
-                return Err(Error::Input(format!("{origin}: job {}: not a table", i + 1)));
+                return Err(Error::Input(format!(
+                    "{origin}: job {}: not a table",
+                    i + 1
+                )));
             };
             job.iter()
                 .map(|(k, v)| {
@@ -260,7 +272,9 @@ fn jobs_from_csv(text: &str, origin: &str) -> Result<Vec<Settings>, Error> {
         .map(str::to_string)
         .collect();
     if header.iter().all(|h| h.is_empty()) {
-        return Err(Error::Input(format!("{origin}: no header row of property names")));
+        return Err(Error::Input(format!(
+            "{origin}: no header row of property names"
+        )));
     }
     reader
         .records()
@@ -278,7 +292,10 @@ fn jobs_from_csv(text: &str, origin: &str) -> Result<Vec<Settings>, Error> {
 
 /// Every combination of the grid's values (the first axis varies slowest), each over every
 /// job of `base_jobs` (or over nothing).
-pub fn combine(base_jobs: Vec<Settings>, grid: &[(String, Vec<String>)]) -> Result<Vec<Settings>, Error> {
+pub fn combine(
+    base_jobs: Vec<Settings>,
+    grid: &[(String, Vec<String>)],
+) -> Result<Vec<Settings>, Error> {
     let mut jobs = if base_jobs.is_empty() {
         vec![Vec::new()]
     } else {
@@ -308,14 +325,20 @@ pub fn combine(base_jobs: Vec<Settings>, grid: &[(String, Vec<String>)]) -> Resu
 /// The output of a job: `pattern` with `{KEY}` replaced by the job's value of property KEY
 /// (its setting as written, or the property's value), `{index}` by the job's index. Refuses
 /// unknown placeholders.
-pub fn output_of(pattern: &str, index: usize, job: &Settings, params: &CrystalParams) -> Result<PathBuf, Error> {
+pub fn output_of(
+    pattern: &str,
+    index: usize,
+    job: &Settings,
+    params: &CrystalParams,
+) -> Result<PathBuf, Error> {
     let mut out = String::new();
     let mut rest = pattern;
     while let Some(open) = rest.find('{') {
         out.push_str(&rest[..open]);
-        let close = rest[open..].find('}').ok_or_else(|| {
-            Error::Input(format!("-o {pattern}: a '{{' without its '}}'"))
-        })? + open;
+        let close = rest[open..]
+            .find('}')
+            .ok_or_else(|| Error::Input(format!("-o {pattern}: a '{{' without its '}}'")))?
+            + open;
         let name = &rest[open + 1..close];
         let value = if name == "index" {
             index.to_string()

@@ -482,9 +482,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 .collect::<Result<Vec<_>, _>>()?;
             let all = batch::plan(&base, batch::combine(file_jobs, &axes)?, &output)?;
             let total = all.len();
-            let shard = batch::shard_from(shard.as_deref(), shard_count, |v| {
-                std::env::var(v).ok()
-            })?;
+            let shard =
+                batch::shard_from(shard.as_deref(), shard_count, |v| std::env::var(v).ok())?;
             let mine: Vec<_> = all
                 .into_iter()
                 .filter(|j| shard.is_none_or(|s| s.takes(j.index)))
@@ -494,32 +493,47 @@ fn run(cli: Cli) -> Result<(), Error> {
                 .unwrap_or_default();
             if dry_run {
                 for job in &mine {
-                    let settings: Vec<String> =
-                        job.settings.iter().map(|(k, v)| format!("{k}={v}")).collect();
-                    println!("{}	{}	{}", job.index, job.output.display(), settings.join(" "));
+                    let settings: Vec<String> = job
+                        .settings
+                        .iter()
+                        .map(|(k, v)| format!("{k}={v}"))
+                        .collect();
+                    println!(
+                        "{}	{}	{}",
+                        job.index,
+                        job.output.display(),
+                        settings.join(" ")
+                    );
                 }
                 eprintln!("vkcrystal batch: {} jobs ({shard_text}{total})", mine.len());
                 return Ok(());
             }
-            let encoders = encoders.map(|n| n as usize).unwrap_or_else(|| {
-                std::thread::available_parallelism().map_or(2, |n| n.get())
-            });
+            let encoders = encoders
+                .map(|n| n as usize)
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
             let report = with_context(cli.validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = transparent_background;
                 let started = Instant::now();
                 let mut last_log = Instant::now();
-                batch::run(&ctx.device, &options, &spec, &mine, encoders, |job, done, of| {
-                    println!("{}", job.output.display());
-                    if last_log.elapsed().as_secs_f64() >= 1.0 || done == of {
-                        last_log = Instant::now();
-                        let rate = done as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                        eprintln!(
+                batch::run(
+                    &ctx.device,
+                    &options,
+                    &spec,
+                    &mine,
+                    encoders,
+                    |job, done, of| {
+                        println!("{}", job.output.display());
+                        if last_log.elapsed().as_secs_f64() >= 1.0 || done == of {
+                            last_log = Instant::now();
+                            let rate = done as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                            eprintln!(
                             "vkcrystal batch: {done}/{of} written, {rate:.1} images/s, {:.0} s left",
                             (of - done) as f64 / rate.max(1e-9)
                         );
-                    }
-                })
+                        }
+                    },
+                )
             })?;
             eprintln!(
                 "vkcrystal batch: {} rendered, {} skipped (complete already); {} jobs ({shard_text}{total}); {:.1} images/s",
