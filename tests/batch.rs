@@ -188,9 +188,9 @@ fn shards_come_from_job_runners() {
         }
     };
     let none = env(&[]);
-    assert_eq!(batch::shard_from(None, None, &none).unwrap(), None);
+    assert_eq!(batch::shard_from(None, None, none).unwrap(), None);
     assert_eq!(
-        batch::shard_from(Some("2/5"), None, &none).unwrap(),
+        batch::shard_from(Some("2/5"), None, none).unwrap(),
         Some(Shard { index: 2, count: 5 })
     );
     // Slurm: --array=1-4 gives IDs 1..4 with MIN 1.
@@ -200,25 +200,25 @@ fn shards_come_from_job_runners() {
         ("SLURM_ARRAY_TASK_COUNT", "4"),
     ]);
     assert_eq!(
-        batch::shard_from(None, None, &slurm).unwrap(),
+        batch::shard_from(None, None, slurm).unwrap(),
         Some(Shard { index: 2, count: 4 })
     );
     // --shard wins over the environment.
     assert_eq!(
-        batch::shard_from(Some("0/2"), None, &slurm).unwrap(),
+        batch::shard_from(Some("0/2"), None, slurm).unwrap(),
         Some(Shard { index: 0, count: 2 })
     );
     let k8s = env(&[("JOB_COMPLETION_INDEX", "1")]);
     assert_eq!(
-        batch::shard_from(None, Some(3), &k8s).unwrap(),
+        batch::shard_from(None, Some(3), k8s).unwrap(),
         Some(Shard { index: 1, count: 3 })
     );
     assert!(
-        batch::shard_from(None, None, &k8s).is_err(),
+        batch::shard_from(None, None, k8s).is_err(),
         "a count is needed"
     );
     for bad in ["4/4", "1", "a/b", "0/0", "-1/3"] {
-        assert!(batch::shard_from(Some(bad), None, &none).is_err(), "{bad}");
+        assert!(batch::shard_from(Some(bad), None, none).is_err(), "{bad}");
     }
     // The shards of any count cut the jobs into disjoint slices that cover them all.
     for count in 1..7u32 {
