@@ -8,3 +8,5 @@ pub mod batch;
 pub mod bench;
 #[cfg(feature = "bench")]
 pub mod sweep;
+#[cfg(feature = "batch")]
+pub mod turntable;

@@ -73,31 +73,57 @@ pub fn run(
     options: &RenderOptions,
     frames: u32,
 ) -> Result<Vec<SweepPoint>, Error> {
-    let mut points = Vec::new();
+    run_with_progress(device, params, options, frames, |_, _| {})
+}
+
+/// [`run`], calling `progress(points done, points in all)` after each point.
+pub fn run_with_progress(
+    device: &Arc<Device>,
+    params: &CrystalParams,
+    options: &RenderOptions,
+    frames: u32,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Vec<SweepPoint>, Error> {
     let limit = device.info().max_tessellation_level.max(1);
-    let mut level = 1;
-    while level <= limit {
+    let mut levels = vec![1];
+    while *levels.last().unwrap() < limit {
+        levels.push((levels.last().unwrap() * 2).min(limit));
+    }
+    let sizes = [(640, 360), (960, 540), (1280, 720), (1920, 1080)];
+    let distances = [1.8, 2.5, 4.6, 8.0, 16.0];
+    let total = levels.len() + sizes.len() + distances.len();
+    let mut points = Vec::new();
+    let mut push = |point: SweepPoint, points: &mut Vec<SweepPoint>| {
+        points.push(point);
+        progress(points.len(), total);
+    };
+    for level in levels {
         let mut p = params.clone();
         p.tessellation = level;
-        points.push(measure(device, &p, options, frames, "tessellation")?);
-        if level == limit {
-            break;
-        }
-        level = (level * 2).min(limit);
+        push(
+            measure(device, &p, options, frames, "tessellation")?,
+            &mut points,
+        );
     }
-    for (w, h) in [(640, 360), (960, 540), (1280, 720), (1920, 1080)] {
+    for (w, h) in sizes {
         let o = RenderOptions {
             width: w,
             height: h,
             ..*options
         };
-        points.push(measure(device, params, &o, frames, "resolution")?);
+        push(
+            measure(device, params, &o, frames, "resolution")?,
+            &mut points,
+        );
     }
-    for d in [1.8, 2.5, 4.6, 8.0, 16.0] {
+    for d in distances {
         let mut p = params.clone();
         p.apply("camera_distance", &Value::Number(d))
             .map_err(Error::Input)?;
-        points.push(measure(device, &p, options, frames, "distance")?);
+        push(
+            measure(device, &p, options, frames, "distance")?,
+            &mut points,
+        );
     }
     Ok(points)
 }

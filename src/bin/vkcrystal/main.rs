@@ -184,6 +184,32 @@ enum Command {
         #[arg(long)]
         dry_run: bool,
     },
+    /// Render a turntable: the camera's yaw through 360° in N frames (a seamless loop), as an
+    /// animated GIF or PNG, or numbered PNGs in a folder.
+    Turntable {
+        #[command(flatten)]
+        look: Look,
+        /// Output: .gif, .png / .apng (animated PNG), or a folder ending in / (frame-0000.png,
+        /// ...). Written atomically.
+        #[arg(short, long, default_value = "turntable.gif")]
+        output: PathBuf,
+        /// Frames in one turn.
+        #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+        frames: u32,
+        /// Frames per second of the animation.
+        #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        fps: u32,
+        /// The camera's pitch in degrees (default: the properties' camera_pitch).
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_pitch)]
+        pitch: Option<f32>,
+        /// The light turns with the camera (the lighting on screen stays); by default the
+        /// crystal turns under a fixed light.
+        #[arg(long)]
+        light_follows_camera: bool,
+        /// Leave the background fully transparent.
+        #[arg(long)]
+        transparent_background: bool,
+    },
     /// List the built-in presets.
     Presets,
     /// Show the device, driver, and the limits and features the renderer uses.
@@ -208,10 +234,78 @@ enum Command {
     },
 }
 
+/// Progress of long work on stderr: a bar (done, rate, time left) on a terminal, one plain
+/// line a second otherwise (CI logs stay readable).
+struct Progress {
+    label: &'static str,
+    unit: &'static str,
+    bar: Option<indicatif::ProgressBar>,
+    started: Instant,
+    last_line: Option<Instant>,
+}
+
+impl Progress {
+    fn new(label: &'static str, unit: &'static str, total: u64) -> Self {
+        use std::io::IsTerminal;
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = indicatif::ProgressBar::new(total);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{label} {{bar:30}} {{pos}}/{{len}} {unit}, {{per_sec}}, {{eta}} left"
+                ))
+                .expect("a valid template"),
+            );
+            bar
+        });
+        Self {
+            label,
+            unit,
+            bar,
+            started: Instant::now(),
+            last_line: None,
+        }
+    }
+
+    fn set(&mut self, done: u64, total: u64) {
+        if let Some(bar) = &self.bar {
+            bar.set_length(total);
+            bar.set_position(done);
+            if done == total {
+                bar.finish_and_clear();
+            }
+            return;
+        }
+        if done != total
+            && self
+                .last_line
+                .is_some_and(|t| t.elapsed().as_secs_f64() < 1.0)
+        {
+            return;
+        }
+        self.last_line = Some(Instant::now());
+        let rate = done as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        eprintln!(
+            "vkcrystal {}: {done}/{total} {}, {rate:.1}/s, {:.0} s left",
+            self.label,
+            self.unit,
+            (total - done) as f64 / rate.max(1e-9)
+        );
+    }
+}
+
 /// A render read back in the form its file needs.
 enum Rendered {
     Srgb8(image::RgbaImage),
     Linear(image::Rgba32FImage),
+}
+
+fn parse_pitch(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(v) if (-89.0..=89.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "'{text}' is not a pitch: use degrees from -89 to 89"
+        )),
+    }
 }
 
 fn parse_samples(text: &str) -> Result<u32, String> {
@@ -514,8 +608,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let report = with_context(cli.validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = transparent_background;
-                let started = Instant::now();
-                let mut last_log = Instant::now();
+                let mut progress = Progress::new("batch", "written", mine.len() as u64);
                 batch::run(
                     &ctx.device,
                     &options,
@@ -524,14 +617,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     encoders,
                     |job, done, of| {
                         println!("{}", job.output.display());
-                        if last_log.elapsed().as_secs_f64() >= 1.0 || done == of {
-                            last_log = Instant::now();
-                            let rate = done as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                            eprintln!(
-                            "vkcrystal batch: {done}/{of} written, {rate:.1} images/s, {:.0} s left",
-                            (of - done) as f64 / rate.max(1e-9)
-                        );
-                        }
+                        progress.set(done as u64, of as u64);
                     },
                 )
             })?;
@@ -542,6 +628,40 @@ fn run(cli: Cli) -> Result<(), Error> {
                 mine.len(),
                 report.images_per_second()
             );
+            Ok(())
+        }
+        Command::Turntable {
+            look,
+            output,
+            frames,
+            fps,
+            pitch,
+            light_follows_camera,
+            transparent_background,
+        } => {
+            use vkcrystal::tools::turntable::{self, Turntable, TurntableOutput};
+            let params = params_of(&look.style)?;
+            let out = TurntableOutput::from_path(&output)?;
+            let turn = Turntable {
+                frames,
+                pitch,
+                light_follows_camera,
+                fps,
+            };
+            with_context(cli.validation, |ctx| {
+                let mut options = options_of(&look, Some(&ctx.device));
+                options.transparent_background = transparent_background;
+                let mut progress = Progress::new("turntable", "frames", frames as u64);
+                turntable::run(
+                    &ctx.device,
+                    &options,
+                    &params,
+                    &turn,
+                    &out,
+                    |done, total| progress.set(done as u64, total as u64),
+                )
+            })?;
+            println!("{}", output.display());
             Ok(())
         }
         Command::Presets => {
@@ -594,7 +714,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             let png = output::check_output_path(&sweep_dir.join("bench-sweep.png"))?;
             let points = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
-                vkcrystal::tools::sweep::run(&ctx.device, &params, &options, frames)
+                let mut progress = Progress::new("bench --sweep", "points", 1);
+                vkcrystal::tools::sweep::run_with_progress(
+                    &ctx.device,
+                    &params,
+                    &options,
+                    frames,
+                    |done, total| progress.set(done as u64, total as u64),
+                )
             })?;
             output::write_bytes_atomic(&csv, vkcrystal::tools::sweep::to_csv(&points).as_bytes())?;
             vkcrystal::tools::sweep::plot(
