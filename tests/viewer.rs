@@ -301,3 +301,39 @@ fn headless_commands_need_no_display() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The 3D view takes the area beside the panel, the crystal centred there; the screenshot is
+/// that view alone and matches `render` at its size. Hidden, the panel gives the window back.
+#[test]
+fn the_view_goes_beside_the_panel() {
+    let x = XServer::start();
+    for hide in [false, true] {
+        let shot = scratch(&format!("beside-{hide}.png"));
+        let _ = std::fs::remove_file(&shot);
+        let mut args = vec!["--size", "800x300", "--exit-after-frames", "3"];
+        args.extend_from_slice(&LOOK);
+        args.extend_from_slice(&["--screenshot", shot.to_str().unwrap()]);
+        if hide {
+            args.push("--hide-panel");
+        }
+        let (code, log) = Viewer::start(&x, &args).finish(Duration::from_secs(120));
+        assert_clean(code, &log);
+        let shot = image::open(&shot).expect("screenshot written").to_rgba8();
+        let (w, h) = shot.dimensions();
+        assert_eq!(h, 300);
+        if hide {
+            assert_eq!(w, 800, "the hidden panel gives the whole window back");
+        } else {
+            assert!(
+                (300..800).contains(&w),
+                "the view should be the window less the panel: {w} wide"
+            );
+        }
+        let reference = render(
+            &LOOK,
+            (w, h),
+            &scratch(&format!("beside-{hide}-render.png")),
+        );
+        assert_similar(&format!("viewer-beside-{hide}"), &reference, &shot, 0.01);
+    }
+}

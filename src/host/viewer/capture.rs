@@ -18,7 +18,7 @@ impl Viewer {
                 }
             }
         }
-        if let Some((buffer, extent, format, path)) = slot.capture.take() {
+        if let Some((buffer, extent, format, keep, path)) = slot.capture.take() {
             let mut pixels = buffer.mapped().to_vec();
             if format == vk::Format::B8G8R8A8_SRGB {
                 for px in pixels.chunks_exact_mut(4) {
@@ -28,8 +28,16 @@ impl Viewer {
             for px in pixels.chunks_exact_mut(4) {
                 px[3] = 255;
             }
-            let image = image::RgbaImage::from_raw(extent.width, extent.height, pixels)
+            let whole = image::RgbaImage::from_raw(extent.width, extent.height, pixels)
                 .expect("screenshot size");
+            let image = image::imageops::crop_imm(
+                &whole,
+                keep.offset.x as u32,
+                keep.offset.y as u32,
+                keep.extent.width,
+                keep.extent.height,
+            )
+            .to_image();
             let saved = crate::host::output::ImageSpec::for_path(&path, Some(8), None, false)
                 .and_then(|spec| {
                     crate::host::output::save_image(

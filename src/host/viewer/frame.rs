@@ -33,9 +33,11 @@ impl Viewer {
         // leaves no acquired image and no signalled semaphore behind.
         let extent = self.swapchain.as_ref().expect("swapchain").extent();
         let params = self.params.clone();
+        let area = self.view_area(extent);
         let frame = Frame {
             view: self.view,
             geometry: self.geometry,
+            area,
             ..Frame::new(&params, extent)
         };
         match self.renderer.prepare(&frame) {
@@ -198,7 +200,16 @@ impl Viewer {
         slot.fence_pending = true;
         slot.free_textures = std::mem::take(&mut self.pending_free);
         if let (Some(buffer), Some(path)) = (capture, capture_path) {
-            slot.capture = Some((buffer, extent, swapchain.format(), path));
+            // The 3D view alone, unless the panel is wanted too.
+            let keep = if self.screenshot_with_panel {
+                vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent,
+                }
+            } else {
+                area
+            };
+            slot.capture = Some((buffer, extent, swapchain.format(), keep, path));
         }
         let stale = swapchain.present(index)?;
         if stale || suboptimal {

@@ -22,11 +22,12 @@ impl Viewer {
         let message = self.message.clone();
         let mut save_path = self.save_path.clone();
         let preset_name = self.preset.clone();
+        let mut panel_points = 0.0f32;
         let output = self.egui_ctx.run_ui(input, |ui| {
             if !visible {
                 return;
             }
-            egui::Panel::left("properties")
+            let shown = egui::Panel::left("properties")
                 .resizable(true)
                 .default_size(320.0)
                 .show(ui, |ui| {
@@ -88,6 +89,7 @@ impl Viewer {
                         );
                     });
                 });
+            panel_points = shown.response.rect.width();
         });
         self.save_path = save_path;
         self.params = params;
@@ -119,7 +121,30 @@ impl Viewer {
         if screenshot {
             self.screenshot_next = Some(timestamped_name());
         }
+        self.panel_px = (panel_points * output.pixels_per_point).round().max(0.0) as u32;
         output
+    }
+
+    /// Where the 3D view goes in a window of `extent`: beside the panel (the crystal centred
+    /// there), or the whole window with the panel hidden, or where the panel would leave the
+    /// view less than a third of the window (the panel then floats over it).
+    pub(super) fn view_area(&self, extent: ash::vk::Extent2D) -> ash::vk::Rect2D {
+        let panel = if self.panel_visible { self.panel_px } else { 0 };
+        let left = if panel > 0 && extent.width.saturating_sub(panel) >= extent.width / 3 {
+            panel
+        } else {
+            0
+        };
+        ash::vk::Rect2D {
+            offset: ash::vk::Offset2D {
+                x: left as i32,
+                y: 0,
+            },
+            extent: ash::vk::Extent2D {
+                width: extent.width - left,
+                height: extent.height,
+            },
+        }
     }
 
     pub(super) fn fps_line(&self) -> String {

@@ -111,7 +111,8 @@ struct FrameSlot {
     /// egui textures to free once this slot's fence has signalled.
     free_textures: Vec<egui::TextureId>,
     /// A screenshot copied in this slot's submission, saved once its fence has signalled.
-    capture: Option<(Buffer, vk::Extent2D, vk::Format, PathBuf)>,
+    /// (readback, the window's size, its format, the part to keep, the file).
+    capture: Option<(Buffer, vk::Extent2D, vk::Format, vk::Rect2D, PathBuf)>,
 }
 
 struct Targets {
@@ -141,6 +142,8 @@ struct Viewer {
     geometry: Geometry,
     present_mode: vk::PresentModeKHR,
     panel_visible: bool,
+    /// The panel's width in pixels at the last frame (the 3D view goes beside it).
+    panel_px: u32,
     message: Option<(bool, String)>,
     save_path: String,
     drag: Option<(f64, f64)>,
@@ -311,6 +314,7 @@ impl Viewer {
             geometry,
             present_mode: o.present_mode,
             panel_visible: !o.hide_panel,
+            panel_px: 0,
             message: None,
             save_path: "my-crystal.toml".into(),
             drag: None,
