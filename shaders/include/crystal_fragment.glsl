@@ -159,6 +159,7 @@ vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value) {
         // The original code: a constant blend (mixed by the vertex stage).
         m.albedo = v_albedo;
     }
+    m.specular_strength = unpackUnorm4x8(pc.specular_color).w;
     m.specular_power = power_translucency.x;
     m.translucency = power_translucency.y;
     m.edge = edge;

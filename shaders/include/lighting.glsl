@@ -8,6 +8,7 @@
 struct Material {
     vec3 albedo;
     vec3 specular_color;
+    float specular_strength; // 0: no highlights (the report's Figure 3, left), 1: the original
     float specular_power;
     float translucency; // the phase function's g
     float edge;         // Voronoi edge distance, cell units
@@ -41,7 +42,8 @@ vec3 shade_crystal(Material m, Light l, vec3 N, vec3 V) {
     float f2 = f * f;
     float fresnel = f2 * f2 * f; // (1 - H.V)^5
     float r_dot_v = max(2.0 * n_dot_l * n_dot_v - l_dot_v, 0.0);
-    vec3 specular = l.color * mix(m.specular_color, vec3(1.0), fresnel) * pow(r_dot_v, m.specular_power);
+    vec3 specular = m.specular_strength * l.color * mix(m.specular_color, vec3(1.0), fresnel)
+        * pow(r_dot_v, m.specular_power);
 
     float cos_theta = -l_dot_v; // dot(-V, L)
     vec3 scatter = schlick_phase(m.translucency, cos_theta) * m.edge * m.albedo * l.color;

@@ -1,7 +1,8 @@
 // The crystal's push-constant block: every property and the camera, 128 bytes.
 // Mirrored once in Rust by `src/core/push.rs` (`PushConstants`); a test compares the member offsets
 // of the compiled SPIR-V with the Rust struct. Colours are sRGB bytes as the user gave them
-// (unorm 4x8, alpha byte unused) and are decoded to linear light in `color.glsl`.
+// (unorm 4x8; the alpha byte is unused, except specular_color's, which holds the specular
+// strength) and are decoded to linear light in `color.glsl`.
 #ifndef PUSH_CONSTANTS_GLSL
 #define PUSH_CONSTANTS_GLSL
 
@@ -15,7 +16,7 @@ layout(push_constant, std430) uniform CrystalPush {
     uint tess_level;         // the highest tessellation level
     uint main_color;         // sRGB unorm 4x8
     uint base_color;
-    uint specular_color;
+    uint specular_color;     // alpha: specular strength (unorm)
     uint light_color;
     uint ambient_color;
     uint blend_transparency; // unorm 2x16: colour blend, transparency

@@ -60,6 +60,8 @@ pub struct CrystalParams {
     pub specular_color: Srgb8,
     /// Phong exponent.
     pub specular_power: f32,
+    /// Scale of the specular highlights, 0 (none) to 1 (the original's).
+    pub specular_strength: f32,
     /// Henyey-Greenstein g.
     pub translucency: f32,
     /// Transparency factor.
@@ -100,6 +102,7 @@ impl CrystalParams {
         color_mode: ColorMode::Blend,
         specular_color: Srgb8::new(0xcd, 0xb6, 0xab),
         specular_power: 3.11,
+        specular_strength: 1.0,
         translucency: 0.871,
         transparency: 0.21,
         tessellation: 64,

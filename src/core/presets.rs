@@ -153,6 +153,7 @@ fn fallback() -> CrystalParams {
         color_mode: ColorMode::Blend,
         specular_color: grey,
         specular_power: 1.0,
+        specular_strength: 1.0,
         translucency: 0.0,
         transparency: 0.0,
         tessellation: 1,

@@ -158,6 +158,13 @@ pub const PROPERTIES: &[Property] = &[
         "Phong exponent",
     ),
     row!(
+        specular_strength,
+        Float,
+        None,
+        float(0.0, 1.0, false),
+        "scale of the specular highlights: 0 none (the report's Figure 3, left), 1 the original's",
+    ),
+    row!(
         translucency,
         Float,
         Some("_Translucency"),

@@ -141,7 +141,9 @@ impl PushConstants {
             tess_level: params.tessellation,
             main_color: params.main_color.pack(),
             base_color: params.base_color.pack(),
-            specular_color: params.specular_color.pack(),
+            // The alpha byte carries the specular strength.
+            specular_color: (params.specular_color.pack() & 0x00ff_ffff)
+                | (((params.specular_strength.clamp(0.0, 1.0) * 255.0).round() as u32) << 24),
             light_color: params.light_color.pack(),
             ambient_color: params.ambient_color.pack(),
             blend_transparency: pack_unorm2x16(params.color_blend, params.transparency),

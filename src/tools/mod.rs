@@ -6,6 +6,8 @@
 pub mod batch;
 #[cfg(feature = "bench")]
 pub mod bench;
+#[cfg(feature = "batch")]
+pub mod figures;
 #[cfg(feature = "bench")]
 pub mod sweep;
 #[cfg(feature = "batch")]

@@ -210,6 +210,19 @@ enum Command {
         #[arg(long)]
         transparent_background: bool,
     },
+    /// Reproduce the seed report's Figures 2 to 6 (figure-2.png ... figure-6.png, labelled
+    /// panels side by side) and a contact sheet of them (figures.png).
+    Figures {
+        /// The folder (created if missing).
+        #[arg(short, long, default_value = "figures")]
+        output: PathBuf,
+        /// Each panel's width and height in pixels.
+        #[arg(long, default_value_t = 384, value_parser = clap::value_parser!(u32).range(64..=4096))]
+        size: u32,
+        /// Samples per pixel (MSAA): 1 or 4.
+        #[arg(long, default_value_t = 4, value_parser = parse_samples)]
+        samples: u32,
+    },
     /// List the built-in presets.
     Presets,
     /// Show the device, driver, and the limits and features the renderer uses.
@@ -662,6 +675,35 @@ fn run(cli: Cli) -> Result<(), Error> {
                 )
             })?;
             println!("{}", output.display());
+            Ok(())
+        }
+        Command::Figures {
+            output,
+            size,
+            samples,
+        } => {
+            std::fs::create_dir_all(&output).map_err(|source| {
+                Error::Input(format!(
+                    "{}: cannot create the folder: {source}",
+                    output.display()
+                ))
+            })?;
+            output::check_output_path(&output.join("figures.png"))?;
+            let start = Instant::now();
+            let written = with_context(cli.validation, |ctx| {
+                let mut progress = Progress::new("figures", "panels", 11);
+                vkcrystal::tools::figures::render(&ctx.device, size, samples, &output, |d, t| {
+                    progress.set(d as u64, t as u64)
+                })
+            })?;
+            for path in &written {
+                println!("{}", path.display());
+            }
+            eprintln!(
+                "vkcrystal figures: {} files in {:.1} s",
+                written.len(),
+                start.elapsed().as_secs_f64()
+            );
             Ok(())
         }
         Command::Presets => {
