@@ -4,9 +4,11 @@
 
 mod common;
 
+use common::vkcrystal;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use vkcrystal::tools::batch::{self, Shard};
 
 const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
@@ -14,15 +16,6 @@ const GRID: [&str; 4] = ["--grid", "seed=0..6", "--grid", "cell_density=2,3.5"];
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch_dir("batch", name)
-}
-
-fn vkcrystal(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .env("VKCRYSTAL_PIPELINE_CACHE", "off")
-        .output()
-        .expect("run vkcrystal")
 }
 
 fn files(dir: &Path) -> BTreeSet<String> {

@@ -4,23 +4,13 @@
 
 mod common;
 
+use common::vkcrystal;
+
 use image::GenericImageView;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch_dir("output", name)
-}
-
-fn vkcrystal(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .env("VKCRYSTAL_PIPELINE_CACHE", "off")
-        .output()
-        .expect("run vkcrystal")
 }
 
 /// Renders a 96x96 crystal with validation into `path` with `extra` arguments; asserts

@@ -4,23 +4,13 @@
 
 mod common;
 
+use common::vkcrystal;
+
 use image::AnimationDecoder;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch_dir("turntable", name)
-}
-
-fn vkcrystal(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .env("VKCRYSTAL_PIPELINE_CACHE", "off")
-        .output()
-        .expect("run vkcrystal")
 }
 
 fn turntable(out: &Path, extra: &[&str]) -> String {

@@ -92,6 +92,17 @@ pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> (nv_flip::FlipImageFloat
     (map, mean)
 }
 
+/// Runs the `vkcrystal` binary with `args` (no backtraces, no pipeline-cache file) and waits
+/// for it.
+pub fn vkcrystal(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .env("VKCRYSTAL_PIPELINE_CACHE", "off")
+        .output()
+        .expect("run vkcrystal")
+}
+
 /// An empty scratch folder `target/tmp/GROUP/NAME` (emptied if it exists).
 pub fn scratch_dir(group: &str, name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))

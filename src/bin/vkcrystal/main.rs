@@ -68,6 +68,32 @@ struct Look {
     height: u32,
 }
 
+/// How an image file is written: `render`'s and `batch`'s format options.
+#[derive(clap::Args)]
+struct Format {
+    /// Bits per channel: 8, or 16 for PNG and TIFF (rendered in floating point).
+    #[arg(long, value_name = "BITS", value_parser = clap::value_parser!(u32).range(1..=64))]
+    bit_depth: Option<u32>,
+    /// JPEG quality, 1 to 100 (default 92).
+    #[arg(long, value_name = "Q", value_parser = clap::value_parser!(u8).range(1..=100))]
+    jpeg_quality: Option<u8>,
+    /// Leave the background fully transparent (alpha; not for JPEG).
+    #[arg(long)]
+    transparent_background: bool,
+}
+
+impl Format {
+    /// The spec for `path`'s format, refusing what that format cannot hold.
+    fn spec(&self, path: &std::path::Path) -> Result<ImageSpec, Error> {
+        ImageSpec::for_path(
+            path,
+            self.bit_depth,
+            self.jpeg_quality,
+            self.transparent_background,
+        )
+    }
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum PresentArg {
     Fifo,
@@ -96,15 +122,8 @@ enum Command {
         /// colour and alpha, premultiplied, highlights above 1.0 kept). Written atomically.
         #[arg(short, long, default_value = "crystal.png")]
         output: PathBuf,
-        /// Bits per channel: 8, or 16 for PNG and TIFF (rendered in floating point).
-        #[arg(long, value_name = "BITS", value_parser = clap::value_parser!(u32).range(1..=64))]
-        bit_depth: Option<u32>,
-        /// JPEG quality, 1 to 100 (default 92).
-        #[arg(long, value_name = "Q", value_parser = clap::value_parser!(u8).range(1..=100))]
-        jpeg_quality: Option<u8>,
-        /// Leave the background fully transparent (alpha; not for JPEG).
-        #[arg(long)]
-        transparent_background: bool,
+        #[command(flatten)]
+        format: Format,
         /// Supersampling for print-quality stills: each side rendered N times larger (in tiles
         /// where needed) and box-filtered down in linear light, N x N shading samples per pixel.
         #[arg(long, value_name = "N", default_value_t = 1,
@@ -168,15 +187,8 @@ enum Command {
         /// The shard count of a Kubernetes Indexed Job (its completions).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
         shard_count: Option<u32>,
-        /// Bits per channel: 8, or 16 for PNG and TIFF.
-        #[arg(long, value_name = "BITS", value_parser = clap::value_parser!(u32).range(1..=64))]
-        bit_depth: Option<u32>,
-        /// JPEG quality, 1 to 100 (default 92).
-        #[arg(long, value_name = "Q", value_parser = clap::value_parser!(u8).range(1..=100))]
-        jpeg_quality: Option<u8>,
-        /// Leave the background fully transparent.
-        #[arg(long)]
-        transparent_background: bool,
+        #[command(flatten)]
+        format: Format,
         /// Encoder threads (default: the number of CPUs).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
         encoders: Option<u32>,
@@ -436,9 +448,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Render {
             look,
             output,
-            bit_depth,
-            jpeg_quality,
-            transparent_background,
+            format,
             supersample,
             timings,
         } => {
@@ -446,13 +456,12 @@ fn run(cli: Cli) -> Result<(), Error> {
             // Input, the output's format and its folder are checked before any Vulkan object
             // exists.
             let params = params_of(&look.style)?;
-            let spec =
-                ImageSpec::for_path(&output, bit_depth, jpeg_quality, transparent_background)?;
+            let spec = format.spec(&output)?;
             let target = output::check_output_path(&output)?;
             let (ctx, [t_instance, t_device]) = Context::timed(cli.validation, pipeline_cache())?;
             let messages = ctx.messages();
             let mut options = options_of(&look, Some(&ctx.device));
-            options.transparent_background = transparent_background;
+            options.transparent_background = format.transparent_background;
             options.supersample = supersample;
             options.precision = spec.precision();
             let mut steps: Vec<(&str, std::time::Duration)> =
@@ -564,21 +573,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             output,
             shard,
             shard_count,
-            bit_depth,
-            jpeg_quality,
-            transparent_background,
+            format,
             encoders,
             dry_run,
         } => {
             use vkcrystal::tools::batch;
             // Everything is checked before any Vulkan work.
             let base = params_of(&look.style)?;
-            let spec = ImageSpec::for_path(
-                std::path::Path::new(&output),
-                bit_depth,
-                jpeg_quality,
-                transparent_background,
-            )?;
+            let spec = format.spec(std::path::Path::new(&output))?;
             let file_jobs = match &jobs {
                 Some(path) => batch::read_jobs_file(path)?,
                 None => Vec::new(),
@@ -620,7 +622,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
             let report = with_context(cli.validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
-                options.transparent_background = transparent_background;
+                options.transparent_background = format.transparent_background;
                 let mut progress = Progress::new("batch", "written", mine.len() as u64);
                 batch::run(
                     &ctx.device,
