@@ -314,20 +314,37 @@ pub enum Pixels<'a> {
 
 /// Encodes `pixels` as `spec` says and writes them to `path` atomically.
 pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(), Error> {
-    use image::{DynamicImage, ImageFormat as F};
-    let image: DynamicImage = match (spec.format, spec.bit_depth, pixels) {
-        (ImageFormat::Exr, _, Pixels::Linear(linear)) => DynamicImage::ImageRgba32F(linear.clone()),
-        (_, 16, Pixels::Linear(linear)) => DynamicImage::ImageRgba16(srgb16(linear)),
-        (_, _, Pixels::Srgb8(image)) if spec.bit_depth == 8 => {
-            DynamicImage::ImageRgba8(image.clone())
-        }
-        (format, depth, _) => {
-            return Err(Error::Usage(format!(
-                "{} at {depth} bits needs the other pixel form",
-                format.name()
-            )))
-        }
-    };
+    use image::{ExtendedColorType as C, ImageFormat as F};
+    // The pixels as the encoder takes them: borrowed where the render already has that form,
+    // converted only for 16 bits (sRGB words) and JPEG (no alpha).
+    let converted16;
+    let (width, height, bytes, color): (u32, u32, &[u8], C) =
+        match (spec.format, spec.bit_depth, pixels) {
+            (ImageFormat::Exr, _, Pixels::Linear(linear)) => (
+                linear.width(),
+                linear.height(),
+                bytemuck::cast_slice(linear.as_raw()),
+                C::Rgba32F,
+            ),
+            (_, 16, Pixels::Linear(linear)) => {
+                converted16 = srgb16(linear);
+                (
+                    linear.width(),
+                    linear.height(),
+                    bytemuck::cast_slice(converted16.as_raw()),
+                    C::Rgba16,
+                )
+            }
+            (_, _, Pixels::Srgb8(image)) if spec.bit_depth == 8 => {
+                (image.width(), image.height(), image.as_raw(), C::Rgba8)
+            }
+            (format, depth, _) => {
+                return Err(Error::Usage(format!(
+                    "{} at {depth} bits needs the other pixel form",
+                    format.name()
+                )))
+            }
+        };
     let encode = |source| Error::Encode {
         path: path.display().to_string(),
         format: spec.format.name(),
@@ -336,14 +353,17 @@ pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(
     write_atomic(path, |out| {
         match spec.format {
             ImageFormat::Jpeg => {
-                let rgb = image.to_rgb8();
+                let rgb: Vec<u8> = bytes
+                    .chunks_exact(4)
+                    .flat_map(|p| [p[0], p[1], p[2]])
+                    .collect();
                 image::codecs::jpeg::JpegEncoder::new_with_quality(out, spec.jpeg_quality)
-                    .encode_image(&rgb)
+                    .encode(&rgb, width, height, C::Rgb8)
                     .map_err(encode)?;
             }
             format => {
                 // The encoders that need to seek (TIFF) write to memory first.
-                let mut bytes = std::io::Cursor::new(Vec::new());
+                let mut encoded = std::io::Cursor::new(Vec::new());
                 let f = match format {
                     ImageFormat::Png => F::Png,
                     ImageFormat::WebP => F::WebP,
@@ -351,11 +371,13 @@ pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(
                     ImageFormat::Exr => F::OpenExr,
                     ImageFormat::Jpeg => unreachable!("encoded above"),
                 };
-                image.write_to(&mut bytes, f).map_err(encode)?;
-                out.write_all(bytes.get_ref()).map_err(|source| Error::Io {
-                    path: path.display().to_string(),
-                    source,
-                })?;
+                image::write_buffer_with_format(&mut encoded, bytes, width, height, color, f)
+                    .map_err(encode)?;
+                out.write_all(encoded.get_ref())
+                    .map_err(|source| Error::Io {
+                        path: path.display().to_string(),
+                        source,
+                    })?;
             }
         }
         Ok(())
