@@ -1,6 +1,6 @@
 //! `vkcrystal turntable`: N frames through 360° that loop seamlessly (the last frame leads back
 //! to the first like any other step), each frame the still render at its yaw, as GIF, APNG or
-//! numbered PNGs; the light fixed or following the camera; progress lines off a terminal.
+//! numbered PNGs or animated WebP; the light fixed or following the camera; progress lines off a terminal.
 
 mod common;
 
@@ -144,6 +144,40 @@ fn a_gif_turntable_and_numbered_frames() {
 }
 
 #[test]
+fn an_animated_webp_turntable_is_the_apng_frame_for_frame() {
+    let dir = scratch("webp");
+    let webp = dir.join("turn.webp");
+    let apng = dir.join("turn.png");
+    turntable(&webp, &["--fps", "20"]);
+    turntable(&apng, &[]);
+    let file = std::io::BufReader::new(std::fs::File::open(&webp).unwrap());
+    let frames: Vec<image::Frame> = image::codecs::webp::WebPDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(frames.len(), 12);
+    for f in &frames {
+        let (num, den) = f.delay().numer_denom_ms();
+        assert_eq!(num / den, 50, "20 frames a second");
+    }
+    // Lossless: every frame is the APNG's, byte for byte.
+    for (i, (w, a)) in frames.iter().zip(apng_frames(&apng)).enumerate() {
+        assert!(
+            *w.buffer() == a,
+            "frame {i} differs from the APNG's by {:.3}",
+            difference(w.buffer(), &a)
+        );
+    }
+    // Written atomically: no temporary file is left beside it.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+}
+
+#[test]
 fn the_light_stays_with_the_crystal_or_follows_the_camera() {
     let dir = scratch("light");
     let fixed = dir.join("fixed.png");
@@ -169,7 +203,7 @@ fn the_light_stays_with_the_crystal_or_follows_the_camera() {
 #[test]
 fn bad_turntables_are_refused_before_rendering() {
     for (args, needle) in [
-        (vec!["-o", "t.webp"], "animated WebP"),
+        (vec!["-o", "t.jpg"], ".webp"),
         (vec!["-o", "t.bmp"], ".gif"),
         (vec!["-o", "t.gif", "--frames", "0"], "--frames"),
         (vec!["-o", "t.gif", "--pitch", "95"], "pitch"),

@@ -1,6 +1,6 @@
 //! Turntables: the camera's yaw through 360° in N equal steps (frame N would be frame 0
-//! again, so the loop is seamless), written as an animated GIF or APNG, or as numbered PNGs
-//! into a folder. Frames stream from the renderer to the encoder; the animation file is
+//! again, so the loop is seamless), written as an animated GIF, APNG or WebP, or as numbered
+//! PNGs into a folder. Frames stream from the renderer to the encoder; the animation file is
 //! written atomically.
 
 use crate::core::params::CrystalParams;
@@ -18,12 +18,15 @@ pub enum TurntableOutput {
     Gif(PathBuf),
     /// An animated PNG (`.png` or `.apng`; looping; full colour and alpha).
     Apng(PathBuf),
+    /// An animated WebP (looping; lossless, full colour and alpha; libwebp's encoder, which
+    /// stores only what changes between frames).
+    WebP(PathBuf),
     /// Numbered PNGs `frame-0000.png`, ... in a folder.
     Frames(PathBuf),
 }
 
 impl TurntableOutput {
-    /// By extension: `.gif`, `.png` / `.apng`; a path ending in `/` or naming an existing
+    /// By extension: `.gif`, `.png` / `.apng`, `.webp`; a path ending in `/` or naming an existing
     /// folder is a folder of frames. Checked like `render`'s output, before any GPU work.
     pub fn from_path(path: &Path) -> Result<Self, Error> {
         let text = path.to_string_lossy();
@@ -45,16 +48,11 @@ impl TurntableOutput {
         let out = match ext.as_str() {
             "gif" => Self::Gif(path.to_path_buf()),
             "png" | "apng" => Self::Apng(path.to_path_buf()),
-            "webp" => {
-                return Err(Error::Input(format!(
-                    "{text}: animated WebP is not written yet; use .gif, .png (APNG) or a \
-                     folder of frames (-o frames/)"
-                )))
-            }
+            "webp" => Self::WebP(path.to_path_buf()),
             _ => {
                 return Err(Error::Input(format!(
-                    "{text}: a turntable is a .gif, a .png / .apng (animated PNG) or a folder \
-                     ending in / (numbered PNGs)"
+                    "{text}: a turntable is a .gif, a .png / .apng (animated PNG), a .webp or a \
+                     folder ending in / (numbered PNGs)"
                 )))
             }
         };
@@ -163,5 +161,37 @@ pub fn run(
             writer.finish().map_err(png_err)?;
             Ok(())
         }),
+        TurntableOutput::WebP(path) => {
+            let webp_err = |e: webp_animation::Error| Error::Io {
+                path: path.display().to_string(),
+                source: std::io::Error::other(format!("WebP encoder: {e}")),
+            };
+            // libwebp keeps the encoded frames and assembles the file at the end; the file is
+            // written (atomically) only once every frame has been encoded.
+            let options = webp_animation::EncoderOptions {
+                encoding_config: Some(webp_animation::EncodingConfig {
+                    encoding_type: webp_animation::EncodingType::Lossless,
+                    // For lossless, the effort: libwebp's own default.
+                    quality: 75.0,
+                    method: 4,
+                }),
+                ..Default::default()
+            };
+            let mut encoder =
+                webp_animation::Encoder::new_with_options((w, h), options).map_err(webp_err)?;
+            let timestamp = |i: u32| (u64::from(i) * 1000 / u64::from(turn.fps)) as i32;
+            for i in 0..turn.frames {
+                encoder
+                    .add_frame(render(i)?.as_raw(), timestamp(i))
+                    .map_err(webp_err)?;
+            }
+            let data = encoder.finalize(timestamp(turn.frames)).map_err(webp_err)?;
+            output::write_atomic(path, |file| {
+                file.write_all(&data).map_err(|source| Error::Io {
+                    path: path.display().to_string(),
+                    source,
+                })
+            })
+        }
     }
 }

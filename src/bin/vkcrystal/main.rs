@@ -197,12 +197,12 @@ enum Command {
         dry_run: bool,
     },
     /// Render a turntable: the camera's yaw through 360° in N frames (a seamless loop), as an
-    /// animated GIF or PNG, or numbered PNGs in a folder.
+    /// animated GIF, PNG or WebP, or numbered PNGs in a folder.
     Turntable {
         #[command(flatten)]
         look: Look,
-        /// Output: .gif, .png / .apng (animated PNG), or a folder ending in / (frame-0000.png,
-        /// ...). Written atomically.
+        /// Output: .gif, .png / .apng (animated PNG), .webp (animated, lossless), or a folder
+        /// ending in / (frame-0000.png, ...). Written atomically.
         #[arg(short, long, default_value = "turntable.gif")]
         output: PathBuf,
         /// Frames in one turn.
