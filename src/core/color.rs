@@ -69,6 +69,16 @@ pub fn linear_to_srgb(c: f32) -> f32 {
     }
 }
 
+/// A saturated colour from a hue in [0, 1), in linear light (`hue_color` in
+/// `shaders/include/color.glsl`: the cells colour mode's random cell colours).
+pub fn hue_color(hue: f32, saturation: f32, value: f32) -> [f32; 3] {
+    [0.0, 2.0 / 3.0, 1.0 / 3.0].map(|o: f32| {
+        let h = hue + o;
+        let k = ((h - h.floor()) * 6.0 - 3.0).abs() - 1.0;
+        srgb_to_linear(value * (1.0 + (k.clamp(0.0, 1.0) - 1.0) * saturation))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,6 +91,18 @@ mod tests {
         assert!(Srgb8::parse("ec340f").is_err());
         assert!(Srgb8::parse("#ec34").is_err());
         assert!(Srgb8::parse("#gg0000").is_err());
+    }
+
+    #[test]
+    fn hue_colors_are_the_primaries_at_thirds() {
+        let red = hue_color(0.0, 1.0, 1.0);
+        assert_eq!(red, [1.0, 0.0, 0.0]);
+        let green = hue_color(1.0 / 3.0, 1.0, 1.0);
+        assert!(
+            green[1] > 0.999 && green[0] < 1e-3 && green[2] < 1e-3,
+            "{green:?}"
+        );
+        assert_eq!(hue_color(0.5, 0.0, 1.0), [1.0, 1.0, 1.0]);
     }
 
     #[test]

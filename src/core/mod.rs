@@ -7,12 +7,15 @@
 //! - [`camera`]: the orbit camera and the host's own camera and model transform;
 //! - [`color`], [`noise`]: CPU mirrors of `shaders/include/color.glsl` and `voronoi.glsl`;
 //! - [`geometry`]: the icosahedron patches and the CPU icosphere;
+//! - [`mesh`]: the crystal as a watertight triangle mesh with sharp ridges (export, or a host's
+//!   own vertex buffers);
 //! - [`renderer`]: [`renderer::CrystalRenderer`], the pipelines and the recording of one crystal
 //!   into a command buffer the host owns.
 
 pub mod camera;
 pub mod color;
 pub mod geometry;
+pub mod mesh;
 pub mod noise;
 pub mod options;
 pub mod params;

@@ -44,6 +44,13 @@ pub struct Voronoi {
     pub edge: f32,
     /// The nearest feature point's lattice cell.
     pub cell: [i32; 3],
+    /// The lattice cell of the feature point beyond the nearest bisector: with `cell`, the
+    /// facet `x` lies on.
+    pub across: [i32; 3],
+    /// The nearest bisector (the facet's plane), as `voronoi.glsl`'s `facet`: `xyz` the unit
+    /// normal pointing away from the nearest site, `w` the offset in `x`'s coordinates, so
+    /// `w - dot(x, xyz)` is the signed distance (the edge distance on this facet).
+    pub facet: [f32; 4],
 }
 
 fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
@@ -87,6 +94,8 @@ pub fn voronoi(x: [f32; 3], seed: u32) -> Voronoi {
     }
 
     let mut edge = 1e30f32;
+    let mut facet_normal = [0.0, 0.0, 1.0];
+    let mut across = best_offset;
     for o in offsets() {
         if o == best_offset {
             continue;
@@ -99,7 +108,12 @@ pub fn voronoi(x: [f32; 3], seed: u32) -> Voronoi {
             0.5 * (best_vec[1] + p[1]),
             0.5 * (best_vec[2] + p[2]),
         ];
-        edge = edge.min(dot(mid, between) / len);
+        let d = dot(mid, between) / len;
+        if d < edge {
+            edge = d;
+            facet_normal = between.map(|c| c / len);
+            across = o;
+        }
     }
 
     let nearest = [
@@ -113,6 +127,17 @@ pub fn voronoi(x: [f32; 3], seed: u32) -> Voronoi {
         value: (h[0] >> 8) as f32 * (1.0 / 16_777_216.0),
         edge: edge.max(0.0),
         cell: nearest,
+        across: [
+            cell[0] + across[0],
+            cell[1] + across[1],
+            cell[2] + across[2],
+        ],
+        facet: [
+            facet_normal[0],
+            facet_normal[1],
+            facet_normal[2],
+            edge + dot(x, facet_normal),
+        ],
     }
 }
 
@@ -155,6 +180,23 @@ mod tests {
         assert!(at_site.f1 < 1e-5);
         assert_eq!(at_site.cell, c);
         assert!(at_site.edge > 0.05);
+    }
+
+    #[test]
+    fn the_facet_plane_gives_the_edge_distance_and_points_away_from_the_site() {
+        for x in [[0.3, 0.7, 0.1], [-2.2, 4.1, 0.9], [10.5, -3.3, 7.7]] {
+            let v = voronoi(x, 3);
+            let [nx, ny, nz, w] = v.facet;
+            assert!((w - (x[0] * nx + x[1] * ny + x[2] * nz) - v.edge).abs() < 1e-5);
+            assert!(((nx * nx + ny * ny + nz * nz) - 1.0).abs() < 1e-5);
+            assert_ne!(v.cell, v.across);
+            // A small step along the normal lowers the edge distance by the step.
+            let step = 1e-3 * v.edge.max(1e-2);
+            let y = [x[0] + step * nx, x[1] + step * ny, x[2] + step * nz];
+            let after = voronoi(y, 3);
+            assert_eq!((after.cell, after.across), (v.cell, v.across));
+            assert!((v.edge - after.edge - step).abs() < 1e-4, "{v:?} {after:?}");
+        }
     }
 
     #[test]

@@ -1,0 +1,585 @@
+//! The crystal as a triangle mesh on the CPU: the same surface the GPU draws, for export
+//! (`vkcrystal export`) and for hosts that want geometry instead of the tessellation stages.
+//!
+//! # How it is built
+//!
+//! - **The grid.** [`geometry::icosphere`]`(detail)`: the icosahedron with each face cut into
+//!   `detail`² triangles, on the unit sphere, watertight (shared vertices come from canonical
+//!   keys).
+//! - **The surface.** Every point `u` of the sphere goes to `u · (1 + displacement · E(u ·
+//!   cell_density))`, E the edge distance of [`noise::voronoi`], the CPU mirror of the
+//!   shaders' noise: the same hash, lattice and seed, so the points lie on the surface the
+//!   render shows.
+//! - **Sharp ridges.** Each point is classified by its *facet*: the nearest site and the
+//!   nearest bisector (the pair of cells). A grid edge whose ends lie on different facets is cut
+//!   where the facet changes (bisection along the edge to float precision; the cut depends on
+//!   the edge alone, so both triangles beside it get the same point), and its triangles are
+//!   split along the cuts: a triangle over two facets becomes one triangle and a quad, one over
+//!   three a fan around its centre. The mesh's edges follow the ridges and valleys
+//!   instead of cutting across them. Cuts within a small fraction of an edge from a grid point
+//!   snap to that point, so no sliver triangles are made.
+//! - **Normals.** A facet's surface is `u · (1 + D (w - k u·n))` (plane `(n, w)` in noise
+//!   coordinates, `k` the cell density, `D` the displacement); its normal at `u` is
+//!   `normalize((1 + D e) u + D k (n - (n·u) u))`, the same function the fragment stage
+//!   differentiates. [`CrystalMesh::shaded`] splits each point into one vertex per facet that
+//!   meets there, so ridges and valleys stay sharp in any renderer.
+//!
+//! The welded mesh ([`CrystalMesh::points`], [`CrystalMesh::triangles`]) is 2-manifold,
+//! watertight and wound counter-clockwise seen from outside (the surface is a radial graph over
+//! the sphere, so the sphere's orientation carries over); [`CrystalMesh::check_closed`] proves
+//! it for a given mesh.
+
+use crate::core::color::{hue_color, Srgb8};
+use crate::core::geometry;
+use crate::core::noise;
+use crate::core::params::{ColorMode, CrystalParams};
+use std::collections::HashMap;
+
+/// The default `detail`: grid segments per icosahedron edge (20 · 128² = 327,680 grid
+/// triangles, about 390,000 after the ridge cuts for the built-in presets).
+pub const DEFAULT_DETAIL: u32 = 128;
+/// The coarsest `detail` accepted.
+pub const MIN_DETAIL: u32 = 4;
+/// The finest `detail` accepted (5.2 million grid triangles).
+pub const MAX_DETAIL: u32 = 512;
+
+/// A cut closer than this (as a fraction of the edge) to a grid point snaps to the point.
+const SNAP: f32 = 0.04;
+/// Bisection steps along an edge: the cut to within 2^-16 of the edge (a few 1e-7 of the
+/// radius at the default detail).
+const BISECTION_STEPS: u32 = 16;
+
+/// One facet: a site's cell and the cell across its nearest bisector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Facet {
+    /// The nearest site's lattice cell.
+    pub cell: [i32; 3],
+    /// The cell beyond the facet's bisector.
+    pub across: [i32; 3],
+    /// The bisector's unit normal in noise coordinates, pointing away from the site.
+    pub normal: [f32; 3],
+    /// The site's cell's random value in [0, 1) (the cells colour mode's hue).
+    pub value: f32,
+}
+
+/// The crystal's surface as a welded, watertight triangle mesh with a facet per triangle.
+#[derive(Debug, Clone)]
+pub struct CrystalMesh {
+    /// Surface points in object space (the undisplaced sphere has radius 1, +Y up).
+    pub points: Vec<[f32; 3]>,
+    /// The point of the unit sphere each surface point was displaced from.
+    pub sphere_points: Vec<[f32; 3]>,
+    /// The edge distance at each point, in cell units.
+    pub edge: Vec<f32>,
+    /// Triangles, indices into `points`, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// The facet of each triangle (index into `facets`).
+    pub triangle_facets: Vec<u32>,
+    /// Every facet the mesh touches.
+    pub facets: Vec<Facet>,
+    displacement: f32,
+    cell_density: f32,
+}
+
+/// A mesh ready for a vertex and index buffer: one vertex per (point, facet), so normals and
+/// colours are sharp across ridges and valleys.
+#[derive(Debug, Clone, Default)]
+pub struct ShadedMesh {
+    /// Vertex positions, object space.
+    pub positions: Vec<[f32; 3]>,
+    /// Unit vertex normals: the facet's surface normal at the vertex.
+    pub normals: Vec<[f32; 3]>,
+    /// Triangle list, counter-clockwise seen from outside.
+    pub indices: Vec<u32>,
+    /// The welded point each vertex comes from ([`CrystalMesh::points`]).
+    pub point_of: Vec<u32>,
+    /// The facet of each vertex ([`CrystalMesh::facets`]).
+    pub facet_of: Vec<u32>,
+}
+
+/// What a mesh measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshStats {
+    /// Triangles.
+    pub triangles: usize,
+    /// Welded points.
+    pub points: usize,
+    /// Enclosed volume (positive for outward winding).
+    pub volume: f64,
+    /// Axis-aligned bounds, min and max.
+    pub bounds: [[f32; 3]; 2],
+    /// The smallest triangle area.
+    pub min_area: f64,
+}
+
+/// The bad `detail`: a message naming it and the range.
+pub fn check_detail(detail: u32) -> Result<(), String> {
+    if (MIN_DETAIL..=MAX_DETAIL).contains(&detail) {
+        Ok(())
+    } else {
+        Err(format!(
+            "detail {detail} is out of range: {MIN_DETAIL} to {MAX_DETAIL} grid segments per \
+             icosahedron edge (about 20 x detail² triangles; default {DEFAULT_DETAIL})"
+        ))
+    }
+}
+
+struct Builder {
+    density: f32,
+    displacement: f32,
+    seed: u32,
+    points: Vec<[f32; 3]>,
+    sphere_points: Vec<[f32; 3]>,
+    edge: Vec<f32>,
+    facets: Vec<Facet>,
+    facet_ids: HashMap<([i32; 3], [i32; 3]), u32>,
+    /// The facet of each grid point (cut points are on two and get none).
+    point_facet: Vec<u32>,
+    cuts: HashMap<(u32, u32), u32>,
+}
+
+fn normalize(v: [f32; 3]) -> [f32; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    [v[0] / l, v[1] / l, v[2] / l]
+}
+
+fn lerp(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
+    [
+        a[0] + (b[0] - a[0]) * t,
+        a[1] + (b[1] - a[1]) * t,
+        a[2] + (b[2] - a[2]) * t,
+    ]
+}
+
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn length2(a: [f32; 3]) -> f32 {
+    dot(a, a)
+}
+
+impl Builder {
+    /// The noise at a sphere point: (facet id, edge distance).
+    fn classify(&mut self, u: [f32; 3]) -> (u32, f32) {
+        let k = self.density;
+        let v = noise::voronoi([u[0] * k, u[1] * k, u[2] * k], self.seed);
+        let next = self.facets.len() as u32;
+        let id = *self.facet_ids.entry((v.cell, v.across)).or_insert(next);
+        if id == next {
+            self.facets.push(Facet {
+                cell: v.cell,
+                across: v.across,
+                normal: [v.facet[0], v.facet[1], v.facet[2]],
+                value: v.value,
+            });
+        }
+        (id, v.edge)
+    }
+
+    fn push_point(&mut self, u: [f32; 3], edge: f32, facet: u32) -> u32 {
+        let lift = 1.0 + self.displacement * edge;
+        self.points.push(u.map(|c| c * lift));
+        self.sphere_points.push(u);
+        self.edge.push(edge);
+        self.point_facet.push(facet);
+        (self.points.len() - 1) as u32
+    }
+
+    /// The point where the facet changes along the grid edge a-b: computed once per edge,
+    /// from its lower-numbered end, so both triangles beside the edge share it.
+    fn cut(&mut self, a: u32, b: u32) -> u32 {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        if let Some(&p) = self.cuts.get(&(lo, hi)) {
+            return p;
+        }
+        let (u0, u1) = (
+            self.sphere_points[lo as usize],
+            self.sphere_points[hi as usize],
+        );
+        let f0 = self.point_facet[lo as usize];
+        let (mut t0, mut t1) = (0.0f32, 1.0f32);
+        for _ in 0..BISECTION_STEPS {
+            let t = 0.5 * (t0 + t1);
+            if self.classify(normalize(lerp(u0, u1, t))).0 == f0 {
+                t0 = t;
+            } else {
+                t1 = t;
+            }
+        }
+        let t = 0.5 * (t0 + t1);
+        let p = if t < SNAP {
+            lo
+        } else if t > 1.0 - SNAP {
+            hi
+        } else {
+            let u = normalize(lerp(u0, u1, t));
+            let (_, e) = self.classify(u);
+            self.push_point(u, e, u32::MAX)
+        };
+        self.cuts.insert((lo, hi), p);
+        p
+    }
+
+    /// The point inside a grid triangle over three facets that its fan turns around: the
+    /// triangle's centre, which keeps every triangle of the fan well shaped wherever the
+    /// cuts fell.
+    fn junction(&mut self, corners: [u32; 3]) -> u32 {
+        let s = corners.map(|i| self.sphere_points[i as usize]);
+        let u = normalize([
+            s[0][0] + s[1][0] + s[2][0],
+            s[0][1] + s[1][1] + s[2][1],
+            s[0][2] + s[1][2] + s[2][2],
+        ]);
+        let (_, e) = self.classify(u);
+        self.push_point(u, e, u32::MAX)
+    }
+}
+
+impl CrystalMesh {
+    /// The crystal of `params` at `detail` grid segments per icosahedron edge (see
+    /// [`check_detail`] for the range). Deterministic: the same properties give the same mesh.
+    pub fn build(params: &CrystalParams, detail: u32) -> Result<Self, String> {
+        check_detail(detail)?;
+        let grid = geometry::icosphere(detail);
+        let mut b = Builder {
+            density: params.cell_density,
+            displacement: params.displacement,
+            seed: params.seed,
+            points: Vec::with_capacity(grid.positions.len() * 5 / 4),
+            sphere_points: Vec::with_capacity(grid.positions.len() * 5 / 4),
+            edge: Vec::with_capacity(grid.positions.len() * 5 / 4),
+            facets: Vec::new(),
+            facet_ids: HashMap::new(),
+            point_facet: Vec::with_capacity(grid.positions.len() * 5 / 4),
+            cuts: HashMap::new(),
+        };
+        for &u in &grid.positions {
+            let (f, e) = b.classify(u);
+            b.push_point(u, e, f);
+        }
+        let mut triangles = Vec::with_capacity(grid.indices.len() / 3 * 6 / 5);
+        let mut triangle_facets = Vec::with_capacity(grid.indices.len() / 3 * 6 / 5);
+        let mut emit = |t: [u32; 3], f: u32| {
+            if t[0] != t[1] && t[1] != t[2] && t[2] != t[0] {
+                triangles.push(t);
+                triangle_facets.push(f);
+            }
+        };
+        for tri in grid.indices.chunks_exact(3) {
+            let v = [tri[0], tri[1], tri[2]];
+            let f = v.map(|i| b.point_facet[i as usize]);
+            if f[0] == f[1] && f[1] == f[2] {
+                emit(v, f[0]);
+            } else if f[0] != f[1] && f[1] != f[2] && f[2] != f[0] {
+                // Three facets: a fan around a junction inside, each corner's region its own.
+                let p = b.cut(v[0], v[1]);
+                let q = b.cut(v[1], v[2]);
+                let r = b.cut(v[2], v[0]);
+                let m = b.junction(v);
+                emit([v[0], p, m], f[0]);
+                emit([v[0], m, r], f[0]);
+                emit([v[1], q, m], f[1]);
+                emit([v[1], m, p], f[1]);
+                emit([v[2], r, m], f[2]);
+                emit([v[2], m, q], f[2]);
+            } else {
+                // Two facets: rotate (keeping the winding) so that corner z is the odd one.
+                let k = if f[0] == f[1] {
+                    0
+                } else if f[1] == f[2] {
+                    1
+                } else {
+                    2
+                };
+                let (x, y, z) = (v[k], v[(k + 1) % 3], v[(k + 2) % 3]);
+                let (fxy, fz) = (b.point_facet[x as usize], b.point_facet[z as usize]);
+                let p = b.cut(y, z);
+                let q = b.cut(z, x);
+                emit([p, z, q], fz);
+                // The quad x, y, p, q, split along its shorter diagonal. A cut that snapped to z
+                // leaves y, p, z (or z, q, x) on one line: then only the diagonal from the cut
+                // keeps the cut point on the grid edge (no T-junction, no zero-area sliver).
+                let pos = |i: u32| b.points[i as usize];
+                let from_p = if q == z {
+                    true
+                } else if p == z {
+                    false
+                } else {
+                    length2(sub(pos(x), pos(p))) <= length2(sub(pos(y), pos(q)))
+                };
+                if from_p {
+                    emit([x, y, p], fxy);
+                    emit([x, p, q], fxy);
+                } else {
+                    emit([x, y, q], fxy);
+                    emit([y, p, q], fxy);
+                }
+            }
+        }
+        Ok(CrystalMesh {
+            points: b.points,
+            sphere_points: b.sphere_points,
+            edge: b.edge,
+            triangles,
+            triangle_facets,
+            facets: b.facets,
+            displacement: params.displacement,
+            cell_density: params.cell_density,
+        })
+    }
+
+    /// The unit normal of facet `facet`'s surface at point `point`.
+    pub fn normal(&self, point: u32, facet: u32) -> [f32; 3] {
+        let u = self.sphere_points[point as usize];
+        let n = self.facets[facet as usize].normal;
+        let h = 1.0 + self.displacement * self.edge[point as usize];
+        let lift = self.displacement * self.cell_density;
+        let nu = dot(n, u);
+        normalize([
+            h * u[0] + lift * (n[0] - nu * u[0]),
+            h * u[1] + lift * (n[1] - nu * u[1]),
+            h * u[2] + lift * (n[2] - nu * u[2]),
+        ])
+    }
+
+    /// One vertex per (point, facet) with the facet's normal: sharp ridges in any renderer.
+    pub fn shaded(&self) -> ShadedMesh {
+        let mut out = ShadedMesh::default();
+        let mut ids: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.points.len() * 3 / 2);
+        out.indices.reserve(self.triangles.len() * 3);
+        for (t, &f) in self.triangles.iter().zip(&self.triangle_facets) {
+            for &p in t {
+                let next = out.positions.len() as u32;
+                let id = *ids.entry((p, f)).or_insert(next);
+                if id == next {
+                    out.positions.push(self.points[p as usize]);
+                    out.normals.push(self.normal(p, f));
+                    out.point_of.push(p);
+                    out.facet_of.push(f);
+                }
+                out.indices.push(id);
+            }
+        }
+        out
+    }
+
+    /// Triangles, points, volume, bounds and the smallest triangle's area.
+    pub fn stats(&self) -> MeshStats {
+        let mut volume = 0.0f64;
+        let mut min_area = f64::INFINITY;
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.points[i as usize].map(f64::from));
+            volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                / 6.0;
+            let (e1, e2) = (
+                [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+                [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+            );
+            let n = [
+                e1[1] * e2[2] - e1[2] * e2[1],
+                e1[2] * e2[0] - e1[0] * e2[2],
+                e1[0] * e2[1] - e1[1] * e2[0],
+            ];
+            min_area = min_area.min(0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt());
+        }
+        let mut bounds = [[f32::INFINITY; 3], [f32::NEG_INFINITY; 3]];
+        for p in &self.points {
+            for k in 0..3 {
+                bounds[0][k] = bounds[0][k].min(p[k]);
+                bounds[1][k] = bounds[1][k].max(p[k]);
+            }
+        }
+        MeshStats {
+            triangles: self.triangles.len(),
+            points: self.points.len(),
+            volume,
+            bounds,
+            min_area,
+        }
+    }
+
+    /// Checks that the welded mesh is closed and 2-manifold with consistent winding: every
+    /// directed edge appears exactly once and its reverse exactly once, every point is used,
+    /// and no triangle repeats a point or has (numerically) zero area.
+    pub fn check_closed(&self) -> Result<(), String> {
+        let mut directed: HashMap<(u32, u32), u32> =
+            HashMap::with_capacity(self.triangles.len() * 3);
+        let mut used = vec![false; self.points.len()];
+        for (i, t) in self.triangles.iter().enumerate() {
+            if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
+                return Err(format!("triangle {i} repeats a point: {t:?}"));
+            }
+            let [a, b, c] = t.map(|k| self.points[k as usize]);
+            let area2 = length2(cross(sub(b, a), sub(c, a)));
+            if area2 <= 0.0 {
+                return Err(format!("triangle {i} has zero area: {t:?}"));
+            }
+            for k in 0..3 {
+                used[t[k] as usize] = true;
+                let e = (t[k], t[(k + 1) % 3]);
+                if let Some(other) = directed.insert(e, i as u32) {
+                    return Err(format!(
+                        "edge {e:?} is used twice in the same direction (triangles {other} and \
+                         {i}): not 2-manifold or inconsistently wound"
+                    ));
+                }
+            }
+        }
+        for (&(a, b), &t) in &directed {
+            if !directed.contains_key(&(b, a)) {
+                return Err(format!(
+                    "edge ({a}, {b}) of triangle {t} has no neighbour: the mesh is open"
+                ));
+            }
+        }
+        if let Some(p) = used.iter().position(|u| !u) {
+            return Err(format!("point {p} is in no triangle"));
+        }
+        Ok(())
+    }
+
+    /// The colour the render gives a vertex of `facet` at `point`, in linear light, with the
+    /// render's alpha `1 - edge · transparency` (the colour modes of
+    /// `shaders/include/crystal_fragment.glsl`; lighting left to the renderer that imports it).
+    pub fn albedo(&self, params: &CrystalParams, point: u32, facet: u32) -> [f32; 4] {
+        let e = self.edge[point as usize].max(0.0);
+        let base = params.base_color.to_linear();
+        let main = params.main_color.to_linear();
+        let mix = |a: [f32; 3], b: [f32; 3], t: f32| lerp(a, b, t);
+        let albedo = match params.color_mode {
+            ColorMode::Blend => mix(base, main, params.color_blend),
+            ColorMode::Noise => mix(base, main, params.color_blend * (2.0 * e).clamp(0.0, 1.0)),
+            ColorMode::Cells => mix(
+                base,
+                hue_color(self.facets[facet as usize].value, 0.7, 0.95),
+                params.color_blend,
+            ),
+        };
+        let alpha = (1.0 - e * params.transparency).clamp(0.0, 1.0);
+        [albedo[0], albedo[1], albedo[2], alpha]
+    }
+}
+
+/// The specular colour in linear light, scaled by the specular strength.
+pub fn specular_linear(params: &CrystalParams) -> [f32; 3] {
+    let s: Srgb8 = params.specular_color;
+    s.to_linear().map(|c| c * params.specular_strength)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seed() -> CrystalParams {
+        CrystalParams::SEED
+    }
+
+    #[test]
+    fn the_mesh_is_closed_manifold_and_outward() {
+        let m = CrystalMesh::build(&seed(), 24).unwrap();
+        m.check_closed().unwrap();
+        let s = m.stats();
+        assert!(s.volume > 4.0 / 3.0 * std::f64::consts::PI, "{s:?}");
+        // No slivers: the smallest triangle is not far below the grid's.
+        let grid_area = 4.0 * std::f64::consts::PI / (20.0 * 24.0 * 24.0);
+        assert!(s.min_area > 1e-4 * grid_area, "{s:?}");
+        assert!(
+            s.triangles > 20 * 24 * 24,
+            "the ridge cuts add triangles: {s:?}"
+        );
+    }
+
+    #[test]
+    fn points_lie_on_the_displaced_surface() {
+        let p = seed();
+        let m = CrystalMesh::build(&p, 16).unwrap();
+        for (i, &u) in m.sphere_points.iter().enumerate().step_by(37) {
+            let s = noise::crystal_surface(u, p.cell_density, p.displacement, p.seed);
+            let q = m.points[i];
+            assert!(length2(sub(s, q)) < 1e-10, "{i}: {s:?} {q:?}");
+        }
+    }
+
+    #[test]
+    fn normals_are_the_facets_surface_normals() {
+        // Against a finite-difference normal of the facet's own surface function.
+        let p = seed();
+        let m = CrystalMesh::build(&p, 16).unwrap();
+        let mut checked = 0;
+        for (t, &f) in m.triangles.iter().zip(&m.triangle_facets).step_by(11) {
+            let fc = m.facets[f as usize];
+            let u = m.sphere_points[t[0] as usize];
+            let k = p.cell_density;
+            let surface = |u: [f32; 3]| {
+                let v = noise::voronoi(u.map(|c| c * k), p.seed);
+                (v.cell == fc.cell && v.across == fc.across)
+                    .then(|| u.map(|c| c * (1.0 + p.displacement * v.edge)))
+            };
+            // Two small steps on the sphere inside the facet, if both stay on it.
+            let (a, b) = {
+                let helper = if u[0].abs() < 0.9 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                };
+                let a = normalize(cross(u, helper));
+                (a, cross(u, a))
+            };
+            let h = 1e-3;
+            let (Some(s0), Some(sa), Some(sb)) = (
+                surface(u),
+                surface(normalize(lerp(
+                    u,
+                    [u[0] + a[0], u[1] + a[1], u[2] + a[2]],
+                    h,
+                ))),
+                surface(normalize(lerp(
+                    u,
+                    [u[0] + b[0], u[1] + b[1], u[2] + b[2]],
+                    h,
+                ))),
+            ) else {
+                continue;
+            };
+            let fd = normalize(cross(sub(sa, s0), sub(sb, s0)));
+            let n = m.normal(t[0], f);
+            assert!(dot(fd, n) > 0.999, "{fd:?} vs {n:?}");
+            checked += 1;
+        }
+        assert!(checked > 50, "{checked}");
+    }
+
+    #[test]
+    fn shaded_vertices_split_at_ridges_only() {
+        let m = CrystalMesh::build(&seed(), 16).unwrap();
+        let s = m.shaded();
+        assert_eq!(s.indices.len(), m.triangles.len() * 3);
+        assert!(s.positions.len() > m.points.len(), "ridges split vertices");
+        assert!(s.positions.len() < 2 * m.points.len());
+        for n in &s.normals {
+            assert!((length2(*n) - 1.0).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn detail_out_of_range_is_refused() {
+        assert!(CrystalMesh::build(&seed(), 3)
+            .unwrap_err()
+            .contains("detail 3"));
+        assert!(CrystalMesh::build(&seed(), MAX_DETAIL + 1).is_err());
+    }
+}
