@@ -88,7 +88,7 @@
 pub mod core;
 mod error;
 pub mod host;
-#[cfg(any(feature = "bench", feature = "batch"))]
+#[cfg(any(feature = "bench", feature = "batch", feature = "export"))]
 pub mod tools;
 pub mod vk;
 

@@ -235,6 +235,23 @@ enum Command {
         #[arg(long, default_value_t = 4, value_parser = parse_samples)]
         samples: u32,
     },
+    /// Export the crystal as a mesh file, the format by extension: glTF binary (.glb),
+    /// Wavefront OBJ (.obj, with its .mtl), binary STL (.stl) or binary PLY (.ply). No GPU.
+    Export {
+        #[command(flatten)]
+        style: Style,
+        /// Output file; written atomically.
+        #[arg(short, long, default_value = "crystal.glb")]
+        output: PathBuf,
+        /// Grid segments per icosahedron edge, 4 to 512: about 20 x N² triangles before the
+        /// cuts along the ridges.
+        #[arg(long, default_value_t = vkcrystal::core::mesh::DEFAULT_DETAIL)]
+        detail: u32,
+        /// Factor on every coordinate (1: the undisplaced sphere has radius 1; STL is read in
+        /// millimetres, so --scale 25 makes that radius 25 mm).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f32,
+    },
     /// List the built-in presets.
     Presets,
     /// Show the device, driver, and the limits and features the renderer uses.
@@ -705,6 +722,52 @@ fn run(cli: Cli) -> Result<(), Error> {
                 "vkcrystal figures: {} files in {:.1} s",
                 written.len(),
                 start.elapsed().as_secs_f64()
+            );
+            Ok(())
+        }
+        Command::Export {
+            style,
+            output,
+            detail,
+            scale,
+        } => {
+            let params = params_of(&style)?;
+            let options = vkcrystal::tools::export::ExportOptions { detail, scale };
+            let start = Instant::now();
+            let report = vkcrystal::tools::export::export(&params, &options, &output)?;
+            let seconds = start.elapsed().as_secs_f64();
+            let s = &report.stats;
+            for (path, _) in &report.files {
+                println!("{}", path.display());
+            }
+            let [lo, hi] = s.bounds;
+            eprintln!(
+                "vkcrystal export: {} ({}): {} triangles, {} vertices, volume {:.6}, bounds \
+                 [{:.4}, {:.4}, {:.4}] to [{:.4}, {:.4}, {:.4}], {} in {:.2} s ({:.0} \
+                 triangles/s)",
+                output.display(),
+                report.format.name(),
+                s.triangles,
+                report.vertices,
+                s.volume,
+                lo[0],
+                lo[1],
+                lo[2],
+                hi[0],
+                hi[1],
+                hi[2],
+                report
+                    .files
+                    .iter()
+                    .map(|(p, size)| format!(
+                        "{} {:.1} MB",
+                        p.file_name().unwrap_or_default().to_string_lossy(),
+                        *size as f64 / 1e6
+                    ))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                seconds,
+                s.triangles as f64 / seconds
             );
             Ok(())
         }
