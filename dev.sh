@@ -3,7 +3,8 @@
 #   ./dev.sh render [ARGS...]   install what is missing, build, render (default: crystal.png)
 #   ./dev.sh view [ARGS...]     install what is missing, build, open the viewer
 #   ./dev.sh test               install what is missing, run the whole test suite on lavapipe
-#                               (the viewer's tests start their own Xvfb)
+#                               (the viewer's tests start their own Xvfb; the export tests
+#                               use the Khronos glTF validator, installed with npm)
 #   ./dev.sh spirv              recompile shaders/ and refresh the committed shaders/spirv/
 #                               (what crates depending on vkcrystal build with)
 # Each installs the Vulkan loader, Mesa's lavapipe, the validation layers and the glslang /
@@ -24,6 +25,9 @@ PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev 
 VIEWER_PACKAGES=(xvfb libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0)
 # The batch tests run four shards at once under GNU parallel.
 TEST_PACKAGES=(parallel)
+# The export tests check every .glb with the Khronos glTF validator (npm package, run by
+# Node.js), installed into target/npm.
+GLTF_VALIDATOR=gltf-validator@2.0.0-dev.3.10
 
 install_missing() {
   local missing=()
@@ -40,6 +44,16 @@ install_missing() {
   if ! command -v cargo >/dev/null; then
     echo "dev.sh: cargo not found: install a Rust toolchain (1.85 or newer) with rustup" >&2
     exit 1
+  fi
+}
+
+install_gltf_validator() {
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    install_missing nodejs npm
+  fi
+  if [ ! -f target/npm/node_modules/gltf-validator/package.json ]; then
+    echo "dev.sh: installing $GLTF_VALIDATOR into target/npm" >&2
+    npm install --silent --no-save --no-audit --no-fund --prefix target/npm "$GLTF_VALIDATOR"
   fi
 }
 
@@ -65,6 +79,7 @@ case "$cmd" in
     ;;
   test)
     install_missing "${VIEWER_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    install_gltf_validator
     lavapipe_env
     cargo test --no-fail-fast "${TEST_FEATURES[@]}" "$@"
     ;;

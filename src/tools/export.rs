@@ -166,7 +166,10 @@ fn scaled(p: [f32; 3], s: f32) -> [f32; 3] {
 
 /// Perceptual roughness for a Blinn-Phong exponent.
 pub fn roughness(specular_power: f32) -> f32 {
-    (2.0 / (specular_power.max(0.0) + 2.0)).sqrt().sqrt().clamp(0.0, 1.0)
+    (2.0 / (specular_power.max(0.0) + 2.0))
+        .sqrt()
+        .sqrt()
+        .clamp(0.0, 1.0)
 }
 
 /// The mean of the render's albedo and alpha over the mesh's points.
@@ -255,8 +258,18 @@ fn write_glb(
         })
     };
     let v_pos = view(&mut root, 0, n * 12, json::buffer::Target::ArrayBuffer);
-    let v_nrm = view(&mut root, normals_at, n * 12, json::buffer::Target::ArrayBuffer);
-    let v_col = view(&mut root, colors_at, n * 8, json::buffer::Target::ArrayBuffer);
+    let v_nrm = view(
+        &mut root,
+        normals_at,
+        n * 12,
+        json::buffer::Target::ArrayBuffer,
+    );
+    let v_col = view(
+        &mut root,
+        colors_at,
+        n * 8,
+        json::buffer::Target::ArrayBuffer,
+    );
     let v_idx = view(
         &mut root,
         indices_at,
@@ -286,7 +299,15 @@ fn write_glb(
         })
     };
     use json::accessor::{ComponentType as C, Type as T};
-    let a_pos = accessor(&mut root, v_pos, n, C::F32, T::Vec3, false, Some((min, max)));
+    let a_pos = accessor(
+        &mut root,
+        v_pos,
+        n,
+        C::F32,
+        T::Vec3,
+        false,
+        Some((min, max)),
+    );
     let a_nrm = accessor(&mut root, v_nrm, n, C::F32, T::Vec3, false, None);
     let a_col = accessor(&mut root, v_col, n, C::U16, T::Vec4, true, None);
     let a_idx = accessor(
@@ -317,9 +338,7 @@ fn write_glb(
             specular: Some(json::extensions::material::Specular {
                 specular_factor: json::extensions::material::SpecularFactor(1.0),
                 specular_texture: None,
-                specular_color_factor: json::extensions::material::SpecularColorFactor(
-                    specular,
-                ),
+                specular_color_factor: json::extensions::material::SpecularColorFactor(specular),
                 specular_color_texture: None,
                 extras: Default::default(),
             }),
@@ -400,7 +419,11 @@ fn write_obj(
     let _ = writeln!(m, "newmtl crystal");
     let _ = writeln!(m, "Kd {:.6} {:.6} {:.6}", albedo[0], albedo[1], albedo[2]);
     let _ = writeln!(m, "Ka 0 0 0");
-    let _ = writeln!(m, "Ks {:.6} {:.6} {:.6}", specular[0], specular[1], specular[2]);
+    let _ = writeln!(
+        m,
+        "Ks {:.6} {:.6} {:.6}",
+        specular[0], specular[1], specular[2]
+    );
     let _ = writeln!(m, "Ns {:.4}", params.specular_power);
     let _ = writeln!(m, "d {:.6}", albedo[3]);
     let _ = writeln!(m, "illum 2");
@@ -424,11 +447,7 @@ fn write_obj(
         // OBJ counts from 1; positions are the welded points, normals the shaded vertices.
         let corner = |k: usize| (shaded.point_of[t[k] as usize] + 1, t[k] + 1);
         let (a, b, c) = (corner(0), corner(1), corner(2));
-        let _ = writeln!(
-            text,
-            "f {}//{} {}//{} {}//{}",
-            a.0, a.1, b.0, b.1, c.0, c.1
-        );
+        let _ = writeln!(text, "f {}//{} {}//{} {}//{}", a.0, a.1, b.0, b.1, c.0, c.1);
     }
     output::write_bytes_atomic(path, text.as_bytes())?;
     Ok(mesh.points.len())
