@@ -100,7 +100,7 @@ fn glb_mesh(path: &Path) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<u32>) {
     let floats = |a: gltf::Accessor| -> Vec<[f32; 3]> {
         read(a)
             .chunks_exact(12)
-            .map(|c| bytemuck::pod_read_unaligned::<[f32; 3]>(c))
+            .map(bytemuck::pod_read_unaligned::<[f32; 3]>)
             .collect()
     };
     let positions = floats(prim.get(&gltf::Semantic::Positions).unwrap());

@@ -36,7 +36,7 @@ use crate::core::params::{ColorMode, CrystalParams};
 use std::collections::HashMap;
 
 /// The default `detail`: grid segments per icosahedron edge (20 · 128² = 327,680 grid
-/// triangles, about 390,000 after the ridge cuts for the built-in presets).
+/// triangles; 417,000 to 516,000 after the ridge cuts for the built-in presets).
 pub const DEFAULT_DETAIL: u32 = 128;
 /// The coarsest `detail` accepted.
 pub const MIN_DETAIL: u32 = 4;

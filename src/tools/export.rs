@@ -192,6 +192,9 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
+// The material extension's struct grows a field for each KHR extension a build enables (cargo
+// features unify across a dependency graph), so its `..Default::default()` stays.
+#[allow(clippy::needless_update)]
 fn write_glb(
     mesh: &CrystalMesh,
     params: &CrystalParams,
