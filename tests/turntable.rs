@@ -48,6 +48,18 @@ fn apng_frames(path: &Path) -> Vec<image::RgbaImage> {
         .collect()
 }
 
+/// Every frame an animation decoder yields.
+fn all_frames<'a>(decoder: impl AnimationDecoder<'a>) -> Vec<image::Frame> {
+    decoder
+        .into_frames()
+        .collect::<Result<_, _>>()
+        .expect("decode the frames")
+}
+
+fn reader(path: &Path) -> std::io::BufReader<std::fs::File> {
+    std::io::BufReader::new(std::fs::File::open(path).unwrap())
+}
+
 /// Mean absolute difference of two images' colour, 0 to 255.
 fn difference(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
     let sum: u64 = a
@@ -116,12 +128,7 @@ fn a_gif_turntable_and_numbered_frames() {
     let dir = scratch("gif");
     let gif = dir.join("turn.gif");
     turntable(&gif, &["--fps", "25"]);
-    let file = std::io::BufReader::new(std::fs::File::open(&gif).unwrap());
-    let frames: Vec<image::Frame> = image::codecs::gif::GifDecoder::new(file)
-        .unwrap()
-        .into_frames()
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let frames = all_frames(image::codecs::gif::GifDecoder::new(reader(&gif)).unwrap());
     assert_eq!(frames.len(), 12);
     let (num, den) = frames[0].delay().numer_denom_ms();
     assert_eq!(num / den, 40, "25 frames a second");
@@ -150,12 +157,7 @@ fn an_animated_webp_turntable_is_the_apng_frame_for_frame() {
     let apng = dir.join("turn.png");
     turntable(&webp, &["--fps", "20"]);
     turntable(&apng, &[]);
-    let file = std::io::BufReader::new(std::fs::File::open(&webp).unwrap());
-    let frames: Vec<image::Frame> = image::codecs::webp::WebPDecoder::new(file)
-        .unwrap()
-        .into_frames()
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let frames = all_frames(image::codecs::webp::WebPDecoder::new(reader(&webp)).unwrap());
     assert_eq!(frames.len(), 12);
     for f in &frames {
         let (num, den) = f.delay().numer_denom_ms();

@@ -128,28 +128,15 @@ pub fn icosphere(level: u32) -> Mesh {
 mod tests {
     use super::*;
 
-    fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-    }
-    fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    }
-    fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-    }
+    use glam::Vec3;
 
     #[test]
     fn faces_wind_outwards() {
         for level in [1, 3] {
             let m = icosphere(level);
             for t in m.indices.chunks(3) {
-                let [a, b, c] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
-                let n = cross(sub(b, a), sub(c, a));
-                assert!(dot(n, a) > 0.0, "face winds inwards");
+                let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(m.positions[t[k] as usize]));
+                assert!((b - a).cross(c - a).dot(a) > 0.0, "face winds inwards");
             }
         }
     }
@@ -164,7 +151,7 @@ mod tests {
             assert!(m
                 .positions
                 .iter()
-                .all(|p| (dot(*p, *p).sqrt() - 1.0).abs() < 1e-5));
+                .all(|p| (Vec3::from(*p).length() - 1.0).abs() < 1e-5));
         }
     }
 }

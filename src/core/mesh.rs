@@ -33,6 +33,7 @@ use crate::core::color::{hue_color, Srgb8};
 use crate::core::geometry;
 use crate::core::noise;
 use crate::core::params::{ColorMode, CrystalParams};
+use glam::Vec3;
 use std::collections::HashMap;
 
 /// The default `detail`: grid segments per icosahedron edge (20 · 128² = 327,680 grid
@@ -138,37 +139,14 @@ struct Builder {
     cuts: HashMap<(u32, u32), u32>,
 }
 
-fn normalize(v: [f32; 3]) -> [f32; 3] {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    [v[0] / l, v[1] / l, v[2] / l]
+fn v3(a: [f32; 3]) -> Vec3 {
+    Vec3::from(a)
 }
 
-fn lerp(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
-    [
-        a[0] + (b[0] - a[0]) * t,
-        a[1] + (b[1] - a[1]) * t,
-        a[2] + (b[2] - a[2]) * t,
-    ]
-}
-
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn length2(a: [f32; 3]) -> f32 {
-    dot(a, a)
+/// The point of the unit sphere a fraction `t` along the chord from `a` to `b` (as the
+/// tessellator places points).
+fn along(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
+    v3(a).lerp(v3(b), t).normalize().to_array()
 }
 
 impl Builder {
@@ -213,7 +191,7 @@ impl Builder {
         let (mut t0, mut t1) = (0.0f32, 1.0f32);
         for _ in 0..BISECTION_STEPS {
             let t = 0.5 * (t0 + t1);
-            if self.classify(normalize(lerp(u0, u1, t))).0 == f0 {
+            if self.classify(along(u0, u1, t)).0 == f0 {
                 t0 = t;
             } else {
                 t1 = t;
@@ -225,7 +203,7 @@ impl Builder {
         } else if t > 1.0 - SNAP {
             hi
         } else {
-            let u = normalize(lerp(u0, u1, t));
+            let u = along(u0, u1, t);
             let (_, e) = self.classify(u);
             self.push_point(u, e, u32::MAX)
         };
@@ -238,11 +216,7 @@ impl Builder {
     /// cuts fell.
     fn junction(&mut self, corners: [u32; 3]) -> u32 {
         let s = corners.map(|i| self.sphere_points[i as usize]);
-        let u = normalize([
-            s[0][0] + s[1][0] + s[2][0],
-            s[0][1] + s[1][1] + s[2][1],
-            s[0][2] + s[1][2] + s[2][2],
-        ]);
+        let u = (v3(s[0]) + v3(s[1]) + v3(s[2])).normalize().to_array();
         let (_, e) = self.classify(u);
         self.push_point(u, e, u32::MAX)
     }
@@ -312,13 +286,13 @@ impl CrystalMesh {
                 // The quad x, y, p, q, split along its shorter diagonal. A cut that snapped to z
                 // leaves y, p, z (or z, q, x) on one line: then only the diagonal from the cut
                 // keeps the cut point on the grid edge (no T-junction, no zero-area sliver).
-                let pos = |i: u32| b.points[i as usize];
+                let pos = |i: u32| v3(b.points[i as usize]);
                 let from_p = if q == z {
                     true
                 } else if p == z {
                     false
                 } else {
-                    length2(sub(pos(x), pos(p))) <= length2(sub(pos(y), pos(q)))
+                    pos(x).distance_squared(pos(p)) <= pos(y).distance_squared(pos(q))
                 };
                 if from_p {
                     emit([x, y, p], fxy);
@@ -343,16 +317,11 @@ impl CrystalMesh {
 
     /// The unit normal of facet `facet`'s surface at point `point`.
     pub fn normal(&self, point: u32, facet: u32) -> [f32; 3] {
-        let u = self.sphere_points[point as usize];
-        let n = self.facets[facet as usize].normal;
+        let u = v3(self.sphere_points[point as usize]);
+        let n = v3(self.facets[facet as usize].normal);
         let h = 1.0 + self.displacement * self.edge[point as usize];
         let lift = self.displacement * self.cell_density;
-        let nu = dot(n, u);
-        normalize([
-            h * u[0] + lift * (n[0] - nu * u[0]),
-            h * u[1] + lift * (n[1] - nu * u[1]),
-            h * u[2] + lift * (n[2] - nu * u[2]),
-        ])
+        (h * u + lift * (n - n.dot(u) * u)).normalize().to_array()
     }
 
     /// One vertex per (point, facet) with the facet's normal: sharp ridges in any renderer.
@@ -381,20 +350,9 @@ impl CrystalMesh {
         let mut volume = 0.0f64;
         let mut min_area = f64::INFINITY;
         for t in &self.triangles {
-            let [a, b, c] = t.map(|i| self.points[i as usize].map(f64::from));
-            volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-                + a[2] * (b[0] * c[1] - b[1] * c[0]))
-                / 6.0;
-            let (e1, e2) = (
-                [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
-                [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
-            );
-            let n = [
-                e1[1] * e2[2] - e1[2] * e2[1],
-                e1[2] * e2[0] - e1[0] * e2[2],
-                e1[0] * e2[1] - e1[1] * e2[0],
-            ];
-            min_area = min_area.min(0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt());
+            let [a, b, c] = t.map(|i| v3(self.points[i as usize]).as_dvec3());
+            volume += a.dot(b.cross(c)) / 6.0;
+            min_area = min_area.min(0.5 * (b - a).cross(c - a).length());
         }
         let mut bounds = [[f32::INFINITY; 3], [f32::NEG_INFINITY; 3]];
         for p in &self.points {
@@ -423,8 +381,8 @@ impl CrystalMesh {
             if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
                 return Err(format!("triangle {i} repeats a point: {t:?}"));
             }
-            let [a, b, c] = t.map(|k| self.points[k as usize]);
-            let area2 = length2(cross(sub(b, a), sub(c, a)));
+            let [a, b, c] = t.map(|k| v3(self.points[k as usize]));
+            let area2 = (b - a).cross(c - a).length_squared();
             if area2 <= 0.0 {
                 return Err(format!("triangle {i} has zero area: {t:?}"));
             }
@@ -459,7 +417,7 @@ impl CrystalMesh {
         let e = self.edge[point as usize].max(0.0);
         let base = params.base_color.to_linear();
         let main = params.main_color.to_linear();
-        let mix = |a: [f32; 3], b: [f32; 3], t: f32| lerp(a, b, t);
+        let mix = |a: [f32; 3], b: [f32; 3], t: f32| v3(a).lerp(v3(b), t).to_array();
         let albedo = match params.color_mode {
             ColorMode::Blend => mix(base, main, params.color_blend),
             ColorMode::Noise => mix(base, main, params.color_blend * (2.0 * e).clamp(0.0, 1.0)),
@@ -510,7 +468,7 @@ mod tests {
         for (i, &u) in m.sphere_points.iter().enumerate().step_by(37) {
             let s = noise::crystal_surface(u, p.cell_density, p.displacement, p.seed);
             let q = m.points[i];
-            assert!(length2(sub(s, q)) < 1e-10, "{i}: {s:?} {q:?}");
+            assert!(v3(s).distance_squared(v3(q)) < 1e-10, "{i}: {s:?} {q:?}");
         }
     }
 
@@ -530,34 +488,20 @@ mod tests {
                     .then(|| u.map(|c| c * (1.0 + p.displacement * v.edge)))
             };
             // Two small steps on the sphere inside the facet, if both stay on it.
-            let (a, b) = {
-                let helper = if u[0].abs() < 0.9 {
-                    [1.0, 0.0, 0.0]
-                } else {
-                    [0.0, 1.0, 0.0]
-                };
-                let a = normalize(cross(u, helper));
-                (a, cross(u, a))
-            };
-            let h = 1e-3;
-            let (Some(s0), Some(sa), Some(sb)) = (
-                surface(u),
-                surface(normalize(lerp(
-                    u,
-                    [u[0] + a[0], u[1] + a[1], u[2] + a[2]],
-                    h,
-                ))),
-                surface(normalize(lerp(
-                    u,
-                    [u[0] + b[0], u[1] + b[1], u[2] + b[2]],
-                    h,
-                ))),
-            ) else {
+            let uv = v3(u);
+            let (ta, tb) = uv.any_orthonormal_pair();
+            let step = |t: Vec3| (uv + 1e-3 * t).normalize().to_array();
+            let (Some(s0), Some(sa), Some(sb)) = (surface(u), surface(step(ta)), surface(step(tb)))
+            else {
                 continue;
             };
-            let fd = normalize(cross(sub(sa, s0), sub(sb, s0)));
-            let n = m.normal(t[0], f);
-            assert!(dot(fd, n) > 0.999, "{fd:?} vs {n:?}");
+            let (s0, sa, sb) = (v3(s0), v3(sa), v3(sb));
+            let fd = (sa - s0).cross(sb - s0).normalize();
+            // The pair's orientation is arbitrary: compare directions up to sign, then check
+            // that the normal points outwards.
+            let n = v3(m.normal(t[0], f));
+            assert!(fd.dot(n).abs() > 0.999, "{fd:?} vs {n:?}");
+            assert!(n.dot(uv) > 0.0, "{n:?} points inwards at {uv:?}");
             checked += 1;
         }
         assert!(checked > 50, "{checked}");
@@ -571,7 +515,7 @@ mod tests {
         assert!(s.positions.len() > m.points.len(), "ridges split vertices");
         assert!(s.positions.len() < 2 * m.points.len());
         for n in &s.normals {
-            assert!((length2(*n) - 1.0).abs() < 1e-4);
+            assert!((v3(*n).length_squared() - 1.0).abs() < 1e-4);
         }
     }
 

@@ -46,14 +46,18 @@ pub fn known_extensions() -> String {
         .join(", ")
 }
 
+/// `path`'s extension in lower case ("" for none): what picks a file's format.
+pub fn extension_of(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default()
+}
+
 impl ImageFormat {
     /// The format of `path`, by its extension (any case).
     pub fn from_path(path: &Path) -> Result<Self, Error> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
+        let ext = extension_of(path);
         FORMATS
             .iter()
             .find(|(_, exts)| exts.contains(&ext.as_str()))

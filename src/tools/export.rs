@@ -45,11 +45,7 @@ pub enum MeshFormat {
 impl MeshFormat {
     /// The format of `path`'s extension, or a message naming the path and the formats.
     pub fn from_path(path: &Path) -> Result<Self, Error> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
+        let ext = output::extension_of(path);
         Ok(match ext.as_str() {
             "glb" => Self::Glb,
             "obj" => Self::Obj,
@@ -462,16 +458,10 @@ fn write_stl(mesh: &CrystalMesh, s: f32, path: &Path) -> Result<usize, Error> {
         .iter()
         .map(|t| {
             let [a, b, c] = t.map(|i| scaled(mesh.points[i as usize], s));
-            let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-            let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-            let n = [
-                e1[1] * e2[2] - e1[2] * e2[1],
-                e1[2] * e2[0] - e1[0] * e2[2],
-                e1[0] * e2[1] - e1[1] * e2[0],
-            ];
-            let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-30);
+            let [va, vb, vc] = [a, b, c].map(glam::Vec3::from);
+            let n = (vb - va).cross(vc - va).normalize_or_zero();
             stl_io::Triangle {
-                normal: stl_io::Normal::new(n.map(|c| c / l)),
+                normal: stl_io::Normal::new(n.to_array()),
                 vertices: [a, b, c].map(stl_io::Vertex::new),
             }
         })

@@ -40,11 +40,7 @@ impl TurntableOutput {
             output::check_output_path(&path.join("frame-0000.png"))?;
             return Ok(Self::Frames(path.to_path_buf()));
         }
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .unwrap_or_default();
+        let ext = output::extension_of(path);
         let out = match ext.as_str() {
             "gif" => Self::Gif(path.to_path_buf()),
             "png" | "apng" => Self::Apng(path.to_path_buf()),
@@ -186,12 +182,7 @@ pub fn run(
                     .map_err(webp_err)?;
             }
             let data = encoder.finalize(timestamp(turn.frames)).map_err(webp_err)?;
-            output::write_atomic(path, |file| {
-                file.write_all(&data).map_err(|source| Error::Io {
-                    path: path.display().to_string(),
-                    source,
-                })
-            })
+            output::write_bytes_atomic(path, &data)
         }
     }
 }
