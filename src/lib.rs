@@ -71,8 +71,21 @@
 //! Data flows one way: [`CrystalParams`] (presets, `--set`) → [`PushConstants`] (128 bytes) →
 //! [`CrystalRenderer`]. [`core`] is what the above needs; [`host`] holds vkcrystal's own hosts
 //! (feature `headless`: offscreen rendering to images; feature `viewer`: a window with a
-//! property panel); `tools` (feature `bench`) the benchmark; [`vk`] the Vulkan layer, of which
-//! only vkcrystal's own device is public.
+//! property panel); `tools` the benchmark (feature `bench`), batch renders, turntables and the
+//! report's figures (feature `batch`) and mesh files (feature `export`); [`vk`] the Vulkan
+//! layer, of which only vkcrystal's own device is public.
+//!
+//! The crystal as geometry instead of tessellation stages, for a host's own vertex buffers
+//! (no GPU needed): [`core::mesh::CrystalMesh`], the exact displaced surface cut along its
+//! ridges, watertight.
+//!
+//! ```
+//! let mesh = vkcrystal::core::mesh::CrystalMesh::build(&vkcrystal::CrystalParams::default(), 32)
+//!     .expect("detail in range");
+//! mesh.check_closed().expect("watertight");
+//! let shaded = mesh.shaded(); // positions, normals (a vertex per facet at ridges), indices
+//! assert_eq!(shaded.indices.len(), mesh.triangles.len() * 3);
+//! ```
 //!
 //! ```no_run
 //! # #[cfg(feature = "headless")] {
