@@ -15,7 +15,8 @@
 //!   where the facet changes (bisection along the edge to float precision; the cut depends on
 //!   the edge alone, so both triangles beside it get the same point), and its triangles are
 //!   split along the cuts: a triangle over two facets becomes one triangle and a quad, one over
-//!   three a fan around its centre. The mesh's edges follow the ridges and valleys
+//!   three a fan around its centre. The noise at the grid points and the cuts are computed on
+//!   every core (scoped threads); the result does not depend on how many. The mesh's edges follow the ridges and valleys
 //!   instead of cutting across them. Cuts within a small fraction of an edge from a grid point
 //!   snap to that point, so no sliver triangles are made.
 //! - **Normals.** A facet's surface is `u · (1 + D (w - k u·n))` (plane `(n, w)` in noise
@@ -149,11 +150,40 @@ fn along(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
     v3(a).lerp(v3(b), t).normalize().to_array()
 }
 
+/// Where a grid edge's cut falls: on one of its ends (snapped) or at a new sphere point.
+enum Cut {
+    Lo,
+    Hi,
+    At([f32; 3], f32),
+}
+
+/// `f` over `items` on every core (scoped threads over contiguous chunks), in order.
+fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if threads == 1 || items.len() < 4096 {
+        return items.iter().map(f).collect();
+    }
+    let chunk = items.len().div_ceil(threads);
+    std::thread::scope(|scope| {
+        let f = &f;
+        let parts: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(f).collect::<Vec<R>>()))
+            .collect();
+        parts
+            .into_iter()
+            .flat_map(|h| h.join().expect("a mesh worker thread panicked"))
+            .collect()
+    })
+}
+
 impl Builder {
-    /// The noise at a sphere point: (facet id, edge distance).
-    fn classify(&mut self, u: [f32; 3]) -> (u32, f32) {
-        let k = self.density;
-        let v = noise::voronoi([u[0] * k, u[1] * k, u[2] * k], self.seed);
+    fn noise(&self, u: [f32; 3]) -> noise::Voronoi {
+        noise::voronoi(u.map(|c| c * self.density), self.seed)
+    }
+
+    /// The id of a point's facet, registered on first sight.
+    fn intern(&mut self, v: &noise::Voronoi) -> u32 {
         let next = self.facets.len() as u32;
         let id = *self.facet_ids.entry((v.cell, v.across)).or_insert(next);
         if id == next {
@@ -164,7 +194,7 @@ impl Builder {
                 value: v.value,
             });
         }
-        (id, v.edge)
+        id
     }
 
     fn push_point(&mut self, u: [f32; 3], edge: f32, facet: u32) -> u32 {
@@ -176,39 +206,60 @@ impl Builder {
         (self.points.len() - 1) as u32
     }
 
-    /// The point where the facet changes along the grid edge a-b: computed once per edge,
-    /// from its lower-numbered end, so both triangles beside the edge share it.
-    fn cut(&mut self, a: u32, b: u32) -> u32 {
-        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-        if let Some(&p) = self.cuts.get(&(lo, hi)) {
-            return p;
-        }
+    /// Where the facet changes along the grid edge lo-hi (lo < hi), by bisection from lo.
+    fn find_cut(&self, lo: u32, hi: u32) -> Cut {
         let (u0, u1) = (
             self.sphere_points[lo as usize],
             self.sphere_points[hi as usize],
         );
-        let f0 = self.point_facet[lo as usize];
+        let f0 = &self.facets[self.point_facet[lo as usize] as usize];
         let (mut t0, mut t1) = (0.0f32, 1.0f32);
         for _ in 0..BISECTION_STEPS {
             let t = 0.5 * (t0 + t1);
-            if self.classify(along(u0, u1, t)).0 == f0 {
+            let v = self.noise(along(u0, u1, t));
+            if (v.cell, v.across) == (f0.cell, f0.across) {
                 t0 = t;
             } else {
                 t1 = t;
             }
         }
         let t = 0.5 * (t0 + t1);
-        let p = if t < SNAP {
-            lo
+        if t < SNAP {
+            Cut::Lo
         } else if t > 1.0 - SNAP {
-            hi
+            Cut::Hi
         } else {
             let u = along(u0, u1, t);
-            let (_, e) = self.classify(u);
-            self.push_point(u, e, u32::MAX)
-        };
-        self.cuts.insert((lo, hi), p);
-        p
+            Cut::At(u, self.noise(u).edge)
+        }
+    }
+
+    /// Cuts every grid edge whose ends lie on different facets (on every core); each edge's
+    /// cut is its own, so both triangles beside it share it.
+    fn cut_edges(&mut self, indices: &[u32]) {
+        let mut edges: Vec<(u32, u32)> = indices
+            .chunks_exact(3)
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .filter(|&(a, b)| self.point_facet[a as usize] != self.point_facet[b as usize])
+            .map(|(a, b)| (a.min(b), a.max(b)))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let found = parallel_map(&edges, |&(lo, hi)| self.find_cut(lo, hi));
+        self.cuts.reserve(edges.len());
+        for ((lo, hi), cut) in edges.into_iter().zip(found) {
+            let p = match cut {
+                Cut::Lo => lo,
+                Cut::Hi => hi,
+                Cut::At(u, e) => self.push_point(u, e, u32::MAX),
+            };
+            self.cuts.insert((lo, hi), p);
+        }
+    }
+
+    /// The cut point of the grid edge a-b (made by `cut_edges`).
+    fn cut(&self, a: u32, b: u32) -> u32 {
+        self.cuts[&(a.min(b), a.max(b))]
     }
 
     /// The point inside a grid triangle over three facets that its fan turns around: the
@@ -217,7 +268,7 @@ impl Builder {
     fn junction(&mut self, corners: [u32; 3]) -> u32 {
         let s = corners.map(|i| self.sphere_points[i as usize]);
         let u = (v3(s[0]) + v3(s[1]) + v3(s[2])).normalize().to_array();
-        let (_, e) = self.classify(u);
+        let e = self.noise(u).edge;
         self.push_point(u, e, u32::MAX)
     }
 }
@@ -240,10 +291,12 @@ impl CrystalMesh {
             point_facet: Vec::with_capacity(grid.positions.len() * 5 / 4),
             cuts: HashMap::new(),
         };
-        for &u in &grid.positions {
-            let (f, e) = b.classify(u);
-            b.push_point(u, e, f);
+        let noise = parallel_map(&grid.positions, |&u| b.noise(u));
+        for (&u, v) in grid.positions.iter().zip(&noise) {
+            let f = b.intern(v);
+            b.push_point(u, v.edge, f);
         }
+        b.cut_edges(&grid.indices);
         let mut triangles = Vec::with_capacity(grid.indices.len() / 3 * 6 / 5);
         let mut triangle_facets = Vec::with_capacity(grid.indices.len() / 3 * 6 / 5);
         let mut emit = |t: [u32; 3], f: u32| {
@@ -517,6 +570,13 @@ mod tests {
         for n in &s.normals {
             assert!((v3(*n).length_squared() - 1.0).abs() < 1e-4);
         }
+    }
+
+    #[test]
+    fn the_parallel_map_keeps_the_order() {
+        let items: Vec<u32> = (0..100_003).collect();
+        let doubled = parallel_map(&items, |&x| 2 * x);
+        assert_eq!(doubled, items.iter().map(|x| 2 * x).collect::<Vec<_>>());
     }
 
     #[test]
