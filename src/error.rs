@@ -47,6 +47,21 @@ pub enum Error {
 }
 
 impl Error {
+    /// Reading or writing `path` failed. (The lean core touches no files.)
+    #[cfg_attr(not(any(feature = "headless", feature = "viewer")), allow(dead_code))]
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    /// A writer or encoder failed on `path` with `what` (carried as an I/O error).
+    #[cfg(any(feature = "batch", feature = "export"))]
+    pub(crate) fn write_failed(path: &std::path::Path, what: impl std::fmt::Display) -> Self {
+        Self::io(path, std::io::Error::other(what.to_string()))
+    }
+
     /// 2 for bad input, 1 for runtime failures (an interruption's code is the signal's:
     /// the program knows which).
     pub fn exit_code(&self) -> i32 {

@@ -3,7 +3,6 @@
 
 mod common;
 
-use std::process::Command;
 use vkcrystal::core::push::View;
 use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
 use vkcrystal::tools::figures::figures;
@@ -11,18 +10,14 @@ use vkcrystal::tools::figures::figures;
 #[test]
 fn figures_writes_every_figure_and_the_contact_sheet() {
     let dir = common::scratch_dir("figures", "cli");
-    let out = Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
-        .args(["--validation", "figures", "--size", "96", "-o"])
-        .arg(&dir)
-        .env("VKCRYSTAL_PIPELINE_CACHE", "off")
-        .output()
-        .expect("run vkcrystal");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    assert!(
-        stderr.contains("validation: 0 errors, 0 warnings"),
-        "{stderr}"
-    );
+    common::vkcrystal_clean(&[
+        "--validation",
+        "figures",
+        "--size",
+        "96",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
     let mut heights = 0;
     let mut widest = 0;
     for figure in figures() {

@@ -27,13 +27,7 @@ fn render_ok(path: &Path, extra: &[&str]) {
         path.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let out = vkcrystal(&args);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{args:?}: {stderr}");
-    assert!(
-        stderr.contains("validation: 0 errors, 0 warnings"),
-        "{args:?}: {stderr}"
-    );
+    common::vkcrystal_clean(&args);
 }
 
 /// The folder's entries other than `keep` (temporary files left behind, say).

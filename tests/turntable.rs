@@ -27,14 +27,7 @@ fn turntable(out: &Path, extra: &[&str]) -> String {
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let run = vkcrystal(&args);
-    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
-    assert!(run.status.success(), "{args:?}: {stderr}");
-    assert!(
-        stderr.contains("validation: 0 errors, 0 warnings"),
-        "{stderr}"
-    );
-    stderr
+    common::vkcrystal_clean(&args)
 }
 
 fn apng_frames(path: &Path) -> Vec<image::RgbaImage> {

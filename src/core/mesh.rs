@@ -12,13 +12,13 @@
 //!   render shows.
 //! - **Sharp ridges.** Each point is classified by its *facet*: the nearest site and the
 //!   nearest bisector (the pair of cells). A grid edge whose ends lie on different facets is cut
-//!   where the facet changes (bisection along the edge to float precision; the cut depends on
-//!   the edge alone, so both triangles beside it get the same point), and its triangles are
-//!   split along the cuts: a triangle over two facets becomes one triangle and a quad, one over
-//!   three a fan around its centre. The noise at the grid points and the cuts are computed on
-//!   every core (scoped threads); the result does not depend on how many. The mesh's edges follow the ridges and valleys
-//!   instead of cutting across them. Cuts within a small fraction of an edge from a grid point
-//!   snap to that point, so no sliver triangles are made.
+//!   where the facet changes (bisection along the edge, to 2^-16 of it; the cut depends on the
+//!   edge alone, so both triangles beside it get the same point), and its triangles are split
+//!   along the cuts: a triangle over two facets becomes one triangle and a quad, one over three
+//!   a fan around its centre. The mesh's edges follow the ridges and valleys instead of cutting
+//!   across them. Cuts within a small fraction of an edge from a grid point snap to that point,
+//!   so no sliver triangles are made. The noise at the grid points and the cuts are computed on
+//!   every core (scoped threads); the result does not depend on how many.
 //! - **Normals.** A facet's surface is `u · (1 + D (w - k u·n))` (plane `(n, w)` in noise
 //!   coordinates, `k` the cell density, `D` the displacement); its normal at `u` is
 //!   `normalize((1 + D e) u + D k (n - (n·u) u))`, the same function the fragment stage

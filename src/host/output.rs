@@ -202,10 +202,7 @@ pub fn check_output_path(path: &Path) -> Result<PathBuf, Error> {
                  replaces files whole, so it writes only regular files"
             )));
         }
-        Ok(_) => path.canonicalize().map_err(|source| Error::Io {
-            path: shown.to_string(),
-            source,
-        })?,
+        Ok(_) => path.canonicalize().map_err(|e| Error::io(path, e))?,
         Err(_) => path.to_path_buf(),
     };
     if path.file_name().is_none() {
@@ -267,10 +264,7 @@ pub fn write_atomic(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> Result<(), Error>,
 ) -> Result<(), Error> {
-    let io = |source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    };
+    let io = |source| Error::io(path, source);
     let dir = folder_of(path);
     let mut tmp = temp_in(&dir, path).map_err(io)?;
     {
@@ -301,10 +295,7 @@ pub fn write_atomic(
 /// Writes bytes atomically (see [`write_atomic`]).
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     write_atomic(path, |out| {
-        out.write_all(bytes).map_err(|source| Error::Io {
-            path: path.display().to_string(),
-            source,
-        })
+        out.write_all(bytes).map_err(|e| Error::io(path, e))
     })
 }
 
@@ -378,10 +369,7 @@ pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(
                 image::write_buffer_with_format(&mut encoded, bytes, width, height, color, f)
                     .map_err(encode)?;
                 out.write_all(encoded.get_ref())
-                    .map_err(|source| Error::Io {
-                        path: path.display().to_string(),
-                        source,
-                    })?;
+                    .map_err(|e| Error::io(path, e))?;
             }
         }
         Ok(())

@@ -181,21 +181,18 @@ pub fn parse_grid(text: &str) -> Result<(String, Vec<String>), Error> {
 /// job; a direction as `"x,y,z"` in quotes).
 pub fn read_jobs_file(path: &Path) -> Result<Vec<Settings>, Error> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: shown.clone(),
-        source,
-    })?;
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("toml") => jobs_from_toml(&text, &shown),
-        Some("csv") => jobs_from_csv(&text, &shown),
-        _ => Err(Error::Input(format!(
-            "{shown}: a jobs file is .toml ([[job]] tables) or .csv (a header of property names)"
-        ))),
-    }
+    let parse = match output::extension_of(path).as_str() {
+        "toml" => jobs_from_toml,
+        "csv" => jobs_from_csv,
+        _ => {
+            return Err(Error::Input(format!(
+                "{shown}: a jobs file is .toml ([[job]] tables) or .csv (a header of property \
+                 names)"
+            )))
+        }
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse(&text, &shown)
 }
 
 fn jobs_from_toml(text: &str, origin: &str) -> Result<Vec<Settings>, Error> {
@@ -460,10 +457,7 @@ pub fn run(
     // Folders first (before any rendering), each output's checked like `render`'s.
     for job in &todo {
         if let Some(dir) = job.output.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-                path: dir.display().to_string(),
-                source,
-            })?;
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         }
     }
     output::check_output_path(&todo[0].output)?;

@@ -129,17 +129,21 @@ pub fn export(
     path: &Path,
 ) -> Result<ExportReport, Error> {
     let (format, files) = check(path, options)?;
-    let mesh = CrystalMesh::build(params, options.detail).map_err(Error::Input)?;
+    let mut mesh = CrystalMesh::build(params, options.detail).map_err(Error::Input)?;
     crate::host::interrupt::check()?;
-    let s = options.scale;
-    let mut stats = mesh.stats();
-    stats.volume *= f64::from(s).powi(3);
-    stats.bounds = stats.bounds.map(|b| b.map(|c| c * s));
+    // Scaled once here: the writers and the stats see the file's units. (Normals come from the
+    // sphere points, which stay on the unit sphere.)
+    if options.scale != 1.0 {
+        for p in &mut mesh.points {
+            *p = p.map(|c| c * options.scale);
+        }
+    }
+    let stats = mesh.stats();
     let vertices = match format {
-        MeshFormat::Glb => write_glb(&mesh, params, s, path)?,
-        MeshFormat::Obj => write_obj(&mesh, params, s, path, &files[1])?,
-        MeshFormat::Stl => write_stl(&mesh, s, path)?,
-        MeshFormat::Ply => write_ply(&mesh, params, s, path)?,
+        MeshFormat::Glb => write_glb(&mesh, params, path)?,
+        MeshFormat::Obj => write_obj(&mesh, params, path, &files[1])?,
+        MeshFormat::Stl => write_stl(&mesh, path)?,
+        MeshFormat::Ply => write_ply(&mesh, params, path)?,
     };
     let files = files
         .into_iter()
@@ -156,10 +160,6 @@ pub fn export(
     })
 }
 
-fn scaled(p: [f32; 3], s: f32) -> [f32; 3] {
-    p.map(|c| c * s)
-}
-
 /// Perceptual roughness for a Blinn-Phong exponent.
 pub fn roughness(specular_power: f32) -> f32 {
     (2.0 / (specular_power.max(0.0) + 2.0))
@@ -168,7 +168,7 @@ pub fn roughness(specular_power: f32) -> f32 {
         .clamp(0.0, 1.0)
 }
 
-/// The mean of the render's albedo and alpha over the mesh's points.
+/// The mean of the render's albedo and alpha over the triangles (at each one's first corner).
 fn mean_albedo(mesh: &CrystalMesh, params: &CrystalParams) -> [f32; 4] {
     let mut sum = [0.0f64; 4];
     for (t, &f) in mesh.triangles.iter().zip(&mesh.triangle_facets) {
@@ -181,22 +181,10 @@ fn mean_albedo(mesh: &CrystalMesh, params: &CrystalParams) -> [f32; 4] {
     sum.map(|v| (v / n) as f32)
 }
 
-fn io_error(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    }
-}
-
 // The material extension's struct grows a field for each KHR extension a build enables (cargo
 // features unify across a dependency graph), so its `..Default::default()` stays.
 #[allow(clippy::needless_update)]
-fn write_glb(
-    mesh: &CrystalMesh,
-    params: &CrystalParams,
-    s: f32,
-    path: &Path,
-) -> Result<usize, Error> {
+fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<usize, Error> {
     use gltf::json;
     use json::validation::Checked::Valid;
     use json::validation::USize64;
@@ -208,12 +196,11 @@ fn write_glb(
     let mut min = [f32::INFINITY; 3];
     let mut max = [f32::NEG_INFINITY; 3];
     for p in &shaded.positions {
-        let p = scaled(*p, s);
         for k in 0..3 {
             min[k] = min[k].min(p[k]);
             max[k] = max[k].max(p[k]);
         }
-        bin.extend_from_slice(bytemuck::cast_slice(&p));
+        bin.extend_from_slice(bytemuck::cast_slice(p));
     }
     let normals_at = bin.len();
     for nrm in &shaded.normals {
@@ -377,10 +364,8 @@ fn write_glb(
     });
     root.scene = Some(scene);
 
-    let json_bytes = json::serialize::to_vec(&root).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::other(format!("glTF JSON: {e}")),
-    })?;
+    let json_bytes = json::serialize::to_vec(&root)
+        .map_err(|e| Error::write_failed(path, format_args!("glTF JSON: {e}")))?;
     let glb = gltf::binary::Glb {
         header: gltf::binary::Header {
             magic: *b"glTF",
@@ -392,10 +377,8 @@ fn write_glb(
         bin: Some(std::borrow::Cow::Owned(bin)),
     };
     output::write_atomic(path, |file| {
-        glb.to_writer(file).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::other(format!("GLB: {e}")),
-        })
+        glb.to_writer(file)
+            .map_err(|e| Error::write_failed(path, format_args!("GLB: {e}")))
     })?;
     Ok(n)
 }
@@ -403,7 +386,6 @@ fn write_glb(
 fn write_obj(
     mesh: &CrystalMesh,
     params: &CrystalParams,
-    s: f32,
     path: &Path,
     mtl: &Path,
 ) -> Result<usize, Error> {
@@ -435,7 +417,6 @@ fn write_obj(
     let _ = writeln!(text, "mtllib {mtl_name}");
     let _ = writeln!(text, "o crystal");
     for p in &mesh.points {
-        let p = scaled(*p, s);
         let _ = writeln!(text, "v {} {} {}", p[0], p[1], p[2]);
     }
     for n in &shaded.normals {
@@ -452,12 +433,12 @@ fn write_obj(
     Ok(mesh.points.len())
 }
 
-fn write_stl(mesh: &CrystalMesh, s: f32, path: &Path) -> Result<usize, Error> {
+fn write_stl(mesh: &CrystalMesh, path: &Path) -> Result<usize, Error> {
     let triangles: Vec<stl_io::Triangle> = mesh
         .triangles
         .iter()
         .map(|t| {
-            let [a, b, c] = t.map(|i| scaled(mesh.points[i as usize], s));
+            let [a, b, c] = t.map(|i| mesh.points[i as usize]);
             let [va, vb, vc] = [a, b, c].map(glam::Vec3::from);
             let n = (vb - va).cross(vc - va).normalize_or_zero();
             stl_io::Triangle {
@@ -467,17 +448,12 @@ fn write_stl(mesh: &CrystalMesh, s: f32, path: &Path) -> Result<usize, Error> {
         })
         .collect();
     output::write_atomic(path, |file| {
-        stl_io::write_stl(&mut &mut *file, triangles.iter()).map_err(io_error(path))
+        stl_io::write_stl(&mut &mut *file, triangles.iter()).map_err(|e| Error::io(path, e))
     })?;
     Ok(mesh.points.len())
 }
 
-fn write_ply(
-    mesh: &CrystalMesh,
-    params: &CrystalParams,
-    s: f32,
-    path: &Path,
-) -> Result<usize, Error> {
+fn write_ply(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<usize, Error> {
     use ply_rs_bw::ply::{
         Addable, DefaultElement, ElementDef, Encoding, Ply, Property, PropertyDef, PropertyType,
         ScalarType,
@@ -523,7 +499,6 @@ fn write_ply(
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let p = scaled(*p, s);
             let c = mesh.albedo(params, i as u32, facet_of_point[i]);
             let mut e = DefaultElement::new();
             e.insert("x".into(), Property::Float(p[0]));
@@ -551,7 +526,7 @@ fn write_ply(
         ply_rs_bw::writer::Writer::new()
             .write_ply(&mut &mut *file, &mut ply)
             .map(|_| ())
-            .map_err(io_error(path))
+            .map_err(|e| Error::io(path, e))
     })?;
     Ok(mesh.points.len())
 }

@@ -32,10 +32,7 @@ impl TurntableOutput {
         let text = path.to_string_lossy();
         if text.ends_with('/') || path.is_dir() {
             if !path.is_dir() {
-                std::fs::create_dir_all(path).map_err(|source| Error::Io {
-                    path: text.to_string(),
-                    source,
-                })?;
+                std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
             }
             output::check_output_path(&path.join("frame-0000.png"))?;
             return Ok(Self::Frames(path.to_path_buf()));
@@ -137,10 +134,7 @@ pub fn run(
             Ok(())
         }),
         TurntableOutput::Apng(path) => output::write_atomic(path, |file| {
-            let png_err = |e: png::EncodingError| Error::Io {
-                path: path.display().to_string(),
-                source: std::io::Error::other(e.to_string()),
-            };
+            let png_err = |e: png::EncodingError| Error::write_failed(path, e);
             let mut encoder = png::Encoder::new(file, w, h);
             encoder.set_color(png::ColorType::Rgba);
             encoder.set_depth(png::BitDepth::Eight);
@@ -158,9 +152,8 @@ pub fn run(
             Ok(())
         }),
         TurntableOutput::WebP(path) => {
-            let webp_err = |e: webp_animation::Error| Error::Io {
-                path: path.display().to_string(),
-                source: std::io::Error::other(format!("WebP encoder: {e}")),
+            let webp_err = |e: webp_animation::Error| {
+                Error::write_failed(path, format_args!("WebP encoder: {e}"))
             };
             // libwebp keeps the encoded frames and assembles the file at the end; the file is
             // written (atomically) only once every frame has been encoded.

@@ -103,6 +103,19 @@ pub fn vkcrystal(args: &[&str]) -> std::process::Output {
         .expect("run vkcrystal")
 }
 
+/// Runs the `vkcrystal` binary with `args` (which include `--validation`), asserts that it
+/// succeeded with zero validation messages, and returns its stderr.
+pub fn vkcrystal_clean(args: &[&str]) -> String {
+    let out = vkcrystal(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    assert!(
+        stderr.contains("validation: 0 errors, 0 warnings"),
+        "{args:?}: {stderr}"
+    );
+    stderr
+}
+
 /// An empty scratch folder `target/tmp/GROUP/NAME` (emptied if it exists).
 pub fn scratch_dir(group: &str, name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))

@@ -39,10 +39,7 @@ pub(super) fn watch_file(
     path: &Path,
 ) -> Result<(PathBuf, notify::RecommendedWatcher, mpsc::Receiver<()>), Error> {
     use notify::Watcher;
-    let path = std::fs::canonicalize(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let path = std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?;
     let dir = path.parent().unwrap_or(Path::new("/")).to_path_buf();
     let (tx, rx) = mpsc::channel();
     let target = path.clone();
