@@ -15,12 +15,12 @@ layout(location = 0) out vec3 out_position[];
 layout(constant_id = 2) const bool ADAPTIVE = true;
 
 // Target length of a generated edge on screen, in pixels.
-const float TARGET_EDGE_PIXELS = 8.0;
+const float TARGET_EDGE_PIXELS = 12.0;
 // At least this many generated edges per cell unit along a patch edge, so the Voronoi
 // structure is resolved however small the crystal is on screen: with fewer, the chords cut
 // visibly across ridges and valleys (measured by FLIP against 4x supersampled renders: at
 // 10 per cell, 512x512 renders of the presets were 0.01 to 0.02 worse)...
-const float SEGMENTS_PER_CELL = 24.0;
+const float SEGMENTS_PER_CELL = 6.0;
 // ...but never generated edges shorter than this on screen.
 const float MIN_EDGE_PIXELS = 2.0;
 

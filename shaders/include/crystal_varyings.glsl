@@ -10,8 +10,14 @@
 #endif
 
 // Every location costs lavapipe setup and binning work per triangle, so the interface is kept
-// small: the fragment stages rebuild the surface point themselves from v_sphere.
-layout(location = 0) VARYING vec3 v_sphere;           // the undisplaced point on the unit sphere
+// small: the fragment stages rebuild what they need from v_position.
+// The point of the triangle (object space). Its direction is the point of the unit sphere the
+// fragment's facet is found at: the direction of the rasterised point itself (an interpolated
+// sphere point would lag behind it wherever the vertices' heights differ).
+layout(location = 0) VARYING vec3 v_position;
+// The same point, interpolated at the centroid of the samples the triangle covers: always
+// inside the triangle, so the fragment stages find the triangle's own facet there.
+layout(location = 14) centroid VARYING vec3 v_facet_point;
 // The six bisector planes between the vertex's four candidate sites (voronoi_candidates) in
 // noise coordinates (sphere point x cell density): xyz the unit normal from the pair's first
 // site towards its second, w the offset, so w - dot(x, xyz) is the signed distance.
@@ -55,13 +61,33 @@ float read_candidates() {
 #include "voronoi.glsl"
 #include "crystal_constants.glsl"
 
+// 1: the default (adaptive tessellation, patch culling, vertices snapped onto the creases);
+// 0: the reference, the original's fixed mesh. Mirrored by `core::renderer::spec_id::ADAPTIVE`.
+layout(constant_id = 2) const bool ADAPTIVE = true;
+
+// How far a vertex may move onto a crease or a junction of creases, in generated edges: at
+// least half an edge, so that every edge crossing a crease has an end that moves onto it, and
+// at least the circumradius of a triangle (0.58 edges), so that every triangle holding a
+// junction has a corner that moves onto it. Above those: generated edges on the sphere are up
+// to 1.2 times the nominal spacing away from the patch corners.
+const float SNAP_EDGES = 0.8;
+// The arc of an icosahedron edge on the unit sphere, acos(1 / sqrt(5)).
+const float ICOSAHEDRON_EDGE_ARC = 1.1071487;
+
 // Displaces a point of the unit sphere and writes every varying; returns the surface point.
-vec3 emit_crystal_vertex(vec3 sphere_point, CrystalConstants c) {
+// `spacing` is the length of the generated edges around the point, in radians of the unit
+// sphere: the point snaps onto a crease within SNAP_EDGES of them (none in the reference).
+vec3 emit_crystal_vertex(vec3 sphere_point, float spacing, CrystalConstants c) {
     vec4 planes[6];
     vec4 values;
-    Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, planes, values);
+    vec3 snapped;
+    float snap_radius = ADAPTIVE ? SNAP_EDGES * spacing * pc.cell_density : 0.0;
+    Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, snap_radius,
+                                       planes, values, snapped);
+    sphere_point = normalize(snapped);
     vec3 object = sphere_point * (1.0 + pc.displacement * noise.edge);
-    v_sphere = sphere_point;
+    v_position = object;
+    v_facet_point = object;
     v_plane01 = planes[0];
     v_plane02 = planes[1];
     v_plane03 = planes[2];

@@ -5,6 +5,7 @@
 #define VORONOI_GLSL
 
 #include "hash.glsl"
+#include "creases.glsl"
 
 struct Voronoi {
     float f1;     // distance to the nearest feature point
@@ -126,7 +127,12 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
 // from the pair's first site towards its second and w the offset, so w - dot(x, xyz) is the
 // signed distance to the bisector, positive on the first site's side. They are built relative
 // to the nearest cell's corner for precision and then moved to x's coordinates.
-Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 values) {
+// x lies on the sphere of radius k = |x|. With snap_radius > 0 the point also moves onto the
+// nearest crease junction of its facet within snap_radius, else onto its nearest crease within
+// it (creases.glsl): `snapped` is where it goes (on the same sphere) and the result's edge the
+// edge distance there; the candidates stay those of x.
+Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius, out vec4 planes[6],
+                           out vec4 values, out vec3 snapped) {
     vec3 base = floor(x);
     ivec3 cell = ivec3(base);
     vec3 local = x - base;
@@ -193,6 +199,51 @@ Voronoi voronoi_candidates(vec3 x, uint seed, out vec4 planes[6], out vec4 value
     result.f1 = sqrt(best_d2);
     result.value = values[0];
     result.edge = max(d[0], 0.0);
+    snapped = x;
+    if (snap_radius > 0.0) {
+        // The facet's bounds (see creases.glsl), from x: the valley, then a ridge per other
+        // bisector; the two nearest along the sphere.
+        float sphere = length(x);
+        vec3 u = x / sphere;
+        vec3 n1 = normalize(points[k[0]] - m);
+        float c1 = d[0];
+        Bound none = Bound(vec3(0.0), 0.0, 1e30);
+        Bound a = none;
+        Bound b = none;
+        keep_nearest(a, b, n1, c1, u);
+        for (int n = 0; n < 27; ++n) {
+            if (n != best && n != k[0]) {
+                vec3 between = points[n] - m;
+                float c = (dist2[n] - best_d2) * 0.5 * inversesqrt(dot(between, between));
+                keep_nearest(a, b, normalize(between) - n1, c - c1, u);
+            }
+        }
+        vec3 y;
+        bool found = false;
+        if (b.dist < snap_radius && crease_junction(x, sphere, a, b, y)) {
+            found = dot(y, y) < snap_radius * snap_radius;
+        }
+        if (!found && a.dist < snap_radius && crease_point(x, sphere, a, y)) {
+            found = dot(y, y) < snap_radius * snap_radius;
+        }
+        if (found) {
+            // Only a point on the facet's own boundary: no bound may be broken there (a
+            // plane's crease may lie beyond another's, where the facet has ended).
+            float e = c1 - dot(y, n1);
+            float slack = min(e, 0.0);
+            for (int n = 0; n < 27; ++n) {
+                if (n != best && n != k[0]) {
+                    vec3 between = points[n] - m;
+                    float c = (dist2[n] - best_d2) * 0.5 * inversesqrt(dot(between, between));
+                    slack = min(slack, c - dot(y, normalize(between)) - e);
+                }
+            }
+            if (slack > -1e-4) {
+                snapped = x + y;
+                result.edge = max(e, 0.0);
+            }
+        }
+    }
     result.facet = planes[0];  // what the fragment stages rebuild the facets from
     result.ridge = planes[1];
     result.across_value = values[1];

@@ -2,6 +2,8 @@
 //! that the messenger counted nothing, undestroyed objects at teardown included.
 #![allow(dead_code)]
 
+pub mod exact;
+
 use image::RgbaImage;
 use std::io::Read;
 use std::path::PathBuf;
