@@ -20,7 +20,7 @@ const float TARGET_EDGE_PIXELS = 12.0;
 // structure is resolved however small the crystal is on screen: with fewer, the chords cut
 // visibly across ridges and valleys (measured by FLIP against 4x supersampled renders: at
 // 10 per cell, 512x512 renders of the presets were 0.01 to 0.02 worse)...
-const float SEGMENTS_PER_CELL = 6.0;
+const float SEGMENTS_PER_CELL = 8.0;
 // ...but never generated edges shorter than this on screen.
 const float MIN_EDGE_PIXELS = 2.0;
 

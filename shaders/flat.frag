@@ -6,7 +6,7 @@
 void main() {
     // `keep` is 0 (every input read is >= 0 or finite); it consumes the varyings the default
     // crystal stage consumes in the same colour mode, so the vertex work is the crystal's own.
-    float keep = min(sum_abs(v_position) + sum_abs(v_facet_point), 0.0) + read_candidates()
+    float keep = min(sum_abs(v_position), 0.0) + read_candidates()
         + min(sum_abs(v_specular_color) + sum_abs(v_light_color) + sum_abs(v_ambient_color)
                   + sum_abs(v_light_dir),
               0.0)

@@ -6,13 +6,21 @@
 //   meet.
 // - EXACT_NOISE 1 (crystal_reference.frag, `--quality reference`): the original's approach,
 //   the full 27 + 27 cell noise in every fragment.
-// Both find the fragment's facet (the nearest site and its nearest bisector) where the
-// triangle covers the pixel. The vertices snapped onto the ridges and valleys
-// (crystal_varyings.glsl), so a triangle lies on one facet and the creases are triangle edges,
-// which MSAA antialiases as it does the silhouette. Normals are the design's dFdx/dFdy normals,
-// taken from the fragment's own facet: the screen derivatives of the input position, pushed
-// through the surface function of that facet alone (chain rule), so a quad straddling a crease
-// never mixes two facets.
+// Both find the fragment's facet (the nearest site and its nearest bisector), the facet beyond
+// the nearest ridge (the site's second nearest bisector) and the one beyond the valley (the
+// neighbouring cell's side of the same bisector), then:
+// - normals: the design's dFdx/dFdy normals, taken from the fragment's own facet: the screen
+//   derivatives of the input position, pushed through the surface function of that facet alone
+//   (chain rule). A quad straddling a ridge no longer mixes two facets' positions.
+// - antialiasing: the fragment measures its distance in pixels to the nearest crease (the
+//   crease's linear function over its screen gradient), shades the facet beyond it too and
+//   blends the two by the pixel's coverage (a ramp one pixel wide). Both triangles beside a
+//   crease give a pixel on it the same colour, so MSAA keeps that blend.
+// - exact creases (the default): the vertices snapped onto the ridges and valleys
+//   (crystal_varyings.glsl), but a triangle is still a chord of its facet and of the creases'
+//   curves between its corners. The fragment first follows its view ray from the triangle onto
+//   the exact surface (refine_onto_surface) and finds its facet there, so the creases in the
+//   picture are where the exact surface puts them, whatever the triangles' size.
 // What to show and how to colour are specialisation constants (spec_constants.glsl).
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
@@ -21,11 +29,13 @@
 #include "lighting.glsl"
 #include "output.glsl"
 
-// A fragment's facet. Planes as in voronoi.glsl: w - dot(x, xyz) is the signed distance,
-// positive on the nearest site's side.
+// Where a fragment is among the facets (see the top of the file). Planes as in voronoi.glsl:
+// w - dot(x, xyz) is the signed distance, positive on the nearest site's side.
 struct Surroundings {
-    vec4 facet;   // the fragment's facet: its edge distance is this plane's distance
-    float value;  // the fragment's cell's random value
+    vec4 facet;          // the fragment's facet: its edge distance is this plane's distance
+    vec4 ridge;          // the site's second nearest bisector (the facet beyond the ridge)
+    float value;         // the fragment's cell's random value
+    float across_value;  // the random value of the cell beyond the facet's bisector
 };
 
 float plane_distance(vec4 plane, vec3 x) {
@@ -33,15 +43,25 @@ float plane_distance(vec4 plane, vec3 x) {
 }
 
 #if !EXACT_NOISE
-// The plane of the three at the smallest distance.
-vec4 nearest_plane(vec4 a, float da, vec4 b, float db, vec4 c, float dc) {
-    return da <= db && da <= dc ? a : (db <= dc ? b : c);
+// One of the four candidate sites' signed planes and the cell each leads to.
+struct Side {
+    float d;      // signed distance (positive on the candidate's side)
+    vec4 plane;   // the plane, turned so that it points away from the candidate
+    float value;  // the cell on the other side
+};
+
+void order(inout Side a, inout Side b) {
+    if (b.d < a.d) {
+        Side t = a;
+        a = b;
+        b = t;
+    }
 }
 
 // The six bisector planes between the vertex's four candidate sites: for each candidate, the
 // smallest distance to its three bisectors is >= 0 only for the nearest one, so the nearest
-// site is the candidate with the largest minimum, and its nearest bisector is the facet
-// (turned to point away from it).
+// site is the candidate with the largest minimum, and its two nearest bisectors are the facet
+// and the ridge.
 Surroundings surroundings(vec3 x) {
     float d01 = plane_distance(v_plane01, x);
     float d02 = plane_distance(v_plane02, x);
@@ -52,31 +72,87 @@ Surroundings surroundings(vec3 x) {
     vec4 minima = vec4(min(min(d01, d02), d03), min(min(-d01, d12), d13),
                        min(min(-d02, -d12), d23), min(min(-d03, -d13), -d23));
     float best = max(max(minima.x, minima.y), max(minima.z, minima.w));
+    Side a, b, c;
+    float value;
     if (minima.x == best) {
-        return Surroundings(nearest_plane(v_plane01, d01, v_plane02, d02, v_plane03, d03),
-                            v_values.x);
+        a = Side(d01, v_plane01, v_values.y);
+        b = Side(d02, v_plane02, v_values.z);
+        c = Side(d03, v_plane03, v_values.w);
+        value = v_values.x;
+    } else if (minima.y == best) {
+        a = Side(-d01, -v_plane01, v_values.x);
+        b = Side(d12, v_plane12, v_values.z);
+        c = Side(d13, v_plane13, v_values.w);
+        value = v_values.y;
+    } else if (minima.z == best) {
+        a = Side(-d02, -v_plane02, v_values.x);
+        b = Side(-d12, -v_plane12, v_values.y);
+        c = Side(d23, v_plane23, v_values.w);
+        value = v_values.z;
+    } else {
+        a = Side(-d03, -v_plane03, v_values.x);
+        b = Side(-d13, -v_plane13, v_values.y);
+        c = Side(-d23, -v_plane23, v_values.z);
+        value = v_values.w;
     }
-    if (minima.y == best) {
-        return Surroundings(nearest_plane(-v_plane01, -d01, v_plane12, d12, v_plane13, d13),
-                            v_values.y);
+    // The nearest two of the three, in order.
+    order(a, b);
+    order(b, c);
+    order(a, b);
+    return Surroundings(a.plane, b.plane, value, a.value);
+}
+#endif
+
+#if !EXACT_NOISE
+// Newton steps from the triangle onto the exact surface along the view ray: the chord lies
+// within a fraction of a pixel of the surface, so two steps reach it to float precision.
+const int REFINE_STEPS = 2;
+
+// Where the view ray through p (a point of the triangle, object space) meets the exact
+// surface: Newton's method on g(t) = |q| - 1 - D e(k q / |q|), q = C + t d, with e the edge
+// distance of the facet the current point lies on (the candidates' facets: surroundings()).
+// A step is limited to `reach` object units, so a ray that grazes or misses the surface near a
+// silhouette stays near the triangle.
+vec3 refine_onto_surface(vec3 p, float reach) {
+    vec3 C = pc.camera_pos;
+    vec3 d = p - C;
+    float t = length(d);
+    d /= t;
+    float D = pc.displacement;
+    float k = pc.cell_density;
+    float t0 = t;
+    for (int i = 0; i < REFINE_STEPS; ++i) {
+        vec3 q = C + t * d;
+        float rho = length(q);
+        vec4 plane = surroundings(q * (k / rho)).facet;
+        float qn = dot(q, plane.xyz);
+        float qd = dot(q, d);
+        float g = rho - 1.0 - D * (plane.w - k * qn / rho);
+        float slope = qd / rho + D * k * (dot(d, plane.xyz) / rho - qn * qd / (rho * rho * rho));
+        if (abs(slope) > 1e-4) {
+            t = clamp(t - g / slope, t0 - reach, t0 + reach);
+        }
     }
-    if (minima.z == best) {
-        return Surroundings(nearest_plane(-v_plane02, -d02, -v_plane12, -d12, v_plane23, d23),
-                            v_values.z);
-    }
-    return Surroundings(nearest_plane(-v_plane03, -d03, -v_plane13, -d13, -v_plane23, -d23),
-                        v_values.w);
+    return C + t * d;
 }
 #endif
 
 // The screen derivatives of the noise position x = normalize(v) * cell density, from those of
-// the interpolated input v (exact: v is affine over the triangle, whatever the facets).
+// the interpolated input v (exact: v is smooth across the quad, whatever the facets).
 void noise_derivatives(vec3 v, vec3 u, out vec3 dx, out vec3 dy) {
     float scale = pc.cell_density * inversesqrt(dot(v, v));
     vec3 dv_x = dFdxFine(v);
     vec3 dv_y = dFdyFine(v);
     dx = scale * (dv_x - u * dot(u, dv_x));
     dy = scale * (dv_y - u * dot(u, dv_y));
+}
+
+// Signed distance in pixels from the fragment to where a function that is linear in x, of value
+// f and screen derivatives (fx, fy), is 0: the pixel's coverage ramps from 0 to 1 across one
+// pixel of it (a box filter's ramp for a crease along a pixel row or column; measured against
+// supersampled renders, the Euclidean distance beats the box's exact |fx| + |fy| width).
+float crease_pixels(float f, float fx, float fy) {
+    return f * inversesqrt(max(fx * fx + fy * fy, 1e-30));
 }
 
 // The unit normal of the facet whose edge distance is `plane`'s, at sphere point u: the
@@ -150,26 +226,50 @@ vec4 crystal_color() {
         return vec4(v_albedo, 1.0);
     }
 
-    // The facet is found where the triangle covers the pixel (v_facet_point, at the centroid
-    // of the covered samples): the triangle's own facet, since the vertices snapped onto the
-    // creases. The derivatives come from the pixel centre's v_position, which is affine over
-    // the triangle.
-    vec3 facet_point = normalize(v_facet_point);
-    vec3 xf = facet_point * pc.cell_density;
-#if EXACT_NOISE
-    Voronoi noise = voronoi(xf, pc.seed);
-    Surroundings s = Surroundings(noise.facet + vec4(0.0, 0.0, 0.0, read_candidates()),
-                                  noise.value);
-#else
-    Surroundings s = surroundings(xf);
+#if !EXACT_NOISE
+    // The fragment's point on the exact surface: at most a few pixels from the triangle.
+    float pixel = length(dFdxFine(v_position)) + length(dFdyFine(v_position));
+    sphere_point = normalize(refine_onto_surface(v_position, 4.0 * pixel));
+    x = sphere_point * pc.cell_density;
 #endif
     vec3 dx, dy;
     noise_derivatives(v_position, sphere_point, dx, dy);
+#if EXACT_NOISE
+    Voronoi noise = voronoi(x, pc.seed);
+    Surroundings s = Surroundings(noise.facet + vec4(0.0, 0.0, 0.0, read_candidates()),
+                                  noise.ridge, noise.value, noise.across_value);
+#else
+    Surroundings s = surroundings(x);
+#endif
 
-    float e = max(plane_distance(s.facet, xf), 0.0);
-    vec3 surface = facet_point * (1.0 + pc.displacement * e);
+    float e = max(plane_distance(s.facet, x), 0.0);
+    float e_ridge = plane_distance(s.ridge, x);
+    // The creases' linear functions and their screen derivatives (d/dx of w - dot(x, n) is
+    // -dot(n, dx)): the ridge where the two bisectors' distances meet, the valley where the
+    // facet's is 0.
+    vec3 ridge_step = s.facet.xyz - s.ridge.xyz;
+    float to_ridge = crease_pixels(e_ridge - e, dot(ridge_step, dx), dot(ridge_step, dy));
+    float to_valley = crease_pixels(e, dot(s.facet.xyz, dx), dot(s.facet.xyz, dy));
+    bool ridge_nearer = to_ridge < to_valley;
+    float coverage = clamp(0.5 + min(to_ridge, to_valley), 0.0, 1.0);
+
+    vec3 surface = sphere_point * (1.0 + pc.displacement * e);
     vec3 V = normalize(pc.camera_pos - surface);
-    return shade_facet(facet_normal(s.facet, e, facet_point, dx, dy, V), V, e, s.value);
+    vec4 color = shade_facet(facet_normal(s.facet, e, sphere_point, dx, dy, V), V, e, s.value);
+    if (coverage < 1.0) {
+        // The facet beyond the nearer crease: across the ridge the same cell's next facet,
+        // across the valley the neighbouring cell's side of the same bisector.
+        vec4 plane = ridge_nearer ? s.ridge : -s.facet;
+        float e_beyond = ridge_nearer ? e_ridge : -e;
+        float value = ridge_nearer ? s.value : s.across_value;
+        vec4 beyond =
+            shade_facet(facet_normal(plane, e_beyond, sphere_point, dx, dy, V), V, e_beyond, value);
+        // Blended as the two parts of the pixel would be: premultiplied, then divided back.
+        float alpha = mix(beyond.a, color.a, coverage);
+        color = vec4(mix(beyond.rgb * beyond.a, color.rgb * color.a, coverage) / max(alpha, 1e-6),
+                     alpha);
+    }
+    return color;
 }
 
 void main() {

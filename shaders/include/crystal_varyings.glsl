@@ -15,9 +15,6 @@
 // fragment's facet is found at: the direction of the rasterised point itself (an interpolated
 // sphere point would lag behind it wherever the vertices' heights differ).
 layout(location = 0) VARYING vec3 v_position;
-// The same point, interpolated at the centroid of the samples the triangle covers: always
-// inside the triangle, so the fragment stages find the triangle's own facet there.
-layout(location = 14) centroid VARYING vec3 v_facet_point;
 // The six bisector planes between the vertex's four candidate sites (voronoi_candidates) in
 // noise coordinates (sphere point x cell density): xyz the unit normal from the pair's first
 // site towards its second, w the offset, so w - dot(x, xyz) is the signed distance.
@@ -87,7 +84,6 @@ vec3 emit_crystal_vertex(vec3 sphere_point, float spacing, CrystalConstants c) {
     sphere_point = normalize(snapped);
     vec3 object = sphere_point * (1.0 + pc.displacement * noise.edge);
     v_position = object;
-    v_facet_point = object;
     v_plane01 = planes[0];
     v_plane02 = planes[1];
     v_plane03 = planes[2];

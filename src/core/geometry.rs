@@ -23,6 +23,11 @@ pub fn icosahedron_vertices() -> [[f32; 3]; 12] {
     raw.map(normalize)
 }
 
+/// The arc of an icosahedron edge on the unit sphere, `acos(1 / sqrt(5))` radians (the
+/// shaders' `ICOSAHEDRON_EDGE_ARC`): an icosphere of level `L` has generated edges of about
+/// this over `L`.
+pub const ICOSAHEDRON_EDGE_ARC: f32 = 1.107_148_7;
+
 /// The 20 faces, counter-clockwise seen from outside.
 pub const ICOSAHEDRON_FACES: [[u32; 3]; 20] = [
     [0, 11, 5],

@@ -5,7 +5,8 @@
 //! - [`presets`] (feature `presets`): TOML preset files and the built-in presets;
 //! - [`push`]: the 128-byte push block, mirrored once from `shaders/include/push_constants.glsl`;
 //! - [`camera`]: the orbit camera and the host's own camera and model transform;
-//! - [`color`], [`noise`]: CPU mirrors of `shaders/include/color.glsl` and `voronoi.glsl`;
+//! - [`color`], [`noise`], [`creases`]: CPU mirrors of `shaders/include/color.glsl`,
+//!   `voronoi.glsl` and `creases.glsl` (vertices snapped onto the ridges and valleys);
 //! - [`geometry`]: the icosahedron patches and the CPU icosphere;
 //! - [`mesh`]: the crystal as a watertight triangle mesh with sharp ridges (export, or a host's
 //!   own vertex buffers);
@@ -14,6 +15,7 @@
 
 pub mod camera;
 pub mod color;
+pub mod creases;
 pub mod geometry;
 pub mod mesh;
 pub mod noise;

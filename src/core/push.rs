@@ -34,6 +34,13 @@ impl View {
             View::Wireframe => "wireframe",
         }
     }
+
+    /// Whether the view shows data (F1, normals) rather than colour: its pixels are values a
+    /// program reads back, so edges should average them as numbers, not as light (the
+    /// headless renderer then draws into a UNORM target, the shaders encoding the bytes).
+    pub fn is_data(self) -> bool {
+        matches!(self, View::Noise | View::Normals)
+    }
 }
 
 /// The crystal's push constants: 128 bytes, `std430` as in the GLSL block.

@@ -13,6 +13,10 @@ use std::sync::Arc;
 
 /// The colour format of 8-bit offscreen renders: blending in linear light, sRGB bytes out.
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+/// The colour format of 8-bit renders of the data views ([`View::is_data`]): the same bytes
+/// as [`COLOR_FORMAT`] (the shaders encode them), but MSAA and blending average the values
+/// as stored, so an edge pixel holds the mean normal (or F1) of what it covers.
+pub const DATA_COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 /// The colour format of [`Precision::Float16`] renders: linear light, unclamped.
 pub const FLOAT_COLOR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 
@@ -309,6 +313,8 @@ pub(crate) struct OffscreenTarget {
     extent: vk::Extent2D,
     samples: vk::SampleCountFlags,
     precision: Precision,
+    /// The colour format: the precision's, or [`DATA_COLOR_FORMAT`] for 8-bit data views.
+    color_format: vk::Format,
     color_msaa: Option<Image>,
     resolve: Image,
     depth: Image,
@@ -324,14 +330,20 @@ fn sample_flags(samples: u32) -> Result<vk::SampleCountFlags, Error> {
 }
 
 impl OffscreenTarget {
-    /// Checks the size against the device before allocating anything, then allocates.
+    /// Checks the size against the device before allocating anything, then allocates. With
+    /// `data` (a renderer made for a [`View::is_data`] view) 8-bit targets are UNORM.
     pub fn new(
         device: &Arc<Device>,
         width: u32,
         height: u32,
         samples: u32,
         precision: Precision,
+        data: bool,
     ) -> Result<Self, Error> {
+        let color_format = match precision {
+            Precision::Srgb8 if data => DATA_COLOR_FORMAT,
+            _ => precision.format(),
+        };
         Self::check_size(device, width, height)?;
         let info = device.info();
         let samples = sample_flags(samples)?;
@@ -341,14 +353,13 @@ impl OffscreenTarget {
                 samples.as_raw()
             )));
         }
-        if !device.supports_color_format(precision.format()) {
+        if !device.supports_color_format(color_format) {
             return Err(Error::Unsupported(format!(
-                "this device cannot render to {:?}",
-                precision.format()
+                "this device cannot render to {color_format:?}"
             )));
         }
         let extent = vk::Extent2D { width, height };
-        let format = TargetFormat::new(precision.format(), DEPTH_FORMAT, samples);
+        let format = TargetFormat::new(color_format, DEPTH_FORMAT, samples);
         let (color_msaa, depth) =
             crate::host::target::transient_attachments(device, "offscreen", extent, format)?;
         let resolve = Image::new(
@@ -356,7 +367,7 @@ impl OffscreenTarget {
             "offscreen colour",
             ImageDesc {
                 extent,
-                format: precision.format(),
+                format: color_format,
                 usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
                 samples: vk::SampleCountFlags::TYPE_1,
                 aspect: vk::ImageAspectFlags::COLOR,
@@ -373,6 +384,7 @@ impl OffscreenTarget {
             extent,
             samples,
             precision,
+            color_format,
             color_msaa,
             resolve,
             depth,
@@ -394,7 +406,7 @@ impl OffscreenTarget {
 
     /// The formats the crystal's pipelines must match.
     pub fn format(&self) -> TargetFormat {
-        TargetFormat::new(self.precision.format(), DEPTH_FORMAT, self.samples)
+        TargetFormat::new(self.color_format, DEPTH_FORMAT, self.samples)
     }
 
     /// The size.
@@ -487,6 +499,7 @@ impl HeadlessRenderer {
             tiling.tile.height,
             options.samples,
             options.precision,
+            options.view.is_data(),
         )?;
         let renderer = CrystalRenderer::on_device(
             device,
