@@ -14,12 +14,15 @@ layout(location = 0) out vec3 out_position[];
 // as the original's fixed mesh (the reference). Mirrored by `core::renderer::spec_id::ADAPTIVE`.
 layout(constant_id = 2) const bool ADAPTIVE = true;
 
-// Target length of a generated edge on screen, in pixels.
+// Target length of a generated edge on screen, in pixels. The vertices snap onto the ridges
+// and valleys (crystal_varyings.glsl) and the fragments find their facet on the exact surface,
+// so the chords no longer have to be short to follow the creases: only the facets' own
+// curvature and the smallest facets need vertices.
 const float TARGET_EDGE_PIXELS = 12.0;
-// At least this many generated edges per cell unit along a patch edge, so the Voronoi
-// structure is resolved however small the crystal is on screen: with fewer, the chords cut
-// visibly across ridges and valleys (measured by FLIP against 4x supersampled renders: at
-// 10 per cell, 512x512 renders of the presets were 0.01 to 0.02 worse)...
+// At least this many generated edges per cell unit along a patch edge, so that facets narrower
+// than a cell keep vertices of their own however small the crystal is on screen (measured
+// against the exact surface at 512x512, seed: 6 per cell put 3.5 % of the pixels on the wrong
+// facet, 8 per cell 2.6 %, 12 per cell 2.0 % at twice the primitives)...
 const float SEGMENTS_PER_CELL = 8.0;
 // ...but never generated edges shorter than this on screen.
 const float MIN_EDGE_PIXELS = 2.0;

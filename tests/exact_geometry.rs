@@ -1,95 +1,108 @@
 //! The rendered geometry against the exact surface (`common::exact`: `core::mesh`'s
-//! crease-cut mesh at detail 256, rasterised on the CPU, sharing nothing with the
-//! tessellation or the mesh path): facets where the exact surface has them, and its
-//! silhouette, for every preset at 512² and 1024², both geometry paths.
+//! crease-cut mesh at detail 256, rasterised on the CPU with 16 samples per pixel, sharing
+//! nothing with the tessellation or the mesh path): for every preset at 512² and 1024², both
+//! geometry paths, the share of the pixels both call fully covered whose normals (the
+//! `normals` view against the mean normal of the exact surface over the pixel) differ by more
+//! than 20°, and the silhouettes' symmetric difference over their union.
 
 mod common;
 
-use common::exact::{compare_normals, error_image, exact};
+use common::exact::{compare_normals, error_image, exact, exact_msaa_normals, truth_mesh};
 use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{CrystalParams, Geometry, View};
 
-const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
+/// The presets; `backlit` has the `seed` shape (only its light differs), so its geometry is
+/// the same and is not measured twice.
+const SHAPES: [&str; 5] = ["seed", "amethyst", "emerald", "ice", "cells"];
 
-fn measure(geometry: Geometry, sizes: &[u32]) -> Vec<String> {
-    let mut lines = Vec::new();
-    for &size in sizes {
-        for preset in presets() {
-            let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
-            let options = RenderOptions {
-                width: size,
-                height: size,
-                view: View::Normals,
-                transparent_background: true,
-                geometry,
-                ..Default::default()
-            };
-            let image = common::render(&params, &options);
-            let truth = exact(&params, size, size);
-            let err = compare_normals(&image, &truth);
-            let line = format!(
-                "{} {preset} {size}: wrong facet {:.2} %, silhouette XOR {:.3} %",
-                geometry.name(),
-                err.wrong_facet * 100.0,
-                err.silhouette_xor * 100.0
-            );
-            eprintln!("{line}");
-            let dir = common::output_dir();
-            error_image(&image, &truth)
-                .save(dir.join(format!("exact-{}-{preset}-{size}.png", geometry.name())))
-                .unwrap();
-            image
-                .save(dir.join(format!("normals-{}-{preset}-{size}.png", geometry.name())))
-                .unwrap();
-            image::RgbaImage::from_fn(size, size, |x, y| {
-                let n = truth.normal[(y * size + x) as usize].unwrap_or(glam::Vec3::ZERO);
-                let c = (n * 0.5 + 0.5) * 255.0;
-                image::Rgba([c.x as u8, c.y as u8, c.z as u8, 255])
-            })
-            .save(dir.join(format!("truth-{preset}-{size}.png")))
-            .unwrap();
-            lines.push(line);
+const SIZES: [u32; 2] = [512, 1024];
+
+/// The largest wrong-facet share allowed, by geometry, image side and preset (emerald, whose
+/// facets are the smallest, last). Measured on lavapipe: see the README's Image quality.
+fn max_wrong_facet(geometry: Geometry, size: u32, preset: &str) -> f64 {
+    let emerald = preset == "emerald";
+    match (geometry, size, emerald) {
+        (Geometry::Tessellated, 512, false) => 0.031,
+        (Geometry::Tessellated, 512, true) => 0.042,
+        (Geometry::Tessellated, _, false) => 0.016,
+        (Geometry::Tessellated, _, true) => 0.027,
+        (Geometry::Mesh, 512, false) => 0.022,
+        (Geometry::Mesh, 512, true) => 0.042,
+        (Geometry::Mesh, _, false) => 0.013,
+        (Geometry::Mesh, _, true) => 0.026,
+    }
+}
+
+/// The largest silhouette XOR / union allowed, by image side.
+fn max_silhouette_xor(size: u32) -> f64 {
+    if size <= 512 {
+        0.003
+    } else {
+        0.0015
+    }
+}
+
+#[test]
+fn both_geometries_are_the_exact_surface_for_every_preset() {
+    let mut failures = Vec::new();
+    for preset in SHAPES {
+        let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
+        let mesh = truth_mesh(&params);
+        for size in SIZES {
+            let truth = exact(&params, &mesh, size, size);
+            for geometry in [Geometry::Tessellated, Geometry::Mesh] {
+                let options = RenderOptions {
+                    width: size,
+                    height: size,
+                    view: View::Normals,
+                    transparent_background: true,
+                    geometry,
+                    ..Default::default()
+                };
+                let image = common::render(&params, &options);
+                let err = compare_normals(&image, &truth);
+                let name = format!("{} {preset} {size}", geometry.name());
+                eprintln!(
+                    "{name}: wrong facet {:.2} %, silhouette XOR {:.3} %",
+                    err.wrong_facet * 100.0,
+                    err.silhouette_xor * 100.0
+                );
+                let (wrong, xor) = (
+                    max_wrong_facet(geometry, size, preset),
+                    max_silhouette_xor(size),
+                );
+                if err.wrong_facet > wrong || err.silhouette_xor > xor {
+                    let dir = common::output_dir();
+                    let file = format!("exact-{}-{preset}-{size}", geometry.name());
+                    image.save(dir.join(format!("{file}-normals.png"))).unwrap();
+                    error_image(&image, &truth)
+                        .save(dir.join(format!("{file}-errors.png")))
+                        .unwrap();
+                    failures.push(format!(
+                        "{name}: wrong facet {:.4} (at most {wrong}), XOR {:.4} (at most {xor})",
+                        err.wrong_facet, err.silhouette_xor
+                    ));
+                }
+            }
         }
     }
-    lines
+    assert!(failures.is_empty(), "{}", failures.join("; "));
 }
 
+/// The measure itself: the exact mesh drawn with 4 samples per pixel (as MSAA places them)
+/// agrees with the 16-sample ground truth on all but the pixels 4 samples cannot resolve,
+/// and the old geometry's error is plain against it.
 #[test]
-fn tessellated_geometry_is_the_exact_surface() {
-    measure(Geometry::Tessellated, &[512, 1024]);
-}
-
-#[test]
-fn mesh_geometry_is_the_exact_surface() {
-    measure(Geometry::Mesh, &[512, 1024]);
-}
-
-#[test]
-fn floor_of_four_samples() {
-    for size in [512u32] {
-        for preset in presets() {
-            let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
-            let image = common::exact::exact_msaa_normals(&params, size, size);
-            let truth = exact(&params, size, size);
-            let err = compare_normals(&image, &truth);
-            error_image(&image, &truth)
-                .save(common::output_dir().join(format!("floor-{preset}-{size}.png")))
-                .unwrap();
-            image
-                .save(common::output_dir().join(format!("floor-normals-{preset}-{size}.png")))
-                .unwrap();
-            eprintln!(
-                "exact mesh 4 samples {preset} {size}: wrong facet {:.2} %, silhouette XOR {:.3} %",
-                err.wrong_facet * 100.0,
-                err.silhouette_xor * 100.0
-            );
-        }
-    }
-}
-
-fn presets() -> Vec<&'static str> {
-    match std::env::var("EXACT_PRESETS") {
-        Ok(v) => PRESETS.iter().copied().filter(|p| v.split(',').any(|q| q == *p)).collect(),
-        Err(_) => PRESETS.to_vec(),
-    }
+fn the_measure_sees_four_samples_of_exact_geometry_as_nearly_right() {
+    let params: CrystalParams = vkcrystal::core::presets::builtin("seed").unwrap().params;
+    let mesh = truth_mesh(&params);
+    let truth = exact(&params, &mesh, 512, 512);
+    let err = compare_normals(&exact_msaa_normals(&params, &mesh, 512, 512), &truth);
+    eprintln!(
+        "exact mesh, 4 samples, seed 512: wrong facet {:.2} %, silhouette XOR {:.3} %",
+        err.wrong_facet * 100.0,
+        err.silhouette_xor * 100.0
+    );
+    assert!(err.wrong_facet < 0.008, "{err:?}");
+    assert!(err.silhouette_xor < 0.004, "{err:?}");
 }

@@ -133,7 +133,16 @@ vec3 refine_onto_surface(vec3 p, float reach) {
             t = clamp(t - g / slope, t0 - reach, t0 + reach);
         }
     }
-    return C + t * d;
+    // Only a hit on a facet that faces the camera as the triangle does, within reach: where
+    // the ray passes beside the surface (beyond a ridge at a contour) the triangle's own point
+    // is kept.
+    vec3 q = C + t * d;
+    float rho = length(q);
+    vec3 u = q / rho;
+    vec3 n = surroundings(u * k).facet.xyz;
+    vec3 outward = u + (D * k / rho) * (n - dot(n, u) * u);
+    bool faces = (dot(outward, d) < 0.0) == gl_FrontFacing;
+    return faces && abs(t - t0) < reach ? q : p;
 }
 #endif
 

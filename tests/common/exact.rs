@@ -7,7 +7,7 @@
 use glam::{Mat4, Vec2, Vec3, Vec3Swizzles, Vec4Swizzles};
 use image::RgbaImage;
 use vkcrystal::core::camera::{OrbitCamera, Placement};
-use vkcrystal::core::mesh::CrystalMesh;
+use vkcrystal::core::mesh::{CrystalMesh, ShadedMesh};
 use vkcrystal::CrystalParams;
 
 /// The detail of the ground-truth mesh: 20 x 256² grid triangles (about 1.5 million after the
@@ -76,10 +76,16 @@ fn cover(
     }
 }
 
-/// The exact surface of `params` seen by its orbit camera in a `width` x `height` image.
-pub fn exact(params: &CrystalParams, width: u32, height: u32) -> Truth {
-    let mesh = CrystalMesh::build(params, TRUTH_DETAIL).expect("ground-truth mesh");
-    let shaded = mesh.shaded();
+/// The ground-truth mesh of `params` (positions, normals, indices).
+pub fn truth_mesh(params: &CrystalParams) -> ShadedMesh {
+    CrystalMesh::build(params, TRUTH_DETAIL)
+        .expect("ground-truth mesh")
+        .shaded()
+}
+
+/// The exact surface of `params` (its [`truth_mesh`]) seen by its orbit camera in a `width` x
+/// `height` image.
+pub fn exact(params: &CrystalParams, shaded: &ShadedMesh, width: u32, height: u32) -> Truth {
     let camera = OrbitCamera::from_params(params);
     let placement = Placement::orbit(&camera, params, width as f32 / height as f32, false);
     let screen = project(&shaded.positions, placement.object_to_clip, width, height);
@@ -137,9 +143,12 @@ const MSAA4: [(f32, f32); 4] = [(0.375, 0.125), (0.875, 0.375), (0.125, 0.625), 
 /// The exact mesh's normals as a 4x MSAA rasteriser draws them (`--view normals
 /// --transparent-background`: each sample the nearest triangle's normal, the pixel their
 /// average, alpha the covered share): what 4 samples per pixel of exact geometry reach.
-pub fn exact_msaa_normals(params: &CrystalParams, width: u32, height: u32) -> RgbaImage {
-    let mesh = CrystalMesh::build(params, TRUTH_DETAIL).expect("ground-truth mesh");
-    let shaded = mesh.shaded();
+pub fn exact_msaa_normals(
+    params: &CrystalParams,
+    shaded: &ShadedMesh,
+    width: u32,
+    height: u32,
+) -> RgbaImage {
     let camera = OrbitCamera::from_params(params);
     let placement = Placement::orbit(&camera, params, width as f32 / height as f32, false);
     let screen = project(&shaded.positions, placement.object_to_clip, width, height);
