@@ -104,43 +104,65 @@ Surroundings surroundings(vec3 x) {
 #endif
 
 #if !EXACT_NOISE
+// The plane of the three at the smallest distance.
+vec4 nearest_plane(vec4 a, float da, vec4 b, float db, vec4 c, float dc) {
+    return da <= db && da <= dc ? a : (db <= dc ? b : c);
+}
+
+// The facet plane alone at x (what surroundings() finds first, at a third of its cost): the
+// candidate whose smallest distance to its three bisectors is largest, and that bisector.
+vec4 candidate_facet(vec3 x) {
+    float d01 = plane_distance(v_plane01, x);
+    float d02 = plane_distance(v_plane02, x);
+    float d03 = plane_distance(v_plane03, x);
+    float d12 = plane_distance(v_plane12, x);
+    float d13 = plane_distance(v_plane13, x);
+    float d23 = plane_distance(v_plane23, x);
+    vec4 minima = vec4(min(min(d01, d02), d03), min(min(-d01, d12), d13),
+                       min(min(-d02, -d12), d23), min(min(-d03, -d13), -d23));
+    float best = max(max(minima.x, minima.y), max(minima.z, minima.w));
+    vec4 p0 = nearest_plane(v_plane01, d01, v_plane02, d02, v_plane03, d03);
+    vec4 p1 = nearest_plane(-v_plane01, -d01, v_plane12, d12, v_plane13, d13);
+    vec4 p2 = nearest_plane(-v_plane02, -d02, -v_plane12, -d12, v_plane23, d23);
+    vec4 p3 = nearest_plane(-v_plane03, -d03, -v_plane13, -d13, -v_plane23, -d23);
+    return minima.x == best ? p0 : (minima.y == best ? p1 : (minima.z == best ? p2 : p3));
+}
+
 // Newton steps from the triangle onto the exact surface along the view ray: the chord lies
-// within a fraction of a pixel of the surface, so two steps reach it to float precision.
-const int REFINE_STEPS = 2;
+// within a fraction of a pixel of the surface, and one step reaches it to a small fraction of
+// that (measured: a second step changes no pixel's facet).
+const int REFINE_STEPS = 1;
 
 // Where the view ray through p (a point of the triangle, object space) meets the exact
 // surface: Newton's method on g(t) = |q| - 1 - D e(k q / |q|), q = C + t d, with e the edge
-// distance of the facet the current point lies on (the candidates' facets: surroundings()).
-// A step is limited to `reach` object units, so a ray that grazes or misses the surface near a
-// silhouette stays near the triangle.
+// distance of the facet the current point lies on. A step is limited to `reach` object units,
+// and the hit is kept only where its facet faces the camera as the triangle does: where the
+// ray passes beside the surface (beyond a ridge at a contour) the triangle's point stays.
 vec3 refine_onto_surface(vec3 p, float reach) {
     vec3 C = pc.camera_pos;
     vec3 d = p - C;
-    float t = length(d);
-    d /= t;
+    float t0 = length(d);
+    d /= t0;
+    float t = t0;
     float D = pc.displacement;
     float k = pc.cell_density;
-    float t0 = t;
+    vec3 n = vec3(0.0);
     for (int i = 0; i < REFINE_STEPS; ++i) {
         vec3 q = C + t * d;
         float rho = length(q);
-        vec4 plane = surroundings(q * (k / rho)).facet;
-        float qn = dot(q, plane.xyz);
+        vec4 plane = candidate_facet(q * (k / rho));
+        n = plane.xyz;
+        float qn = dot(q, n);
         float qd = dot(q, d);
         float g = rho - 1.0 - D * (plane.w - k * qn / rho);
-        float slope = qd / rho + D * k * (dot(d, plane.xyz) / rho - qn * qd / (rho * rho * rho));
+        float slope = qd / rho + D * k * (dot(d, n) / rho - qn * qd / (rho * rho * rho));
         if (abs(slope) > 1e-4) {
             t = clamp(t - g / slope, t0 - reach, t0 + reach);
         }
     }
-    // Only a hit on a facet that faces the camera as the triangle does, within reach: where
-    // the ray passes beside the surface (beyond a ridge at a contour) the triangle's own point
-    // is kept.
     vec3 q = C + t * d;
-    float rho = length(q);
-    vec3 u = q / rho;
-    vec3 n = surroundings(u * k).facet.xyz;
-    vec3 outward = u + (D * k / rho) * (n - dot(n, u) * u);
+    vec3 u = normalize(q);
+    vec3 outward = u + (D * k / length(q)) * (n - dot(n, u) * u);
     bool faces = (dot(outward, d) < 0.0) == gl_FrontFacing;
     return faces && abs(t - t0) < reach ? q : p;
 }
