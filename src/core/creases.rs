@@ -75,7 +75,13 @@ fn crease_junction(x: Vec3, k: f32, a: Bound, b: Bound) -> Option<Vec3> {
     let nearest = -y0.dot(t) / tt;
     let s1 = (-pt - root) / tt;
     let s2 = (-pt + root) / tt;
-    Some(y0 + if (s1 - nearest).abs() < (s2 - nearest).abs() { s1 } else { s2 } * t)
+    Some(
+        y0 + if (s1 - nearest).abs() < (s2 - nearest).abs() {
+            s1
+        } else {
+            s2
+        } * t,
+    )
 }
 
 /// Keeps the two bounds nearest along the sphere (`a` nearer than `b`).
@@ -198,8 +204,15 @@ mod tests {
         for x in sphere_points(k, 4000) {
             let (s, e) = snap(x.to_array(), seed, radius);
             let s = Vec3::from(s);
-            assert!((s.length() - k).abs() < 1e-4, "{x} went off the sphere to {s}");
-            assert!(s.distance(x) <= radius * 1.0001, "{x} moved {}", s.distance(x));
+            assert!(
+                (s.length() - k).abs() < 1e-4,
+                "{x} went off the sphere to {s}"
+            );
+            assert!(
+                s.distance(x) <= radius * 1.0001,
+                "{x} moved {}",
+                s.distance(x)
+            );
             if s == x {
                 continue;
             }
@@ -220,7 +233,10 @@ mod tests {
             junctions += (seen.len() >= 3) as u32;
         }
         assert!(moved > 500, "only {moved} of 4000 points moved");
-        assert!(junctions > 20, "only {junctions} points moved onto junctions");
+        assert!(
+            junctions > 20,
+            "only {junctions} points moved onto junctions"
+        );
     }
 
     #[test]

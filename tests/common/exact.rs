@@ -138,7 +138,12 @@ pub fn exact(params: &CrystalParams, shaded: &ShadedMesh, width: u32, height: u3
 }
 
 /// Vulkan's standard positions of 4 samples in a pixel.
-const MSAA4: [(f32, f32); 4] = [(0.375, 0.125), (0.875, 0.375), (0.125, 0.625), (0.625, 0.875)];
+const MSAA4: [(f32, f32); 4] = [
+    (0.375, 0.125),
+    (0.875, 0.375),
+    (0.125, 0.625),
+    (0.625, 0.875),
+];
 
 /// The exact mesh's normals as a 4x MSAA rasteriser draws them (`--view normals
 /// --transparent-background`: each sample the nearest triangle's normal, the pixel their
