@@ -52,6 +52,33 @@ fn default_render_matches_supersampled_ground_truth() {
     assert!(failures.is_empty(), "{}", failures.join("; "));
 }
 
+/// The largest mean FLIP allowed between a default render and the exact surface shaded
+/// (`common::exact::exact_shaded`), by image side (the README has the measured values).
+const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.027), (1024, 0.015)];
+
+#[test]
+fn default_render_matches_the_exact_surface_shaded() {
+    let mut failures = Vec::new();
+    let sizes = MAX_FLIP_VS_EXACT.map(|(size, _)| size);
+    for preset in PRESETS {
+        let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
+        let truths = common::exact::exact_shaded(&params, &sizes);
+        for ((size, bound), truth) in MAX_FLIP_VS_EXACT.into_iter().zip(truths) {
+            let image = common::render(&params, &common::small(size));
+            let (map, mean) = common::flip(&truth, &image);
+            eprintln!("{preset} {size}x{size}: mean FLIP against the exact surface {mean:.4}");
+            if mean > bound {
+                common::save_failure(&format!("exact-{preset}-{size}"), &image, &map);
+                truth
+                    .save(common::output_dir().join(format!("exact-{preset}-{size}-truth.png")))
+                    .unwrap();
+                failures.push(format!("{preset} at {size}: {mean:.4} > {bound}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("; "));
+}
+
 #[test]
 fn default_quality_matches_reference_within_flip_bound() {
     let mut failures = Vec::new();

@@ -525,6 +525,12 @@ impl HeadlessRenderer {
         &self.renderer
     }
 
+    /// The core renderer, to change what it draws between renders (for example
+    /// [`CrystalRenderer::use_mesh`]); nothing is pending between renders.
+    pub fn renderer_mut(&mut self) -> &mut CrystalRenderer {
+        &mut self.renderer
+    }
+
     /// The device.
     pub fn device(&self) -> &Arc<Device> {
         &self.device

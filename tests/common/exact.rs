@@ -8,7 +8,8 @@ use glam::{Mat4, Vec2, Vec3, Vec3Swizzles, Vec4Swizzles};
 use image::RgbaImage;
 use vkcrystal::core::camera::{OrbitCamera, Placement};
 use vkcrystal::core::mesh::{CrystalMesh, ShadedMesh};
-use vkcrystal::CrystalParams;
+use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
+use vkcrystal::{CrystalParams, Geometry, Quality};
 
 /// The detail of the ground-truth mesh: 20 x 256² grid triangles (about 1.5 million after the
 /// cuts); detail 256 and 512 agree on all but 0.001 % of a 512² image's pixels.
@@ -262,5 +263,35 @@ pub fn error_image(render: &RgbaImage, truth: &Truth) -> RgbaImage {
                 }
             }
         }
+    })
+}
+
+/// The exact surface shaded at each of `sizes` (square), supersampled 4x per side: the
+/// ground-truth mesh drawn through the mesh path with `CrystalRenderer::use_mesh`, in the
+/// reference quality (no snapping, the full noise in every fragment). It shares the shading
+/// with the render under test, and nothing of its geometry.
+pub fn exact_shaded(params: &CrystalParams, sizes: &[u32]) -> Vec<RgbaImage> {
+    let mesh = CrystalMesh::build(params, TRUTH_DETAIL).expect("ground-truth mesh");
+    let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+    super::with_context(|ctx| {
+        sizes
+            .iter()
+            .map(|&size| {
+                let options = RenderOptions {
+                    width: size,
+                    height: size,
+                    geometry: Geometry::Mesh,
+                    quality: Quality::Reference,
+                    supersample: 4,
+                    ..Default::default()
+                };
+                let mut renderer = HeadlessRenderer::new(&ctx.device, &options).expect("renderer");
+                renderer
+                    .renderer_mut()
+                    .use_mesh(params.tessellation, &mesh.sphere_points, &indices)
+                    .expect("the exact mesh");
+                renderer.render(params, &options).expect("render")
+            })
+            .collect()
     })
 }

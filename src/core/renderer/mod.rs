@@ -476,6 +476,60 @@ impl CrystalRenderer {
         Ok(())
     }
 
+    /// Makes the mesh path draw `indices` (a triangle list, counter-clockwise seen from
+    /// outside) over `sphere_points` (points of the unit sphere, displaced and, in the default
+    /// quality, snapped onto the creases as the icosphere's are) wherever a frame asks for it
+    /// at `level`, instead of the icosphere of that level: a host's own sphere mesh, or
+    /// `core::mesh`'s exact crease-cut mesh (`CrystalMesh::sphere_points`), which the
+    /// reference quality (no snapping) then draws as it is. The level still sets the snap
+    /// radius of the default quality. Fails if the level already has a mesh (free it first
+    /// with [`CrystalRenderer::release_unused_meshes`]) or if an index is out of range.
+    pub fn use_mesh(
+        &mut self,
+        level: u32,
+        sphere_points: &[[f32; 3]],
+        indices: &[u32],
+    ) -> Result<(), Error> {
+        if self.meshes.iter().any(|m| m.level == level) {
+            return Err(Error::Usage(format!(
+                "CrystalRenderer::use_mesh: level {level} already has a mesh"
+            )));
+        }
+        if indices.is_empty()
+            || indices.len() % 3 != 0
+            || indices.iter().any(|&i| i as usize >= sphere_points.len())
+            || sphere_points
+                .iter()
+                .any(|p| p.iter().any(|c| !c.is_finite()))
+        {
+            return Err(Error::Input(format!(
+                "CrystalRenderer::use_mesh: {} indices over {} points must be whole triangles \
+                 of finite points",
+                indices.len(),
+                sphere_points.len()
+            )));
+        }
+        let vertices = Buffer::with_data(
+            &self.device,
+            &format!("mesh level {level} vertices"),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            bytemuck::cast_slice(sphere_points),
+        )?;
+        let index_buffer = Buffer::with_data(
+            &self.device,
+            &format!("mesh level {level} indices"),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            bytemuck::cast_slice(indices),
+        )?;
+        self.meshes.push(MeshBuffers {
+            level,
+            vertices,
+            indices: index_buffer,
+            index_count: indices.len() as u32,
+        });
+        Ok(())
+    }
+
     /// Frees the mesh path's icosphere of every level but `keep` (a level the mesh path
     /// draws at keeps its buffers until then, so that frames in flight stay valid).
     ///
