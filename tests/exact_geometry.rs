@@ -106,3 +106,48 @@ fn the_measure_sees_four_samples_of_exact_geometry_as_nearly_right() {
     assert!(err.wrong_facet < 0.008, "{err:?}");
     assert!(err.silhouette_xor < 0.004, "{err:?}");
 }
+
+/// `CrystalRenderer::use_mesh`, which draws the shaded ground truth: the icosphere given
+/// through it renders the image the built-in icosphere of that level does, byte for byte; a
+/// coarser sphere given for a level is what that level then draws; a level that has a mesh
+/// and indices out of range are refused.
+#[test]
+fn use_mesh_draws_the_mesh_it_is_given() {
+    use vkcrystal::host::headless::HeadlessRenderer;
+    let at = |level: u32| CrystalParams {
+        tessellation: level,
+        ..CrystalParams::default()
+    };
+    let options = RenderOptions {
+        geometry: Geometry::Mesh,
+        ..common::small(256)
+    };
+    let sphere = vkcrystal::core::geometry::icosphere(24);
+    let coarse = vkcrystal::core::geometry::icosphere(6);
+    let (given, coarse_at_30) = common::with_context(|ctx| {
+        let mut renderer = HeadlessRenderer::new(&ctx.device, &options).unwrap();
+        // The headless host keeps only the level it draws: give each mesh before its render.
+        let core = renderer.renderer_mut();
+        core.use_mesh(30, &coarse.positions, &coarse.indices)
+            .unwrap();
+        let coarse_at_30 = renderer.render(&at(30), &options).unwrap();
+        let core = renderer.renderer_mut();
+        assert!(core.use_mesh(24, &sphere.positions, &[0, 1]).is_err());
+        assert!(core
+            .use_mesh(24, &sphere.positions, &[0, 1, 1 << 30])
+            .is_err());
+        core.use_mesh(24, &sphere.positions, &sphere.indices)
+            .unwrap();
+        let again = core.use_mesh(24, &sphere.positions, &sphere.indices);
+        assert!(again.is_err(), "a second mesh for one level");
+        (renderer.render(&at(24), &options).unwrap(), coarse_at_30)
+    });
+    assert!(
+        given == common::render(&at(24), &options),
+        "the given icosphere renders differently"
+    );
+    assert!(
+        coarse_at_30 != common::render(&at(30), &options),
+        "level 30 drew its own icosphere, not the mesh it was given"
+    );
+}

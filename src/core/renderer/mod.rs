@@ -455,23 +455,34 @@ impl CrystalRenderer {
             return Ok(());
         }
         let mesh = geometry::icosphere(level);
+        self.add_mesh("icosphere", level, &mesh.positions, &mesh.indices)
+    }
+
+    /// Uploads a mesh path mesh for `level` (its buffers named after `what`).
+    fn add_mesh(
+        &mut self,
+        what: &str,
+        level: u32,
+        points: &[[f32; 3]],
+        indices: &[u32],
+    ) -> Result<(), Error> {
         let vertices = Buffer::with_data(
             &self.device,
-            &format!("icosphere level {level} vertices"),
+            &format!("{what} level {level} vertices"),
             vk::BufferUsageFlags::VERTEX_BUFFER,
-            bytemuck::cast_slice(&mesh.positions),
+            bytemuck::cast_slice(points),
         )?;
-        let indices = Buffer::with_data(
+        let index_buffer = Buffer::with_data(
             &self.device,
-            &format!("icosphere level {level} indices"),
+            &format!("{what} level {level} indices"),
             vk::BufferUsageFlags::INDEX_BUFFER,
-            bytemuck::cast_slice(&mesh.indices),
+            bytemuck::cast_slice(indices),
         )?;
         self.meshes.push(MeshBuffers {
             level,
             vertices,
-            indices,
-            index_count: mesh.indices.len() as u32,
+            indices: index_buffer,
+            index_count: indices.len() as u32,
         });
         Ok(())
     }
@@ -484,6 +495,9 @@ impl CrystalRenderer {
     /// reference quality (no snapping) then draws as it is. The level still sets the snap
     /// radius of the default quality. Fails if the level already has a mesh (free it first
     /// with [`CrystalRenderer::release_unused_meshes`]) or if an index is out of range.
+    /// vkcrystal's own hosts free the meshes of the levels they are not drawing: through
+    /// [`crate::host::headless::HeadlessRenderer::renderer_mut`], give the mesh of the level
+    /// the next render draws.
     pub fn use_mesh(
         &mut self,
         level: u32,
@@ -509,25 +523,7 @@ impl CrystalRenderer {
                 sphere_points.len()
             )));
         }
-        let vertices = Buffer::with_data(
-            &self.device,
-            &format!("mesh level {level} vertices"),
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-            bytemuck::cast_slice(sphere_points),
-        )?;
-        let index_buffer = Buffer::with_data(
-            &self.device,
-            &format!("mesh level {level} indices"),
-            vk::BufferUsageFlags::INDEX_BUFFER,
-            bytemuck::cast_slice(indices),
-        )?;
-        self.meshes.push(MeshBuffers {
-            level,
-            vertices,
-            indices: index_buffer,
-            index_count: indices.len() as u32,
-        });
-        Ok(())
+        self.add_mesh("host mesh", level, sphere_points, indices)
     }
 
     /// Frees the mesh path's icosphere of every level but `keep` (a level the mesh path
