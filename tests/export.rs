@@ -1,4 +1,4 @@
-//! `vkcrystal export` (issue 12): every format read back by an independent reader, the mesh
+//! `vkcrystal export`: every format read back by an independent reader, the mesh
 //! watertight and 2-manifold, its volume converging with the detail, its silhouette the
 //! render's (IoU at 512x512 for every preset), the glTF clean under the Khronos validator, and
 //! bad input refused before any file is made.
@@ -15,7 +15,8 @@ use vkcrystal::CrystalParams;
 
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
 
-/// The smallest silhouette IoU allowed between the exported mesh and the render (issue 12).
+/// The smallest silhouette IoU allowed between the exported mesh and the render (measured
+/// 0.992 to 0.996 at 512², README).
 const MIN_IOU: f64 = 0.98;
 
 fn export(out: &Path, extra: &[&str]) -> String {

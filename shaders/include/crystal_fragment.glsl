@@ -58,20 +58,37 @@ void order(inout Side a, inout Side b) {
     }
 }
 
+// The signed distances from x to the six bisector planes, each candidate's smallest distance
+// to its three bisectors (turned to point away from it) and the largest of those.
+struct CandidateDistances {
+    float d01, d02, d03, d12, d13, d23;
+    vec4 minima;
+    float best;
+};
+
+CandidateDistances candidate_distances(vec3 x) {
+    CandidateDistances c;
+    c.d01 = plane_distance(v_plane01, x);
+    c.d02 = plane_distance(v_plane02, x);
+    c.d03 = plane_distance(v_plane03, x);
+    c.d12 = plane_distance(v_plane12, x);
+    c.d13 = plane_distance(v_plane13, x);
+    c.d23 = plane_distance(v_plane23, x);
+    c.minima = vec4(min(min(c.d01, c.d02), c.d03), min(min(-c.d01, c.d12), c.d13),
+                    min(min(-c.d02, -c.d12), c.d23), min(min(-c.d03, -c.d13), -c.d23));
+    c.best = max(max(c.minima.x, c.minima.y), max(c.minima.z, c.minima.w));
+    return c;
+}
+
 // The six bisector planes between the vertex's four candidate sites: for each candidate, the
 // smallest distance to its three bisectors is >= 0 only for the nearest one, so the nearest
 // site is the candidate with the largest minimum, and its two nearest bisectors are the facet
 // and the ridge.
 Surroundings surroundings(vec3 x) {
-    float d01 = plane_distance(v_plane01, x);
-    float d02 = plane_distance(v_plane02, x);
-    float d03 = plane_distance(v_plane03, x);
-    float d12 = plane_distance(v_plane12, x);
-    float d13 = plane_distance(v_plane13, x);
-    float d23 = plane_distance(v_plane23, x);
-    vec4 minima = vec4(min(min(d01, d02), d03), min(min(-d01, d12), d13),
-                       min(min(-d02, -d12), d23), min(min(-d03, -d13), -d23));
-    float best = max(max(minima.x, minima.y), max(minima.z, minima.w));
+    CandidateDistances c6 = candidate_distances(x);
+    float d01 = c6.d01, d02 = c6.d02, d03 = c6.d03, d12 = c6.d12, d13 = c6.d13, d23 = c6.d23;
+    vec4 minima = c6.minima;
+    float best = c6.best;
     Side a, b, c;
     float value;
     if (minima.x == best) {
@@ -112,15 +129,10 @@ vec4 nearest_plane(vec4 a, float da, vec4 b, float db, vec4 c, float dc) {
 // The facet plane alone at x (what surroundings() finds first, at a third of its cost): the
 // candidate whose smallest distance to its three bisectors is largest, and that bisector.
 vec4 candidate_facet(vec3 x) {
-    float d01 = plane_distance(v_plane01, x);
-    float d02 = plane_distance(v_plane02, x);
-    float d03 = plane_distance(v_plane03, x);
-    float d12 = plane_distance(v_plane12, x);
-    float d13 = plane_distance(v_plane13, x);
-    float d23 = plane_distance(v_plane23, x);
-    vec4 minima = vec4(min(min(d01, d02), d03), min(min(-d01, d12), d13),
-                       min(min(-d02, -d12), d23), min(min(-d03, -d13), -d23));
-    float best = max(max(minima.x, minima.y), max(minima.z, minima.w));
+    CandidateDistances c6 = candidate_distances(x);
+    float d01 = c6.d01, d02 = c6.d02, d03 = c6.d03, d12 = c6.d12, d13 = c6.d13, d23 = c6.d23;
+    vec4 minima = c6.minima;
+    float best = c6.best;
     vec4 p0 = nearest_plane(v_plane01, d01, v_plane02, d02, v_plane03, d03);
     vec4 p1 = nearest_plane(-v_plane01, -d01, v_plane12, d12, v_plane13, d13);
     vec4 p2 = nearest_plane(-v_plane02, -d02, -v_plane12, -d12, v_plane23, d23);
