@@ -180,14 +180,30 @@ vec3 refine_onto_surface(vec3 p, float reach) {
 }
 #endif
 
-// The screen derivatives of the noise position x = normalize(v) * cell density, from those of
-// the interpolated input v (exact: v is smooth across the quad, whatever the facets).
-void noise_derivatives(vec3 v, vec3 u, out vec3 dx, out vec3 dy) {
-    float scale = pc.cell_density * inversesqrt(dot(v, v));
-    vec3 dv_x = dFdxFine(v);
-    vec3 dv_y = dFdyFine(v);
-    dx = scale * (dv_x - u * dot(u, dv_x));
-    dy = scale * (dv_y - u * dot(u, dv_y));
+// The screen derivatives of the noise position x = k q / |q| for a point q of the surface of
+// the facet `plane` (w - dot(x, n)), seen along the view ray d from the camera. They come from
+// the screen derivatives of the ray's direction, which depend on the pixel alone and are smooth
+// and well conditioned whatever the triangle's shape (a triangle's own interpolated position
+// is not, on a sliver along a crease: the plane through three nearly collinear corners is
+// anyone's). The neighbouring pixel's point moves by t dd across the rays and slides along its
+// ray so as to stay in the facet's tangent plane at q: the gradient of
+// |q| - 1 - D e(k q / |q|), u + (D k / |q|) (n - (n.u) u), is orthogonal to the move.
+void noise_derivatives(vec3 q, vec3 ray_dx, vec3 ray_dy, vec4 plane, out vec3 dx, out vec3 dy) {
+    vec3 to_q = q - pc.camera_pos;
+    float t = length(to_q);
+    vec3 d = to_q / t;
+    float rho = length(q);
+    vec3 u = q / rho;
+    vec3 n = plane.xyz;
+    vec3 g = u + (pc.displacement * pc.cell_density / rho) * (n - dot(n, u) * u);
+    float gd = dot(g, d);
+    // Grazing: the tangent plane holds the ray; keep the step finite (and its sign).
+    gd = abs(gd) < 1e-4 ? (gd < 0.0 ? -1e-4 : 1e-4) : gd;
+    vec3 qx = t * (ray_dx - d * (dot(g, ray_dx) / gd));
+    vec3 qy = t * (ray_dy - d * (dot(g, ray_dy) / gd));
+    float scale = pc.cell_density / rho;
+    dx = scale * (qx - u * dot(u, qx));
+    dy = scale * (qy - u * dot(u, qy));
 }
 
 // Signed distance in pixels from the fragment to where a function that is linear in x, of value
@@ -212,7 +228,10 @@ vec3 facet_normal(vec4 plane, float e, vec3 u, vec3 dx, vec3 dy, vec3 V) {
     vec3 n = cross(ty, tx);
     float len2 = dot(n, n);
     vec3 N = len2 > 1e-30 ? n * inversesqrt(len2) : V;
-    return gl_FrontFacing ? N : -N;
+    // Out of the surface: along the gradient of |p| - 1 - D e(k p / |p|) at p = h u (the
+    // triangle's facing is no guide where snapping folded a sliver over).
+    vec3 outward = u + (lift / h) * (plane.xyz - dot(plane.xyz, u) * u);
+    return dot(N, outward) < 0.0 ? -N : N;
 }
 
 // One facet's colour in linear light (alpha separate), seen along V with normal N, where its
@@ -269,14 +288,17 @@ vec4 crystal_color() {
         return vec4(v_albedo, 1.0);
     }
 
+    vec3 ray = normalize(v_position - pc.camera_pos);
+    vec3 ray_dx = dFdxFine(ray);
+    vec3 ray_dy = dFdyFine(ray);
+    vec3 q = v_position;
 #if !EXACT_NOISE
     // The fragment's point on the exact surface: at most a few pixels from the triangle.
     float pixel = length(dFdxFine(v_position)) + length(dFdyFine(v_position));
-    sphere_point = normalize(refine_onto_surface(v_position, 4.0 * pixel));
+    q = refine_onto_surface(v_position, 4.0 * pixel);
+    sphere_point = normalize(q);
     x = sphere_point * pc.cell_density;
 #endif
-    vec3 dx, dy;
-    noise_derivatives(v_position, sphere_point, dx, dy);
 #if EXACT_NOISE
     Voronoi noise = voronoi(x, pc.seed);
     Surroundings s = Surroundings(noise.facet + vec4(0.0, 0.0, 0.0, read_candidates()),
@@ -284,6 +306,8 @@ vec4 crystal_color() {
 #else
     Surroundings s = surroundings(x);
 #endif
+    vec3 dx, dy;
+    noise_derivatives(q, ray_dx, ray_dy, s.facet, dx, dy);
 
     float e = max(plane_distance(s.facet, x), 0.0);
     float e_ridge = plane_distance(s.ridge, x);
@@ -307,6 +331,13 @@ vec4 crystal_color() {
         float value = ridge_nearer ? s.value : s.across_value;
         vec4 beyond =
             shade_facet(facet_normal(plane, e_beyond, sphere_point, dx, dy, V), V, e_beyond, value);
+        if (VIEW == VIEW_NORMALS) {
+            // Normals are data: blended as their encoded values (N * 0.5 + 0.5), as a
+            // resolve or a box filter of the two parts would, not in linear light.
+            return vec4(srgb_to_linear(mix(linear_to_srgb(beyond.rgb),
+                                           linear_to_srgb(color.rgb), coverage)),
+                        1.0);
+        }
         // Blended as the two parts of the pixel would be: premultiplied, then divided back.
         float alpha = mix(beyond.a, color.a, coverage);
         color = vec4(mix(beyond.rgb * beyond.a, color.rgb * color.a, coverage) / max(alpha, 1e-6),
