@@ -7,7 +7,9 @@
 
 mod common;
 
-use common::exact::{compare_normals, error_image, exact, exact_msaa_normals, truth_mesh};
+use common::exact::{
+    compare_normals, error_image, exact, exact_msaa_normals, truth_image, truth_mesh,
+};
 use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{CrystalParams, Geometry, View};
 
@@ -22,14 +24,14 @@ const SIZES: [u32; 2] = [512, 1024];
 fn max_wrong_facet(geometry: Geometry, size: u32, preset: &str) -> f64 {
     let emerald = preset == "emerald";
     match (geometry, size, emerald) {
-        (Geometry::Tessellated, 512, false) => 0.031,
-        (Geometry::Tessellated, 512, true) => 0.042,
-        (Geometry::Tessellated, _, false) => 0.016,
-        (Geometry::Tessellated, _, true) => 0.027,
-        (Geometry::Mesh, 512, false) => 0.022,
-        (Geometry::Mesh, 512, true) => 0.042,
-        (Geometry::Mesh, _, false) => 0.013,
-        (Geometry::Mesh, _, true) => 0.026,
+        (Geometry::Tessellated, 512, false) => 0.023,
+        (Geometry::Tessellated, 512, true) => 0.030,
+        (Geometry::Tessellated, _, false) => 0.009,
+        (Geometry::Tessellated, _, true) => 0.020,
+        (Geometry::Mesh, 512, false) => 0.012,
+        (Geometry::Mesh, 512, true) => 0.025,
+        (Geometry::Mesh, _, false) => 0.0075,
+        (Geometry::Mesh, _, true) => 0.016,
     }
 }
 
@@ -75,6 +77,9 @@ fn both_geometries_are_the_exact_surface_for_every_preset() {
                     let dir = common::output_dir();
                     let file = format!("exact-{}-{preset}-{size}", geometry.name());
                     image.save(dir.join(format!("{file}-normals.png"))).unwrap();
+                    truth_image(&truth)
+                        .save(dir.join(format!("{file}-truth.png")))
+                        .unwrap();
                     error_image(&image, &truth)
                         .save(dir.join(format!("{file}-errors.png")))
                         .unwrap();

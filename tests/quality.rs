@@ -16,14 +16,14 @@ use vkcrystal::{CrystalParams, Quality};
 /// The largest mean FLIP allowed between the two qualities. The default's creases and contours
 /// are now where the exact surface has them, the reference's where its level-64 chords put
 /// them: the bound holds both to one crystal, not to one set of chords.
-const MAX_MEAN_FLIP: f32 = 0.03;
+const MAX_MEAN_FLIP: f32 = 0.026;
 
 /// The presets, each tested.
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
 
 /// The largest mean FLIP allowed between a default render and its 4x supersampled ground
 /// truth, by image side (the README has the measured values).
-const MAX_FLIP_VS_SUPERSAMPLED: [(u32, f32); 2] = [(512, 0.027), (1024, 0.015)];
+const MAX_FLIP_VS_SUPERSAMPLED: [(u32, f32); 2] = [(512, 0.025), (1024, 0.0135)];
 
 #[test]
 fn default_render_matches_supersampled_ground_truth() {
@@ -54,7 +54,7 @@ fn default_render_matches_supersampled_ground_truth() {
 
 /// The largest mean FLIP allowed between a default render and the exact surface shaded
 /// (`common::exact::exact_shaded`), by image side (the README has the measured values).
-const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.027), (1024, 0.015)];
+const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.025), (1024, 0.013)];
 
 #[test]
 fn default_render_matches_the_exact_surface_shaded() {

@@ -266,6 +266,22 @@ pub fn error_image(render: &RgbaImage, truth: &Truth) -> RgbaImage {
     })
 }
 
+/// The exact surface's normals as the `normals` view encodes them (N * 0.5 + 0.5, alpha the
+/// covered share), to set beside a failing render.
+pub fn truth_image(truth: &Truth) -> RgbaImage {
+    RgbaImage::from_fn(truth.width, truth.height, |x, y| {
+        let i = (y * truth.width + x) as usize;
+        match truth.normal[i] {
+            Some(n) => {
+                let c = (n * 0.5 + Vec3::splat(0.5)) * 255.0;
+                let a = truth.coverage[i] * 255.0;
+                image::Rgba([c.x as u8, c.y as u8, c.z as u8, a as u8])
+            }
+            None => image::Rgba([0, 0, 0, 0]),
+        }
+    })
+}
+
 /// The exact surface shaded at each of `sizes` (square), supersampled 4x per side: the
 /// ground-truth mesh drawn through the mesh path with `CrystalRenderer::use_mesh`, in the
 /// reference quality (no snapping, the full noise in every fragment). It shares the shading
