@@ -15,7 +15,7 @@ use glam::{Quat, Vec3};
 use std::process::ExitCode;
 use support::{Floor, Host, HostResult};
 use vkcrystal::{
-    Allocator, Camera, CrystalParams, CrystalRenderer, Frame, RendererOptions, TargetFormat,
+    AllocatorChoice, Camera, CrystalParams, CrystalRenderer, Frame, RendererOptions, TargetFormat,
     Transform,
 };
 
@@ -44,7 +44,7 @@ fn run() -> HostResult<()> {
     let mut renderer = unsafe {
         CrystalRenderer::new(
             &host.host_device(),
-            Allocator::Shared(host.allocator()),
+            AllocatorChoice::Shared(host.allocator()),
             &options,
         )
     }

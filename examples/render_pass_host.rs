@@ -13,7 +13,7 @@ use glam::Vec3;
 use std::process::ExitCode;
 use support::{Floor, Host, HostResult};
 use vkcrystal::{
-    Allocator, Camera, CrystalParams, CrystalRenderer, Frame, RenderMode, RendererOptions,
+    AllocatorChoice, Camera, CrystalParams, CrystalRenderer, Frame, RenderMode, RendererOptions,
     TargetFormat, Transform,
 };
 
@@ -48,7 +48,7 @@ fn run() -> HostResult<()> {
     // reports; the render pass is live; the renderer (with its own allocator this time) is
     // dropped before the host destroys anything.
     let mut renderer =
-        unsafe { CrystalRenderer::new(&host.host_device(), Allocator::Own, &options) }
+        unsafe { CrystalRenderer::new(&host.host_device(), AllocatorChoice::Own, &options) }
             .map_err(|e| e.to_string())?;
 
     let color = host.image(

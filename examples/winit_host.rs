@@ -11,7 +11,9 @@ use ash::vk;
 use std::process::ExitCode;
 use std::sync::Arc;
 use support::{Host, HostResult, Image};
-use vkcrystal::{Allocator, CrystalParams, CrystalRenderer, Frame, RendererOptions, TargetFormat};
+use vkcrystal::{
+    AllocatorChoice, CrystalParams, CrystalRenderer, Frame, RendererOptions, TargetFormat,
+};
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, EventLoop};
@@ -210,7 +212,7 @@ impl State {
         let renderer = unsafe {
             CrystalRenderer::new(
                 &host.host_device(),
-                Allocator::Shared(host.allocator()),
+                AllocatorChoice::Shared(host.allocator()),
                 &options,
             )
         }

@@ -10,20 +10,31 @@
 //! gpu-allocator, log, thiserror) and needs no shader toolchain: the SPIR-V is committed.
 //!
 //! ```no_run
-//! use vkcrystal::ash::{self, vk};
-//! use vkcrystal::{Allocator, Camera, CrystalParams, CrystalRenderer, Frame, HostDevice,
-//!                 RendererOptions, TargetFormat, Transform};
+//! use std::sync::{Arc, Mutex};
+//! use vkcrystal::ash::vk;
+//! use vkcrystal::glam::{Mat4, Vec3};
+//! use vkcrystal::{AllocatorChoice, Camera, CrystalParams, CrystalRenderer, DeviceFeatures,
+//!                 Frame, HostDevice, RendererOptions, TargetFormat, Transform};
+//! # #[allow(clippy::too_many_arguments)]
+//! # fn host(
+//! #     instance: &vkcrystal::ash::Instance,
+//! #     physical: vk::PhysicalDevice,
+//! #     device: &vkcrystal::ash::Device,
+//! #     enabled_features: vk::PhysicalDeviceFeatures,
+//! #     allocator: Arc<Mutex<gpu_allocator::vulkan::Allocator>>,
+//! #     command_buffer: vk::CommandBuffer,
+//! #     extent: vk::Extent2D,
+//! # ) -> Result<CrystalRenderer, vkcrystal::Error> {
 //!
-//! # fn host(instance: &ash::Instance, physical: vk::PhysicalDevice, device: &ash::Device,
-//! #         cmd: vk::CommandBuffer, view: glam::Mat4, projection: glam::Mat4)
-//! #         -> Result<(), vkcrystal::Error> {
-//! // Once, on the host's objects (nothing of vkcrystal's wraps them).
+//! // Once, on your objects: your instance, physical device and Vulkan 1.3 device (with
+//! // dynamicRendering; `vkcrystal::requirements` lists what else it can use), the features
+//! // you created the device with, and your gpu-allocator.
 //! let host = HostDevice {
-//!     instance,
+//!     instance: &instance,
 //!     physical,
-//!     device,
-//!     features: Default::default(), // the optional features you enabled
-//!     debug_utils: false,           // true: every object named, every draw labelled
+//!     device: &device,
+//!     features: DeviceFeatures::from_vk(&enabled_features),
+//!     debug_utils: false, // true if you enabled VK_EXT_debug_utils: every object named
 //!     pipeline_cache: vk::PipelineCache::null(),
 //! };
 //! let options = RendererOptions::new(TargetFormat::new(
@@ -31,33 +42,50 @@
 //!     vk::Format::D32_SFLOAT,
 //!     vk::SampleCountFlags::TYPE_1,
 //! ));
-//! // SAFETY: a Vulkan 1.3 device with dynamic rendering, outliving the renderer.
-//! let mut crystal = unsafe { CrystalRenderer::new(&host, Allocator::Own, &options)? };
+//! // SAFETY: the device is as above, outlives the renderer, and the allocator is its own.
+//! let shared = AllocatorChoice::Shared(allocator.clone());
+//! let mut crystal = unsafe { CrystalRenderer::new(&host, shared, &options)? };
 //!
-//! // Each frame: prepare outside recording, then draw inside your rendering scope.
+//! // Each frame: your camera, the properties, then prepare and draw.
+//! let aspect = extent.width as f32 / extent.height as f32;
 //! let params = CrystalParams::default();
 //! let frame = Frame {
-//!     camera: Camera::Host { view, projection, model: Transform::IDENTITY },
+//!     camera: Camera::Host {
+//!         view: Mat4::look_at_rh(Vec3::new(0.0, 1.0, 5.0), Vec3::ZERO, Vec3::Y),
+//!         projection: vkcrystal::perspective(0.7, aspect, 0.1, 100.0, false),
+//!         model: Transform::IDENTITY,
+//!     },
 //!     background: false,
-//!     ..Frame::new(&params, vk::Extent2D { width: 1280, height: 720 })
+//!     ..Frame::new(&params, extent) // geometry: tessellated if the device can, else mesh
 //! };
-//! crystal.prepare(&frame)?;
-//! // SAFETY: `cmd` is recording inside dynamic rendering into the formats above, and the
-//! // renderer outlives its execution.
-//! unsafe { crystal.cmd_draw(cmd, &frame)? };
-//! # Ok(()) }
+//! crystal.prepare(&frame)?; // the pipelines (and mesh) this frame needs, made once
+//! // SAFETY: `command_buffer` is recording inside your vkCmdBeginRendering into attachments
+//! // of the formats above, and `crystal` outlives the GPU's work on it.
+//! unsafe { crystal.cmd_draw(command_buffer, &frame)? };
+//! # Ok(crystal) }
 //! ```
 //!
-//! - [`CrystalRenderer::new`] takes the host's [`HostDevice`] and an [`Allocator`] (its own, or
-//!   the host's `Arc<Mutex<gpu_allocator::vulkan::Allocator>>`); it never submits, never waits
-//!   on the device and never destroys what it was given.
+//! `tests/outside_crate.rs` compiles the lines above (the README's embedding section holds
+//! the same lines, checked) in a crate of their own that depends on vkcrystal with
+//! `default-features = false`, and runs them on a plain-ash host with validation on.
+//!
+//! - [`CrystalRenderer::new`] takes the host's [`HostDevice`] and an [`AllocatorChoice`]
+//!   (its own gpu-allocator, or the host's `Arc<Mutex<gpu_allocator::vulkan::Allocator>>`);
+//!   it never submits, never waits on the device and never destroys what it was given.
+//! - [`DeviceFeatures::from_vk`] (or [`DeviceFeatures::from_vk2`]) reads what the host
+//!   enabled from the struct it enabled it with; [`DeviceFeatures::enable_usable`] turns on,
+//!   in the host's own struct, the optional features vkcrystal can use where the device has
+//!   them; [`requirements`] lists the version, features and extensions.
 //! - [`RendererOptions`]: [`RenderMode::DynamicRendering`] or a [`RenderMode::RenderPass`]
 //!   subpass; a [`TargetFormat`] (colour, optional depth and stencil, samples); `_SRGB`, UNORM
 //!   (the shaders encode, [`OutputEncoding`]) and float (HDR) colour targets; the depth compare
 //!   (reverse-Z).
 //! - [`Frame`]: the properties, a viewport rectangle in the target, the orbit [`Camera`] or the
-//!   host's view, projection and model [`Transform`]; 128 bytes of push constants per draw and
-//!   no other per-frame state, so any number of frames can be in flight.
+//!   host's view, projection ([`perspective`]: Vulkan's y-down, 0..1 depth) and model
+//!   [`Transform`], the geometry path (None: [`Geometry::for_device`]); 128 bytes of push
+//!   constants per draw and no other per-frame state, so any number of frames can be in
+//!   flight.
+//! - [`glam`] and [`ash`] are re-exported: the versions the API takes.
 //! - `examples/`: `headless`, `ash_host` (own device, shared allocator, dynamic rendering, a
 //!   floor the crystal depth-tests against), `render_pass_host` (render pass, UNORM,
 //!   reverse-Z, viewport rectangles), `winit_host` (own swapchain, three frames in flight).
@@ -73,7 +101,9 @@
 //! (feature `headless`: offscreen rendering to images; feature `viewer`: a window with a
 //! property panel); `tools` the benchmark (feature `bench`), batch renders, turntables and the
 //! report's figures (feature `batch`) and mesh files (feature `export`); [`vk`] the Vulkan
-//! layer, of which only vkcrystal's own device is public.
+//! layer, of which what a program that lets vkcrystal make its own instance and device needs
+//! is public ([`vk::Instance`], [`vk::InstanceOptions`], [`vk::Device`], [`vk::DeviceInfo`],
+//! [`vk::MessageCounts`]); an embedding host needs none of it.
 //!
 //! The crystal as geometry instead of tessellation stages, for a host's own vertex buffers
 //! (no GPU needed): [`core::mesh::CrystalMesh`], the exact displaced surface cut along its
@@ -105,16 +135,18 @@ pub mod host;
 pub mod tools;
 pub mod vk;
 
-pub use crate::core::camera::{Camera, Transform};
+pub use crate::core::camera::{perspective, Camera, Transform};
 pub use crate::core::options::{
-    Allocator, DeviceFeatures, Geometry, HostDevice, Named, OutputEncoding, Quality, RenderMode,
-    RendererOptions, TargetFormat,
+    requirements, AllocatorChoice, DeviceFeatures, Geometry, HostDevice, Named, OutputEncoding,
+    Quality, RenderMode, RendererOptions, TargetFormat,
 };
 pub use crate::core::params::{ColorMode, CrystalParams, ParamError};
 pub use crate::core::push::{PushConstants, View};
 pub use crate::core::renderer::{CrystalRenderer, Frame, Tile};
 pub use ash;
 pub use error::Error;
+/// The glam that [`Camera::Host`], [`Transform`] and [`perspective`] take and give (0.30).
+pub use glam;
 
 /// The compiled SPIR-V of every shader: `shaders/spirv/*.spv` as committed, or, with the
 /// repository-internal `shader-compiler` feature, what `build.rs` compiled from `shaders/`.

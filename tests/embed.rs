@@ -11,8 +11,8 @@ use glam::Vec3;
 use support::{Floor, Host, Image, Readback};
 use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{
-    Allocator, Camera, CrystalParams, CrystalRenderer, Frame, RenderMode, RendererOptions,
-    TargetFormat, Transform,
+    AllocatorChoice, Camera, CrystalParams, CrystalRenderer, DeviceFeatures, Frame, Geometry,
+    HostDevice, RenderMode, RendererOptions, TargetFormat, Transform,
 };
 
 const SIZE: u32 = 160;
@@ -238,7 +238,17 @@ impl Target {
 
 /// Renders `scene` through the foreign host and returns the picture; fails on any validation
 /// message.
-fn host_render(host: &Host, allocator: Allocator, scene: &mut Scene<'_>) -> image::RgbaImage {
+fn host_render(host: &Host, allocator: AllocatorChoice, scene: &mut Scene<'_>) -> image::RgbaImage {
+    host_render_on(host, host.host_device(), allocator, scene)
+}
+
+/// [`host_render`] with the host's objects described by `host_device`.
+fn host_render_on(
+    host: &Host,
+    host_device: HostDevice<'_>,
+    allocator: AllocatorChoice,
+    scene: &mut Scene<'_>,
+) -> image::RgbaImage {
     let pass = match scene.options.mode {
         RenderMode::RenderPass { .. } => {
             let pass = host
@@ -254,9 +264,8 @@ fn host_render(host: &Host, allocator: Allocator, scene: &mut Scene<'_>) -> imag
     };
     // SAFETY: the host's device is a Vulkan 1.3 device with the features it reports; the
     // renderer is dropped below, after the submission finished.
-    let mut renderer =
-        unsafe { CrystalRenderer::new(&host.host_device(), allocator, &scene.options) }
-            .expect("renderer on the host's device");
+    let mut renderer = unsafe { CrystalRenderer::new(&host_device, allocator, &scene.options) }
+        .expect("renderer on the host's device");
     for frame in &scene.frames {
         renderer.prepare(frame).unwrap();
     }
@@ -412,13 +421,64 @@ fn every_render_mode_and_colour_target_gives_the_headless_picture() {
             clear: [0.0, 0.0, 0.0, 1.0],
         };
         let allocator = if i % 2 == 0 {
-            Allocator::Shared(host.allocator())
+            AllocatorChoice::Shared(host.allocator())
         } else {
-            Allocator::Own
+            AllocatorChoice::Own
         };
         let picture = host_render(&host, allocator, &mut scene);
         assert_same(&format!("embed {name}"), &expected, &picture, bound);
     }
+}
+
+/// A host that did not enable `tessellationShader` gets the mesh path from `Frame::new` (the
+/// geometry left to the device), the picture the headless mesh path gives; a frame that asks
+/// for tessellation is refused before anything is recorded, with advice for library users.
+#[test]
+fn a_device_without_tessellation_draws_the_mesh_path_from_frame_new() {
+    let params = CrystalParams::default();
+    let expected = common::render(
+        &params,
+        &RenderOptions {
+            width: SIZE,
+            height: SIZE,
+            samples: 1,
+            geometry: Geometry::Mesh,
+            ..RenderOptions::default()
+        },
+    );
+    let host = host();
+    let size = extent(SIZE, SIZE);
+    let enabled = vk::PhysicalDeviceFeatures::default().fill_mode_non_solid(true);
+    let without = HostDevice {
+        features: DeviceFeatures::from_vk(&enabled),
+        ..host.host_device()
+    };
+    assert_eq!(Geometry::for_device(&without.features), Geometry::Mesh);
+    let options = RendererOptions::new(single(vk::Format::R8G8B8A8_SRGB, vk::Format::D32_SFLOAT));
+    // SAFETY: as in host_render (the host enabled more than it says; vkcrystal uses less).
+    let mut renderer =
+        unsafe { CrystalRenderer::new(&without, AllocatorChoice::Own, &options) }.unwrap();
+    let frame = Frame::new(&params, size);
+    assert_eq!(renderer.geometry(&frame), Geometry::Mesh);
+    let tessellated = Frame {
+        geometry: Some(Geometry::Tessellated),
+        ..frame
+    };
+    let err = renderer.prepare(&tessellated).unwrap_err().to_string();
+    assert!(
+        err.contains("Geometry::Mesh") && err.contains("Frame::geometry"),
+        "{err}"
+    );
+    drop(renderer);
+    let mut scene = Scene {
+        size,
+        options,
+        frames: vec![frame],
+        floor: None,
+        clear: [0.0, 0.0, 0.0, 1.0],
+    };
+    let picture = host_render_on(&host, without, AllocatorChoice::Own, &mut scene);
+    assert_same("embed without tessellation", &expected, &picture, 0.001);
 }
 
 #[test]
@@ -441,7 +501,7 @@ fn a_viewport_rectangle_draws_inside_it_only() {
         floor: None,
         clear: [1.0, 0.0, 1.0, 1.0],
     };
-    let picture = host_render(&host, Allocator::Own, &mut scene);
+    let picture = host_render(&host, AllocatorChoice::Own, &mut scene);
     let inside = image::imageops::crop_imm(&picture, 40, 30, SIZE, SIZE).to_image();
     assert_same("embed viewport rectangle", &expected, &inside, 0.001);
     for (x, y, p) in picture.enumerate_pixels() {
@@ -479,7 +539,7 @@ fn reverse_z_and_a_host_camera_equal_to_the_orbit_camera_give_the_same_picture()
         floor: None,
         clear: [0.0, 0.0, 0.0, 1.0],
     };
-    let picture = host_render(&host, Allocator::Own, &mut scene);
+    let picture = host_render(&host, AllocatorChoice::Own, &mut scene);
     assert_same("embed reverse-Z", &expected, &picture, 0.001);
 
     // The host's own view and projection looking from the orbit camera's position, the
@@ -517,7 +577,7 @@ fn reverse_z_and_a_host_camera_equal_to_the_orbit_camera_give_the_same_picture()
         floor: None,
         clear: [0.0, 0.0, 0.0, 1.0],
     };
-    let picture = host_render(&host, Allocator::Shared(host.allocator()), &mut scene);
+    let picture = host_render(&host, AllocatorChoice::Shared(host.allocator()), &mut scene);
     assert_same("embed host camera", &expected, &picture, 0.002);
 }
 
@@ -554,7 +614,7 @@ fn the_crystal_depth_tests_against_what_the_host_drew() {
             floor: floor.then_some(0.0),
             clear: [0.0, 0.0, 0.0, 1.0],
         };
-        host_render(&host, Allocator::Own, &mut scene)
+        host_render(&host, AllocatorChoice::Own, &mut scene)
     };
     // The floor alone (the floor takes the first frame's camera): a crystal beyond the far
     // plane.
@@ -594,7 +654,7 @@ fn three_frames_in_flight_with_other_properties_each_frame() {
     let mut renderer = unsafe {
         CrystalRenderer::new(
             &host.host_device(),
-            Allocator::Shared(host.allocator()),
+            AllocatorChoice::Shared(host.allocator()),
             &options,
         )
     }
@@ -715,7 +775,8 @@ fn bad_frames_are_refused_before_anything_is_recorded() {
     let options = RendererOptions::new(single(vk::Format::R8G8B8A8_SRGB, vk::Format::D32_SFLOAT));
     // SAFETY: as in host_render.
     let mut renderer =
-        unsafe { CrystalRenderer::new(&host.host_device(), Allocator::Own, &options) }.unwrap();
+        unsafe { CrystalRenderer::new(&host.host_device(), AllocatorChoice::Own, &options) }
+            .unwrap();
     let size = extent(64, 64);
     let unprepared = Frame::new(&params, size);
     let cmd = host.command_buffers(1).unwrap()[0];
@@ -741,7 +802,7 @@ fn bad_frames_are_refused_before_anything_is_recorded() {
     let mut bad = options;
     bad.format.samples = vk::SampleCountFlags::TYPE_64;
     // SAFETY: as in host_render.
-    let err = unsafe { CrystalRenderer::new(&host.host_device(), Allocator::Own, &bad) }
+    let err = unsafe { CrystalRenderer::new(&host.host_device(), AllocatorChoice::Own, &bad) }
         .err()
         .expect("64 samples are refused");
     assert!(err.to_string().contains("samples"), "{err}");

@@ -186,12 +186,6 @@ pub fn camera(
     reverse_z: bool,
 ) -> (glam::Mat4, glam::Mat4) {
     let view = glam::Mat4::look_at_rh(eye, target, glam::Vec3::Y);
-    let (near, far) = (0.5, 50.0);
-    let mut projection = if reverse_z {
-        glam::Mat4::perspective_rh(40f32.to_radians(), aspect, far, near)
-    } else {
-        glam::Mat4::perspective_rh(40f32.to_radians(), aspect, near, far)
-    };
-    projection.y_axis.y = -projection.y_axis.y;
+    let projection = vkcrystal::perspective(40f32.to_radians(), aspect, 0.5, 50.0, reverse_z);
     (view, projection)
 }

@@ -61,6 +61,8 @@ pub struct Host {
     /// Taken in `Drop`, before the device goes.
     allocator: Option<Arc<Mutex<Allocator>>>,
     pub features: vkcrystal::DeviceFeatures,
+    /// The features the device was created with.
+    pub enabled_features: vk::PhysicalDeviceFeatures,
 }
 
 impl Host {
@@ -157,17 +159,14 @@ impl Host {
             .ok_or("no Vulkan 1.3 device with a graphics queue")?;
         // SAFETY: a query on a physical device of this instance.
         let supported = unsafe { instance.get_physical_device_features(physical) };
-        let features = vkcrystal::DeviceFeatures {
-            tessellation: supported.tessellation_shader == vk::TRUE,
-            fill_mode_non_solid: supported.fill_mode_non_solid == vk::TRUE,
-            pipeline_statistics: false,
-        };
-        let enabled = vk::PhysicalDeviceFeatures::default()
-            .tessellation_shader(features.tessellation)
-            .fill_mode_non_solid(features.fill_mode_non_solid);
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
-            .dynamic_rendering(true)
-            .synchronization2(true);
+        // What vkcrystal can use of what the device offers, on top of what the host wants
+        // for itself (nothing optional), and Vulkan 1.3's dynamic rendering (vkcrystal) and
+        // synchronization2 (the host's own barriers).
+        let enabled = vkcrystal::DeviceFeatures::enable_usable(&supported, Default::default());
+        let features = vkcrystal::DeviceFeatures::from_vk(&enabled);
+        let mut f13 =
+            vkcrystal::requirements::vulkan13_features(vkcrystal::RenderMode::DynamicRendering)
+                .synchronization2(true);
         let priorities = [1.0];
         let queues = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
@@ -216,6 +215,7 @@ impl Host {
             pool,
             allocator: Some(Arc::new(Mutex::new(allocator))),
             features,
+            enabled_features: enabled,
         })
     }
 

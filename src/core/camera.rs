@@ -56,14 +56,32 @@ impl OrbitCamera {
         let view = Mat4::look_at_rh(eye, Vec3::ZERO, Vec3::Y);
         let near = (self.distance - radius).max(0.01 * self.distance).max(1e-3);
         let far = self.distance + radius;
-        let mut proj = Mat4::perspective_rh(self.fov.to_radians(), aspect, near, far);
-        // Vulkan's framebuffer y points down.
-        proj.y_axis.y = -proj.y_axis.y;
-        if reverse_z {
-            proj = REVERSE_Z * proj;
-        }
-        proj * view
+        perspective(self.fov.to_radians(), aspect, near, far, reverse_z) * view
     }
+}
+
+/// A right-handed perspective projection (view space looks down -Z, +Y up) into Vulkan's clip
+/// space, for [`Camera::Host`]: y pointing down the image, depth 0 at `near` and 1 at `far`,
+/// or with `reverse_z` 1 at `near` and 0 at `far` (for a `GREATER`-style depth compare,
+/// [`crate::RendererOptions::depth_compare`]). `fov_y` is the vertical field of view in
+/// radians, `aspect` width / height.
+///
+/// ```
+/// use vkcrystal::glam::{Vec3, Vec4};
+/// let p = vkcrystal::perspective(1.0, 16.0 / 9.0, 0.1, 100.0, false);
+/// let up = p * Vec4::new(0.0, 1.0, -1.0, 1.0); // above the axis, 1 unit ahead
+/// assert!(up.y / up.w < 0.0); // is above the image's centre: y points down
+/// let near = p * Vec4::new(0.0, 0.0, -0.1, 1.0);
+/// assert!((near.z / near.w).abs() < 1e-6); // depth 0 at the near plane
+/// ```
+pub fn perspective(fov_y: f32, aspect: f32, near: f32, far: f32, reverse_z: bool) -> Mat4 {
+    let mut proj = Mat4::perspective_rh(fov_y, aspect, near, far);
+    // Vulkan's framebuffer y points down.
+    proj.y_axis.y = -proj.y_axis.y;
+    if reverse_z {
+        proj = REVERSE_Z * proj;
+    }
+    proj
 }
 
 /// Clip space z' = w - z: depth d becomes 1 - d.
@@ -123,7 +141,7 @@ pub enum Camera {
         /// World to view.
         view: Mat4,
         /// View to Vulkan clip space: y pointing down the image, depth 0..1 (or reversed,
-        /// matching the renderer's depth compare).
+        /// matching the renderer's depth compare); [`perspective`] makes one.
         projection: Mat4,
         /// Object to world.
         model: Transform,

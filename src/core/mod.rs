@@ -2,7 +2,7 @@
 //!
 //! - [`properties`]: the one table of properties and ranges; [`params`]: [`params::CrystalParams`],
 //!   validation and `--set`;
-//! - [`presets`] (feature `presets`): TOML preset files and the built-in presets;
+//! - `presets` (feature `presets`): TOML preset files and the built-in presets;
 //! - [`push`]: the 128-byte push block, mirrored once from `shaders/include/push_constants.glsl`;
 //! - [`camera`]: the orbit camera and the host's own camera and model transform;
 //! - [`color`], [`noise`], [`creases`]: CPU mirrors of `shaders/include/color.glsl`,

@@ -168,8 +168,100 @@ impl RendererOptions {
 }
 
 /// The optional device features the host enabled on its device. Without `tessellation` only
-/// [`Geometry::Mesh`] can be drawn; without `fill_mode_non_solid` no wireframe view.
+/// [`Geometry::Mesh`] can be drawn; without `fill_mode_non_solid` no wireframe view. Read it
+/// from the struct the device was created with ([`DeviceFeatures::from_vk`]) rather than
+/// keeping it in step by hand.
 pub use crate::vk::DeviceFeatures;
+
+impl DeviceFeatures {
+    /// The optional features vkcrystal uses, as enabled in `enabled` (the
+    /// `VkDeviceCreateInfo::pEnabledFeatures` the host created its device with).
+    pub fn from_vk(enabled: &vk::PhysicalDeviceFeatures) -> Self {
+        Self {
+            tessellation: enabled.tessellation_shader == vk::TRUE,
+            fill_mode_non_solid: enabled.fill_mode_non_solid == vk::TRUE,
+            pipeline_statistics: enabled.pipeline_statistics_query == vk::TRUE,
+        }
+    }
+
+    /// As [`DeviceFeatures::from_vk`], for a host that enabled its features through a
+    /// `VkPhysicalDeviceFeatures2` chain (its core 1.0 `features`; vkcrystal uses nothing
+    /// further down the chain).
+    pub fn from_vk2(enabled: &vk::PhysicalDeviceFeatures2<'_>) -> Self {
+        Self::from_vk(&enabled.features)
+    }
+
+    /// The features to enable: `base` (what the host enables for itself) with every
+    /// optional feature vkcrystal uses turned on where `supported` (from
+    /// `vkGetPhysicalDeviceFeatures`) offers it. See [`requirements`].
+    pub fn enable_usable(
+        supported: &vk::PhysicalDeviceFeatures,
+        base: vk::PhysicalDeviceFeatures,
+    ) -> vk::PhysicalDeviceFeatures {
+        let on = |offered: vk::Bool32, wanted: vk::Bool32| {
+            if offered == vk::TRUE {
+                vk::TRUE
+            } else {
+                wanted
+            }
+        };
+        vk::PhysicalDeviceFeatures {
+            tessellation_shader: on(supported.tessellation_shader, base.tessellation_shader),
+            fill_mode_non_solid: on(supported.fill_mode_non_solid, base.fill_mode_non_solid),
+            pipeline_statistics_query: on(
+                supported.pipeline_statistics_query,
+                base.pipeline_statistics_query,
+            ),
+            ..base
+        }
+    }
+}
+
+/// What a host's device needs for vkcrystal, and what vkcrystal uses where it is there.
+///
+/// - Vulkan [`requirements::API_VERSION`] (1.3): the crystal's pipelines set the cull mode
+///   as dynamic state.
+/// - For [`RenderMode::DynamicRendering`], `VkPhysicalDeviceVulkan13Features::dynamicRendering`
+///   ([`requirements::vulkan13_features`]); nothing for [`RenderMode::RenderPass`].
+/// - Device extensions: none ([`requirements::DEVICE_EXTENSIONS`]).
+/// - Optional core features ([`requirements::OPTIONAL_FEATURES`], [`DeviceFeatures`]):
+///   `tessellationShader` (the [`Geometry::Tessellated`] path; else [`Geometry::Mesh`]),
+///   `fillModeNonSolid` (the wireframe view), `pipelineStatisticsQuery` (counted only by
+///   vkcrystal's own benchmark).
+/// - Instance extensions, optional: `VK_EXT_debug_utils`
+///   ([`requirements::OPTIONAL_INSTANCE_EXTENSIONS`]): with it vkcrystal names every object
+///   and labels every draw ([`HostDevice::debug_utils`]).
+pub mod requirements {
+    use super::RenderMode;
+    use ash::vk;
+    use std::ffi::CStr;
+
+    /// The lowest Vulkan version the device (and the instance's `apiVersion`) must offer.
+    pub const API_VERSION: u32 = vk::API_VERSION_1_3;
+
+    /// Device extensions vkcrystal needs: none.
+    pub const DEVICE_EXTENSIONS: &[&CStr] = &[];
+
+    /// Instance extensions vkcrystal uses where they are enabled.
+    pub const OPTIONAL_INSTANCE_EXTENSIONS: &[&CStr] = &[ash::ext::debug_utils::NAME];
+
+    /// The optional core features vkcrystal uses (Vulkan's names), each with what it gives.
+    pub const OPTIONAL_FEATURES: &[(&str, &str)] = &[
+        ("tessellationShader", "the tessellated geometry path"),
+        ("fillModeNonSolid", "the wireframe view"),
+        (
+            "pipelineStatisticsQuery",
+            "primitive counts in vkcrystal's own benchmark",
+        ),
+    ];
+
+    /// The Vulkan 1.3 features to chain into `VkDeviceCreateInfo` for `mode`:
+    /// `dynamicRendering` for [`RenderMode::DynamicRendering`], none for a render pass.
+    pub fn vulkan13_features(mode: RenderMode) -> vk::PhysicalDeviceVulkan13Features<'static> {
+        vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(mode == RenderMode::DynamicRendering)
+    }
+}
 
 /// The host's Vulkan objects a [`crate::CrystalRenderer`] is made on. It never destroys them,
 /// never submits to a queue and never waits on the device.
@@ -182,7 +274,8 @@ pub struct HostDevice<'a> {
     /// The host's logical device (Vulkan 1.3; `dynamicRendering` for
     /// [`RenderMode::DynamicRendering`]).
     pub device: &'a ash::Device,
-    /// The optional features the host enabled.
+    /// The optional features the host enabled: [`DeviceFeatures::from_vk`] of the struct it
+    /// created the device with.
     pub features: DeviceFeatures,
     /// Whether the host enabled `VK_EXT_debug_utils` on its instance: vkcrystal then names
     /// every object it creates and labels what it records.
@@ -191,9 +284,11 @@ pub struct HostDevice<'a> {
     pub pipeline_cache: vk::PipelineCache,
 }
 
-/// Where a [`crate::CrystalRenderer`] takes its (few, small) buffers' memory from.
+/// Where a [`crate::CrystalRenderer`] takes its (few, small) buffers' memory from: its own
+/// gpu-allocator or the host's. (Named so as not to clash with `gpu_allocator`'s `Allocator`
+/// in a file that uses both.)
 #[derive(Clone, Default)]
-pub enum Allocator {
+pub enum AllocatorChoice {
     /// A gpu-allocator of vkcrystal's own on the host's device.
     #[default]
     Own,
@@ -202,11 +297,11 @@ pub enum Allocator {
     Shared(Arc<Mutex<gpu_allocator::vulkan::Allocator>>),
 }
 
-impl std::fmt::Debug for Allocator {
+impl std::fmt::Debug for AllocatorChoice {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
-            Allocator::Own => "Own",
-            Allocator::Shared(_) => "Shared",
+            AllocatorChoice::Own => "Own",
+            AllocatorChoice::Shared(_) => "Shared",
         })
     }
 }
@@ -222,6 +317,17 @@ pub enum Geometry {
 }
 
 impl Geometry {
+    /// The best path a device with `features` can draw: [`Geometry::Tessellated`] where the
+    /// host enabled `tessellationShader`, else [`Geometry::Mesh`]. What a [`crate::Frame`]
+    /// whose `geometry` is None draws.
+    pub fn for_device(features: &DeviceFeatures) -> Self {
+        if features.tessellation {
+            Geometry::Tessellated
+        } else {
+            Geometry::Mesh
+        }
+    }
+
     /// The CLI name.
     pub fn name(self) -> &'static str {
         match self {
@@ -288,5 +394,57 @@ impl Quality {
             Quality::Default => Shading::Crystal,
             Quality::Reference => Shading::Reference,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn device_features_come_from_vulkans_structs() {
+        let enabled = vk::PhysicalDeviceFeatures::default()
+            .tessellation_shader(true)
+            .geometry_shader(true);
+        let f = DeviceFeatures::from_vk(&enabled);
+        assert!(f.tessellation && !f.fill_mode_non_solid && !f.pipeline_statistics);
+        let chained = vk::PhysicalDeviceFeatures2::default().features(enabled);
+        assert_eq!(
+            format!("{:?}", DeviceFeatures::from_vk2(&chained)),
+            format!("{f:?}")
+        );
+        assert_eq!(Geometry::for_device(&f), Geometry::Tessellated);
+        assert_eq!(
+            Geometry::for_device(&DeviceFeatures::default()),
+            Geometry::Mesh
+        );
+    }
+
+    #[test]
+    fn enable_usable_adds_only_what_the_device_offers_to_the_hosts_own() {
+        let supported = vk::PhysicalDeviceFeatures::default()
+            .tessellation_shader(true)
+            .pipeline_statistics_query(true)
+            .sampler_anisotropy(true);
+        let base = vk::PhysicalDeviceFeatures::default().sampler_anisotropy(true);
+        let enabled = DeviceFeatures::enable_usable(&supported, base);
+        assert_eq!(enabled.tessellation_shader, vk::TRUE);
+        assert_eq!(enabled.pipeline_statistics_query, vk::TRUE);
+        assert_eq!(enabled.fill_mode_non_solid, vk::FALSE, "not offered");
+        assert_eq!(enabled.sampler_anisotropy, vk::TRUE, "the host's own kept");
+        assert_eq!(enabled.geometry_shader, vk::FALSE);
+        assert_eq!(requirements::OPTIONAL_FEATURES.len(), 3);
+    }
+
+    #[test]
+    fn dynamic_rendering_is_asked_for_only_by_that_mode() {
+        let dynamic = requirements::vulkan13_features(RenderMode::DynamicRendering);
+        assert_eq!(dynamic.dynamic_rendering, vk::TRUE);
+        let pass = requirements::vulkan13_features(RenderMode::RenderPass {
+            render_pass: vk::RenderPass::null(),
+            subpass: 0,
+        });
+        assert_eq!(pass.dynamic_rendering, vk::FALSE);
+        assert!(requirements::DEVICE_EXTENSIONS.is_empty());
     }
 }

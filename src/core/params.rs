@@ -139,11 +139,14 @@ pub enum Value {
     List(Vec<f64>),
 }
 
-/// Bad input: names the culprit (the file or flag, the key) and what is wrong.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{origin}: {message}")]
+/// Bad property input, from any source: names the culprit (the file or flag, the key) and
+/// what is wrong. The one error type of [`CrystalParams::apply`],
+/// [`CrystalParams::apply_assignment`] and the presets.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ParamError {
-    /// Where the input came from: a file path, `--set`, a preset name.
+    /// Where the input came from: a file path, `--set KEY=VALUE`, a preset name, a batch job;
+    /// empty where the caller has not said ([`CrystalParams::apply`]; see
+    /// [`ParamError::at`]).
     pub origin: String,
     /// What is wrong, naming the key.
     pub message: String,
@@ -156,7 +159,27 @@ impl ParamError {
             message,
         }
     }
+
+    /// The error with `origin` as where the input came from, unless it already says.
+    pub fn at(mut self, origin: &str) -> Self {
+        if self.origin.is_empty() {
+            self.origin = origin.to_string();
+        }
+        self
+    }
 }
+
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.origin.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.origin, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
 
 /// The edit distance between two names (insertions, deletions, substitutions).
 fn levenshtein(a: &str, b: &str) -> usize {
@@ -239,8 +262,16 @@ fn number_of(p: &Property, value: &Value) -> Result<f64, String> {
 }
 
 impl CrystalParams {
-    /// Sets property `name` from `value`, checked against [`PROPERTIES`].
-    pub fn apply(&mut self, name: &str, value: &Value) -> Result<(), String> {
+    /// Sets property `name` from `value`, checked against [`PROPERTIES`]; on bad input
+    /// nothing changes and the error names the property (its origin is empty: add yours
+    /// with [`ParamError::at`]).
+    pub fn apply(&mut self, name: &str, value: &Value) -> Result<(), ParamError> {
+        self.apply_checked(name, value)
+            .map_err(|message| ParamError::new("", message))
+    }
+
+    /// [`CrystalParams::apply`], the message alone.
+    pub(crate) fn apply_checked(&mut self, name: &str, value: &Value) -> Result<(), String> {
         let p = property(name).ok_or_else(|| unknown_key_message(name))?;
         match p.kind {
             Kind::Float { .. } => {
@@ -358,7 +389,7 @@ impl CrystalParams {
             .split_once('=')
             .ok_or_else(|| ParamError::new(&origin, "expected KEY=VALUE".to_string()))?;
         self.apply(key.trim(), &Value::Text(value.trim().to_string()))
-            .map_err(|m| ParamError::new(&origin, m))
+            .map_err(|e| e.at(&origin))
     }
 
     /// The value of property `name` as preset text would write it.
@@ -408,6 +439,21 @@ impl fmt::Display for CrystalParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_error_type_for_property_input_with_its_origin() {
+        let mut p = CrystalParams::default();
+        let e = p.apply("displacement", &Value::Number(11.0)).unwrap_err();
+        assert!(e.origin.is_empty());
+        assert!(e.message.contains("displacement"), "{e}");
+        assert_eq!(e.to_string(), e.message);
+        let placed = e.clone().at("scene.toml");
+        assert_eq!(placed.to_string(), format!("scene.toml: {}", e.message));
+        assert_eq!(placed.clone().at("elsewhere"), placed, "an origin is kept");
+        let e = p.apply_assignment("displacement=11").unwrap_err();
+        assert_eq!(e.origin, "--set displacement=11");
+        assert_eq!(p, CrystalParams::default(), "nothing changed");
+    }
 
     #[test]
     fn edit_distance() {

@@ -106,7 +106,7 @@ pub fn parse_preset(text: &str, origin: &str, base: &CrystalParams) -> Result<Pr
                 )))
             }
         };
-        params.apply(key, &v).map_err(err)?;
+        params.apply_checked(key, &v).map_err(err)?;
     }
     Ok(Preset {
         description,

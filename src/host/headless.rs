@@ -545,7 +545,7 @@ impl HeadlessRenderer {
     ) -> Result<(), Error> {
         let frame = Frame {
             view: options.view,
-            geometry: options.geometry,
+            geometry: Some(options.geometry),
             background: !options.transparent_background,
             ..Frame::new(params, self.target.extent())
         };

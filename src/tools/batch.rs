@@ -366,11 +366,8 @@ pub fn plan(base: &CrystalParams, sets: Vec<Settings>, pattern: &str) -> Result<
         for (key, value) in &settings {
             params
                 .apply(key, &Value::Text(value.clone()))
-                .map_err(|m| {
-                    Error::Param(crate::core::params::ParamError {
-                        origin: format!("job {index} ({})", describe(&settings)),
-                        message: m,
-                    })
+                .map_err(|e| {
+                    Error::Param(e.at(&format!("job {index} ({})", describe(&settings))))
                 })?;
         }
         let output = output_of(pattern, index, &settings, &params)?;

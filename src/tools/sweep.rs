@@ -118,8 +118,7 @@ pub fn run_with_progress(
     }
     for d in distances {
         let mut p = params.clone();
-        p.apply("camera_distance", &Value::Number(d))
-            .map_err(Error::Input)?;
+        p.apply("camera_distance", &Value::Number(d))?;
         push(
             measure(device, &p, options, frames, "distance")?,
             &mut points,

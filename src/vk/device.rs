@@ -218,13 +218,7 @@ impl Device {
         let raw_instance = &instance.raw;
         // SAFETY: a query on a physical device of this instance.
         let supported = unsafe { raw_instance.get_physical_device_features(physical) };
-        let tessellation = supported.tessellation_shader == vk::TRUE;
-        let fill_mode_non_solid = supported.fill_mode_non_solid == vk::TRUE;
-        let pipeline_statistics = supported.pipeline_statistics_query == vk::TRUE;
-        let features = vk::PhysicalDeviceFeatures::default()
-            .tessellation_shader(tessellation)
-            .fill_mode_non_solid(fill_mode_non_solid)
-            .pipeline_statistics_query(pipeline_statistics);
+        let features = DeviceFeatures::enable_usable(&supported, Default::default());
         let mut f13_supported = vk::PhysicalDeviceVulkan13Features::default();
         let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13_supported);
         // SAFETY: the chain holds only a core 1.3 struct; the device supports 1.3.
@@ -262,11 +256,7 @@ impl Device {
             // were checked as supported.
             unsafe { raw_instance.create_device(physical, &info, None) }
         })?;
-        let features = DeviceFeatures {
-            tessellation,
-            fill_mode_non_solid,
-            pipeline_statistics,
-        };
+        let features = DeviceFeatures::from_vk(&features);
         let debug_utils = instance.debug_utils.is_some();
         // SAFETY: `raw` was created above from `physical` with these features; nothing has
         // been created from it yet.

@@ -14,6 +14,12 @@
 //! `Buffer` and `Image` (memory), `Pipeline`, `PipelineLayout` and `ShaderModule`,
 //! `CommandPool`, `QueryPool`, `Fence`, `Semaphore`, `Surface`, `Swapchain`. Objects hold an
 //! `Arc<Device>`, so the device outlives them, and the device holds an `Arc<Instance>`.
+//!
+//! Public from here: what a program that lets vkcrystal make its own instance and device uses
+//! ([`Instance`] and [`InstanceOptions`], [`Device`] and [`DeviceInfo`], the validation
+//! [`MessageCounts`], [`DEFAULT_WAIT_TIMEOUT`], [`default_cache_path`]), [`DeviceFeatures`]
+//! (which an embedding host fills from its own features), the error [`VkError`] and `ash`'s
+//! [`vk`]. What records commands or owns GPU memory stays the crate's own.
 
 // The hosts (features `headless`, `viewer`, `bench`) use all of this layer; the lean core and
 // other feature sets use a part of it.

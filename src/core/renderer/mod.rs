@@ -25,7 +25,7 @@
 use crate::core::camera::{Camera, Placement};
 use crate::core::geometry;
 use crate::core::options::{
-    Allocator, Geometry, HostDevice, RenderMode, RendererOptions, Shading, TargetFormat,
+    AllocatorChoice, Geometry, HostDevice, RenderMode, RendererOptions, Shading, TargetFormat,
 };
 use crate::core::params::CrystalParams;
 use crate::core::push::{BackgroundPush, PushConstants, View};
@@ -51,8 +51,9 @@ pub struct Frame<'a> {
     pub camera: Camera,
     /// What to show.
     pub view: View,
-    /// Which geometry path.
-    pub geometry: Geometry,
+    /// Which geometry path; None: the device's best ([`Geometry::for_device`]: tessellated
+    /// where the host enabled `tessellationShader`, else the mesh path).
+    pub geometry: Option<Geometry>,
     /// Draw the sky gradient first, over the whole area (false: what the host drew, or its
     /// clear colour, stays behind the crystal).
     pub background: bool,
@@ -104,7 +105,7 @@ impl Tile {
 
 impl<'a> Frame<'a> {
     /// The shaded crystal of `params` filling `extent` (from its top-left corner), seen by the
-    /// orbit camera, tessellated, over the sky gradient.
+    /// orbit camera, over the sky gradient, on the device's best geometry path.
     pub fn new(params: &'a CrystalParams, extent: vk::Extent2D) -> Self {
         Self {
             params,
@@ -114,7 +115,7 @@ impl<'a> Frame<'a> {
             },
             camera: Camera::Orbit,
             view: View::Shaded,
-            geometry: Geometry::Tessellated,
+            geometry: None,
             background: true,
             tile: None,
         }
@@ -193,15 +194,15 @@ impl CrystalRenderer {
     /// - The instance and the device outlive the renderer; a render pass in
     ///   `options.mode` is live during this call and each `prepare`; a pipeline cache in
     ///   `host.pipeline_cache` is live and externally synchronised during them.
-    /// - An [`Allocator::Shared`] allocator was made for this device.
+    /// - An [`AllocatorChoice::Shared`] allocator was made for this device.
     pub unsafe fn new(
         host: &HostDevice<'_>,
-        allocator: Allocator,
+        allocator: AllocatorChoice,
         options: &RendererOptions,
     ) -> Result<Self, Error> {
         let allocator = match allocator {
-            Allocator::Own => None,
-            Allocator::Shared(a) => Some(a),
+            AllocatorChoice::Own => None,
+            AllocatorChoice::Shared(a) => Some(a),
         };
         // SAFETY: forwarded from the caller's contract.
         let device = unsafe {
@@ -370,15 +371,28 @@ impl CrystalRenderer {
         }
     }
 
+    /// The geometry path `frame` draws: its own, or where it names none the device's best
+    /// ([`Geometry::for_device`]).
+    pub fn geometry(&self, frame: &Frame<'_>) -> Geometry {
+        frame.geometry.unwrap_or_else(|| {
+            Geometry::for_device(&crate::DeviceFeatures {
+                tessellation: self.modules.tessellation.is_some(),
+                ..Default::default()
+            })
+        })
+    }
+
     /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
     /// view, area.
     pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
-        if frame.geometry == Geometry::Tessellated && self.modules.tessellation.is_none() {
+        let geometry = self.geometry(frame);
+        if geometry == Geometry::Tessellated && self.modules.tessellation.is_none() {
             return Err(Error::Unsupported(
-                "this device has no tessellation shaders; use --geometry mesh".into(),
+                "Frame::geometry is Geometry::Tessellated, but this device has no tessellation                  shaders (DeviceFeatures::tessellation is false): draw Geometry::Mesh, or leave                  Frame::geometry None for the device's best (on the command line: --geometry                  mesh)"
+                    .into(),
             ));
         }
-        let max = self.max_level(frame.geometry);
+        let max = self.max_level(geometry);
         if frame.params.tessellation > max {
             return Err(Error::Input(format!(
                 "tessellation = {} is above this device's limit of {max} \
@@ -442,12 +456,13 @@ impl CrystalRenderer {
     /// [`CrystalRenderer::release_unused_meshes`]).
     pub fn prepare(&mut self, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
-        let key = PassKey::of(frame, self.shading);
+        let geometry = self.geometry(frame);
+        let key = PassKey::of(frame, geometry, self.shading);
         if !self.passes.iter().any(|p| p.key == key) {
             let passes = self.make_passes(key)?;
             self.passes.push(passes);
         }
-        if frame.geometry != Geometry::Mesh {
+        if geometry != Geometry::Mesh {
             return Ok(());
         }
         let level = frame.params.tessellation;
@@ -496,8 +511,8 @@ impl CrystalRenderer {
     /// radius of the default quality. Fails if the level already has a mesh (free it first
     /// with [`CrystalRenderer::release_unused_meshes`]) or if an index is out of range.
     /// vkcrystal's own hosts free the meshes of the levels they are not drawing: through
-    /// [`crate::host::headless::HeadlessRenderer::renderer_mut`], give the mesh of the level
-    /// the next render draws.
+    /// `host::headless::HeadlessRenderer::renderer_mut` (feature `headless`), give the mesh
+    /// of the level the next render draws.
     pub fn use_mesh(
         &mut self,
         level: u32,
@@ -622,7 +637,8 @@ impl CrystalRenderer {
     /// [`CrystalRenderer::cmd_draw`]).
     pub(crate) fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
-        let key = PassKey::of(frame, self.shading);
+        let geometry = self.geometry(frame);
+        let key = PassKey::of(frame, geometry, self.shading);
         let Some(passes) = self.passes.iter().find(|p| p.key == key) else {
             return Err(Error::Usage(
                 "CrystalRenderer::prepare was not called for this frame's geometry, view and \
@@ -630,7 +646,7 @@ impl CrystalRenderer {
                     .into(),
             ));
         };
-        let mesh = match frame.geometry {
+        let mesh = match geometry {
             Geometry::Tessellated => None,
             Geometry::Mesh => {
                 let level = frame.params.tessellation;

@@ -20,7 +20,7 @@ pub(super) struct PassKey {
 }
 
 impl PassKey {
-    pub(super) fn of(frame: &Frame<'_>, shading: Shading) -> Self {
+    pub(super) fn of(frame: &Frame<'_>, geometry: Geometry, shading: Shading) -> Self {
         // The flat baseline shows no views; the colour mode only changes the shaded view (and,
         // for the flat baseline, which varyings it consumes: those of the shaded crystal).
         let view = if shading == Shading::Flat {
@@ -34,7 +34,7 @@ impl PassKey {
             0
         };
         Self {
-            geometry: frame.geometry,
+            geometry,
             view,
             color_mode,
         }

@@ -36,7 +36,7 @@ impl Viewer {
         let area = self.view_area(extent);
         let frame = Frame {
             view: self.view,
-            geometry: self.geometry,
+            geometry: Some(self.geometry),
             area,
             ..Frame::new(&params, extent)
         };

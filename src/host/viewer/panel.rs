@@ -156,7 +156,7 @@ pub fn property_widgets(
         };
         if let Some(v) = new_value {
             if let Err(e) = params.apply(p.name, &v) {
-                refused = Some(e);
+                refused = Some(e.to_string());
             }
         }
     }
