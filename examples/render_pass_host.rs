@@ -166,7 +166,10 @@ fn run() -> HostResult<()> {
     })?;
     support::write_png(output.as_ref(), extent, readback.bytes())?;
 
+    // vkcrystal's own allocator goes with the renderer: nothing of it may be left.
+    let memory = renderer.gpu_memory();
     drop(renderer);
+    Host::check_released(&memory)?;
     floor.destroy(&host);
     host.destroy_readback(readback);
     // SAFETY: the work using them is done.

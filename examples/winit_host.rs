@@ -52,6 +52,14 @@ fn main() -> ExitCode {
         app.error.get_or_insert(e.to_string());
     }
     let messages = app.state.as_ref().map_or(0, |s| s.host.messages());
+    // vkcrystal's renderer goes first; then nothing of it may be left in the shared allocator.
+    if let Some(left) = app.state.as_mut().map(State::release_renderer) {
+        if !left.is_empty() {
+            app.error.get_or_insert(format!(
+                "the host's allocator still holds vkcrystal's allocations: {left:?}"
+            ));
+        }
+    }
     drop(app.state.take());
     match app.error {
         Some(e) => {
@@ -519,6 +527,17 @@ impl State {
             }
         }
         Ok(true)
+    }
+}
+
+impl State {
+    /// Waits for every frame in flight, drops the renderer and returns what the host's
+    /// allocator still holds of vkcrystal's (nothing, when all is well).
+    fn release_renderer(&mut self) -> Vec<(String, u64)> {
+        // SAFETY: waiting for the host's own device to finish what it submitted.
+        let _ = unsafe { self.host.device.device_wait_idle() };
+        drop(self.renderer.take());
+        self.host.vkcrystal_allocations()
     }
 }
 

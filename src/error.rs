@@ -41,6 +41,10 @@ pub enum Error {
         /// Why.
         source: image::ImageError,
     },
+    /// vkcrystal's GPU memory outlived the objects it belonged to: a bug in vkcrystal, found
+    /// at teardown (what was left, by name).
+    #[error("GPU memory leaked (a bug in vkcrystal; please report it): {0}")]
+    Leak(String),
     /// The work was interrupted ([`crate::host::interrupt`]); nothing was written.
     #[error("interrupted; nothing was written")]
     Interrupted,

@@ -86,6 +86,8 @@
 //!   constants per draw and no other per-frame state, so any number of frames can be in
 //!   flight.
 //! - [`glam`] and [`ash`] are re-exported: the versions the API takes.
+//! - [`CrystalRenderer::gpu_memory`]: vkcrystal's GPU allocations (named `vkcrystal: ...` in
+//!   the allocator), their peak, and what teardown found still allocated.
 //! - `examples/`: `headless`, `ash_host` (own device, shared allocator, dynamic rendering, a
 //!   floor the crystal depth-tests against), `render_pass_host` (render pass, UNORM,
 //!   reverse-Z, viewport rectangles), `winit_host` (own swapchain, three frames in flight).

@@ -80,6 +80,43 @@ fn four_shards_under_gnu_parallel_render_every_job_once() {
     }
 }
 
+/// A thousand jobs through one renderer: vkcrystal's GPU memory after the last job is what it
+/// was after the first (no allocation grows with the job count), and nothing is left after
+/// teardown.
+#[test]
+fn a_thousand_jobs_hold_the_gpu_memory_of_the_first() {
+    let dir = scratch("thousand");
+    let pattern = format!("{}/t-{{seed}}.png", dir.display());
+    let out = vkcrystal(&[
+        "--validation",
+        "batch",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--set",
+        "tessellation=8",
+        "--grid",
+        "seed=0..1000",
+        "-o",
+        &pattern,
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("1000 rendered"), "{stderr}");
+    assert!(
+        stderr.contains("validation: 0 errors, 0 warnings"),
+        "{stderr}"
+    );
+    let steady = stderr
+        .lines()
+        .find(|l| l.contains("GPU memory live after the first job"))
+        .unwrap_or_else(|| panic!("no GPU memory report:\n{stderr}"));
+    assert!(steady.ends_with("(steady)"), "{steady}");
+    assert!(stderr.contains("0 left after teardown"), "{stderr}");
+    assert_eq!(files(&dir).len(), 1000);
+}
+
 #[test]
 fn a_restarted_batch_renders_only_what_is_missing_or_broken() {
     let dir = scratch("restart");

@@ -299,7 +299,18 @@ fn host_render_on(
     })
     .unwrap();
     let picture = target.image(scene.size, scene.options.format.color);
+    let memory = renderer.gpu_memory();
     drop(renderer);
+    let report = memory.report();
+    assert!(
+        report.live.is_empty() && report.left_at_teardown.is_empty(),
+        "vkcrystal's GPU memory outlived its renderer: {report}"
+    );
+    let left = host.vkcrystal_allocations();
+    assert!(
+        left.is_empty(),
+        "the host's allocator still holds vkcrystal's {left:?}"
+    );
     target.destroy(host);
     if let Some(floor) = floor {
         floor.destroy(host);

@@ -78,6 +78,9 @@ fn sweep(args: &[&str], output: &Path, with: &str, display: Option<&str>) -> u64
                 "{context}"
             );
         }
+        for line in stderr.lines().filter(|l| l.contains("GPU memory:")) {
+            assert!(line.ends_with(" 0 left after teardown"), "{context}");
+        }
         let leftovers: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -207,9 +210,11 @@ fn library_fails_cleanly_at_every_fault_point() {
             fault::configure(Some((n, with)));
             let mut counts = None;
             let mut device = None;
+            let mut memory = None;
             let result = (|| {
                 let ctx = Context::new(true)?;
                 counts = Some(ctx.messages());
+                memory = Some(ctx.device.gpu_memory());
                 device = Some(std::sync::Arc::downgrade(&ctx.device));
                 let mut renderer = HeadlessRenderer::new(&ctx.device, &options)?;
                 renderer.draw(&params, &options)?;
@@ -222,6 +227,13 @@ fn library_fails_cleanly_at_every_fault_point() {
             }
             if let Some(counts) = counts {
                 assert_eq!(counts.total(), 0, "fault point {n}: validation messages");
+            }
+            if let Some(memory) = memory {
+                let report = memory.report();
+                assert!(
+                    report.left_at_teardown.is_empty(),
+                    "fault point {n}: GPU memory leaked: {report}"
+                );
             }
             match result {
                 Ok(image) => {

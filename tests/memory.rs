@@ -125,3 +125,38 @@ fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
         "the viewer's resident memory grew from {warm} KiB to {late} KiB: {coarse:?}"
     );
 }
+
+/// A renderer made and dropped 40 times on one device: while one lives, vkcrystal's GPU memory
+/// is what the first held, allocation for allocation; once it is gone, nothing of it is left.
+#[test]
+fn a_renderer_recreated_forty_times_holds_the_same_gpu_memory() {
+    let options = RenderOptions {
+        width: 32,
+        height: 32,
+        ..Default::default()
+    };
+    let params = vkcrystal::CrystalParams {
+        tessellation: 8,
+        ..Default::default()
+    };
+    common::with_context(|ctx| {
+        let memory = ctx.device.gpu_memory();
+        let idle = memory.report();
+        assert!(idle.live.is_empty(), "before any renderer: {idle}");
+        let mut first = None;
+        for i in 0..40 {
+            let mut renderer = HeadlessRenderer::new(&ctx.device, &options).expect("renderer");
+            renderer.draw(&params, &options).expect("draw");
+            let alive = memory.report();
+            assert!(!alive.live.is_empty(), "a renderer holds GPU memory");
+            let first = first.get_or_insert_with(|| alive.live.clone());
+            assert_eq!(&alive.live, first, "renderer {i}: {alive}");
+            drop(renderer);
+            let gone = memory.report();
+            assert!(gone.live.is_empty(), "after renderer {i}: {gone}");
+        }
+        let end = memory.report();
+        eprintln!("after 40 renderers: {end}");
+        assert_eq!(end.allocations_made, 40 * first.unwrap().len() as u64);
+    });
+}

@@ -210,6 +210,26 @@ fn a_resize_storm_ends_clean_with_a_correct_last_frame() {
         number("zero-size") >= 1,
         "no zero-size frame was skipped: {stats}"
     );
+    // Back at its first size, the viewer holds the GPU memory it held at its first frame.
+    let memory = log
+        .lines()
+        .find(|l| l.contains("vkcrystal: GPU memory:"))
+        .expect("the viewer's GPU memory report");
+    let words: Vec<&str> = memory
+        .split([' ', ',', ';'])
+        .filter(|w| !w.is_empty())
+        .collect();
+    let before = |word: &str, nth: usize| -> u64 {
+        let at: Vec<usize> = (0..words.len()).filter(|&i| words[i] == word).collect();
+        words[at[nth] - 1].parse().unwrap()
+    };
+    assert_eq!(
+        (before("allocations", 0), before("bytes", 0)),
+        (before("allocations", 1), before("bytes", 1)),
+        "the resize storm changed vkcrystal's GPU memory: {memory}"
+    );
+    assert!(before("allocations", 0) > 0, "{memory}");
+    assert!(memory.ends_with("0 left after teardown"), "{memory}");
     let shot = image::open(&shot).expect("screenshot written").to_rgba8();
     let mut look = LOOK.to_vec();
     look.extend_from_slice(&["--samples", "1"]);

@@ -241,11 +241,44 @@ impl Host {
         self.messages.load(Ordering::SeqCst)
     }
 
-    /// An error if the validation layer reported anything.
+    /// An error if the validation layer reported anything, or if the host's allocator still
+    /// holds an allocation of vkcrystal's (call it once vkcrystal's renderer is gone).
     pub fn check_messages(&self) -> HostResult<()> {
+        let left = self.vkcrystal_allocations();
+        if !left.is_empty() {
+            return Err(format!(
+                "the host's allocator still holds vkcrystal's allocations: {left:?}"
+            ));
+        }
         match self.messages() {
             0 => Ok(()),
             n => Err(format!("{n} validation messages (printed above)")),
+        }
+    }
+
+    /// The live allocations of vkcrystal's in the host's allocator (from the allocator's own
+    /// report: vkcrystal names its allocations `vkcrystal: ...`), with their sizes.
+    pub fn vkcrystal_allocations(&self) -> Vec<(String, u64)> {
+        let allocator = self.allocator.as_ref().expect("alive until Drop");
+        let report = allocator.lock().expect("allocator lock").generate_report();
+        report
+            .allocations
+            .into_iter()
+            .filter(|a| a.name.starts_with(vkcrystal::vk::ALLOCATION_PREFIX))
+            .map(|a| (a.name, a.size))
+            .collect()
+    }
+
+    /// An error naming what is left if vkcrystal's own allocator (`AllocatorChoice::Own`)
+    /// still held anything when its renderer went (read `memory` after dropping it).
+    pub fn check_released(memory: &vkcrystal::vk::GpuMemory) -> HostResult<()> {
+        let report = memory.report();
+        if report.live.is_empty() && report.left_at_teardown.is_empty() {
+            Ok(())
+        } else {
+            Err(format!(
+                "vkcrystal's GPU memory outlived its renderer: {report}"
+            ))
         }
     }
 

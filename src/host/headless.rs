@@ -732,6 +732,12 @@ pub fn render(
     validation: bool,
 ) -> Result<image::RgbaImage, Error> {
     let ctx = Context::new(validation)?;
-    let mut renderer = HeadlessRenderer::new(&ctx.device, options)?;
-    renderer.render(params, options)
+    let memory = ctx.device.gpu_memory();
+    let image = HeadlessRenderer::new(&ctx.device, options)?.render(params, options);
+    drop(ctx);
+    let report = memory.report();
+    if !report.left_at_teardown.is_empty() {
+        return Err(Error::Leak(report.to_string()));
+    }
+    image
 }

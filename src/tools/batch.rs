@@ -414,6 +414,11 @@ pub struct BatchReport {
     pub skipped: usize,
     /// Seconds from the first render to the last file written.
     pub seconds: f64,
+    /// vkcrystal's live GPU allocations and their bytes once the first job had rendered
+    /// ([`crate::vk::Device::gpu_memory`]); (0, 0) when nothing rendered.
+    pub memory_after_first: (usize, u64),
+    /// The same once the last job had rendered: equal to the first in a steady state.
+    pub memory_after_last: (usize, u64),
 }
 
 impl BatchReport {
@@ -504,7 +509,14 @@ pub fn run(
                 render_error = Some(e);
                 break;
             }
-            let image = match renderer.render(&job.params, &options) {
+            let rendered = renderer.render(&job.params, &options);
+            let live = device.gpu_memory().report();
+            let live = (live.live.len(), live.live_bytes);
+            if i == 0 {
+                report.memory_after_first = live;
+            }
+            report.memory_after_last = live;
+            let image = match rendered {
                 Ok(_) if options.precision == Precision::Float16 => {
                     Rendered::Linear(renderer.read_linear())
                 }

@@ -12,6 +12,10 @@ use std::sync::Arc;
 pub struct MessageCounts {
     errors: AtomicU32,
     warnings: AtomicU32,
+    /// GPU allocations of vkcrystal's still allocated when their device went (not the
+    /// layer's: vkcrystal's own teardown check, counted here so that whatever fails on a
+    /// validation message fails on a leak too).
+    leaks: AtomicU32,
     print: AtomicBool,
 }
 
@@ -32,9 +36,18 @@ impl MessageCounts {
         self.warnings.load(Ordering::SeqCst)
     }
 
-    /// Errors and warnings together: what a test must see as zero.
+    /// GPU allocations found still allocated at a device's teardown.
+    pub fn leaks(&self) -> u32 {
+        self.leaks.load(Ordering::SeqCst)
+    }
+
+    pub(crate) fn add_leaks(&self, n: u32) {
+        self.leaks.fetch_add(n, Ordering::SeqCst);
+    }
+
+    /// Errors, warnings and leaked allocations together: what a test must see as zero.
     pub fn total(&self) -> u32 {
-        self.errors() + self.warnings()
+        self.errors() + self.warnings() + self.leaks()
     }
 }
 

@@ -1,6 +1,7 @@
 //! Physical device choice, the logical device, its queue and the memory allocator.
 
 use super::instance::Instance;
+use super::memory::{GpuMemory, ALLOCATION_PREFIX};
 use super::{call, fault, VkError, VkResult};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
@@ -66,6 +67,9 @@ pub struct Device {
     pub(crate) queue_family: u32,
     /// Taken in `Drop` so the allocator's memory is freed before the device goes.
     allocator: Option<Arc<Mutex<Allocator>>>,
+    /// The allocator is a host's, shared: only its allocations named
+    /// [`ALLOCATION_PREFIX`] are vkcrystal's.
+    shared_allocator: bool,
     debug_utils: Option<ash::ext::debug_utils::Device>,
     info: DeviceInfo,
     /// vkcrystal created the device (and destroys it).
@@ -84,6 +88,8 @@ pub struct Device {
     /// that timed out signals within a grace period before teardown.
     hung: AtomicBool,
     hung_fence: Mutex<Option<vk::Fence>>,
+    /// The account of vkcrystal's allocations on this device.
+    memory: Arc<GpuMemory>,
 }
 
 /// The default bound of a GPU wait: generous (a 16384² reference render on lavapipe takes
@@ -294,6 +300,7 @@ impl Device {
             debug_utils,
             info,
             owned: true,
+            shared_allocator: false,
             pipeline_cache,
             owns_cache: true,
             pipeline_cache_path: cache_file,
@@ -301,6 +308,7 @@ impl Device {
             wait_timeout_ns: AtomicU64::new(initial_wait_timeout()),
             hung: AtomicBool::new(false),
             hung_fence: Mutex::new(None),
+            memory: Arc::default(),
         });
         device.name(device.raw.handle(), "vkcrystal device");
         device.name(device.queue, "graphics queue");
@@ -326,6 +334,7 @@ impl Device {
         debug_utils: bool,
         pipeline_cache: vk::PipelineCache,
     ) -> VkResult<Arc<Self>> {
+        let shared_allocator = allocator.is_some();
         let allocator = match allocator {
             Some(a) => a,
             // SAFETY: forwarded from the caller's contract.
@@ -342,6 +351,7 @@ impl Device {
             debug_utils: debug_utils.then(|| ash::ext::debug_utils::Device::new(instance, raw)),
             info: describe(instance, physical, None, features),
             owned: false,
+            shared_allocator,
             pipeline_cache,
             owns_cache: false,
             pipeline_cache_path: None,
@@ -349,7 +359,31 @@ impl Device {
             wait_timeout_ns: AtomicU64::new(initial_wait_timeout()),
             hung: AtomicBool::new(false),
             hung_fence: Mutex::new(None),
+            memory: Arc::default(),
         }))
+    }
+
+    /// vkcrystal's GPU memory on this device: live allocations, peak, and (once the device
+    /// is gone) what teardown found still allocated. The handle outlives the device.
+    pub fn gpu_memory(&self) -> Arc<GpuMemory> {
+        self.memory.clone()
+    }
+
+    /// What the allocator still holds of vkcrystal's: with an allocator of its own
+    /// everything in it, in a host's shared one the allocations named [`ALLOCATION_PREFIX`].
+    fn left_in_allocator(&self, allocator: &Mutex<Allocator>) -> Vec<(String, u64)> {
+        let Ok(allocator) = allocator.lock() else {
+            return Vec::new();
+        };
+        let mut left: Vec<(String, u64)> = allocator
+            .generate_report()
+            .allocations
+            .into_iter()
+            .filter(|a| !self.shared_allocator || a.name.starts_with(ALLOCATION_PREFIX))
+            .map(|a| (a.name, a.size))
+            .collect();
+        left.sort();
+        left
     }
 
     /// The allocator every buffer and image takes its memory from.
@@ -534,6 +568,26 @@ impl Drop for Device {
         if self.owned {
             // SAFETY: vkcrystal's own device; its queue is used by no one else.
             let _ = unsafe { self.raw.device_wait_idle() };
+        }
+        // Nothing made from this device is alive, so nothing of vkcrystal's may be left in
+        // the allocator: what is, leaked (counted with the validation messages, so that every
+        // test that fails on one fails on this too).
+        if let Some(allocator) = &self.allocator {
+            let left = self.left_in_allocator(allocator);
+            if !left.is_empty() {
+                let bytes: u64 = left.iter().map(|(_, b)| b).sum();
+                log::error!(
+                    "GPU memory leaked: {} allocations ({bytes} bytes) still allocated when the \
+                     device went: {}",
+                    left.len(),
+                    left.iter()
+                        .map(|(n, b)| format!("{n} ({b} bytes)"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                self.instance.messages().add_leaks(left.len() as u32);
+                self.memory.set_left_at_teardown(left);
+            }
         }
         drop(self.allocator.take());
         // SAFETY: the cache and the device were created by vkcrystal where it destroys them,

@@ -1,11 +1,132 @@
-//! Buffers and images with memory from gpu-allocator.
+//! Buffers and images with memory from gpu-allocator, and the account of that memory.
+//!
+//! Every allocation vkcrystal makes goes through `allocate` and `free` here, which keep the
+//! device's [`GpuMemory`] ledger (each live allocation by name and size, the peak, the count
+//! made). Its allocations are named `vkcrystal: <object>` in the allocator, so a host that
+//! shares its gpu-allocator can tell them apart in the allocator's own report; when the device
+//! goes, that report (not the ledger) is checked for what is still allocated (see
+//! `Device`'s `Drop`).
 
 use super::device::Device;
 use super::{call, fault, VkError, VkResult};
 use ash::vk;
+use ash::vk::Handle;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 pub use gpu_allocator::MemoryLocation;
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// What every allocation of vkcrystal's is called in the allocator: this, then the object.
+pub const ALLOCATION_PREFIX: &str = "vkcrystal: ";
+
+/// vkcrystal's GPU memory on one device, as it allocates and frees it: shared by the device
+/// and whoever asks ([`Device::gpu_memory`]), so that it can be read after the device is
+/// gone too (what teardown found still allocated).
+#[derive(Debug, Default)]
+pub struct GpuMemory {
+    ledger: Mutex<Ledger>,
+}
+
+#[derive(Debug, Default)]
+struct Ledger {
+    /// (memory handle, offset) -> (name, size).
+    live: HashMap<(u64, u64), (String, u64)>,
+    live_bytes: u64,
+    peak_bytes: u64,
+    peak_allocations: usize,
+    made: u64,
+    left_at_teardown: Vec<(String, u64)>,
+}
+
+/// A reading of [`GpuMemory`].
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct MemoryReport {
+    /// The live allocations, (name, bytes), sorted by name.
+    pub live: Vec<(String, u64)>,
+    /// Their bytes.
+    pub live_bytes: u64,
+    /// The most allocations live at once.
+    pub peak_allocations: usize,
+    /// The most bytes live at once.
+    pub peak_bytes: u64,
+    /// Allocations made so far.
+    pub allocations_made: u64,
+    /// What the allocator still held of vkcrystal's when the device went (name, bytes): a
+    /// leak. Empty while the device lives, and after a clean teardown.
+    pub left_at_teardown: Vec<(String, u64)>,
+}
+
+fn mib(bytes: u64) -> String {
+    format!("{:.1} MiB", bytes as f64 / (1024.0 * 1024.0))
+}
+
+impl std::fmt::Display for MemoryReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} allocations ({}) live, peak {} ({}), {} made",
+            self.live.len(),
+            mib(self.live_bytes),
+            self.peak_allocations,
+            mib(self.peak_bytes),
+            self.allocations_made
+        )?;
+        if !self.left_at_teardown.is_empty() {
+            write!(f, "; LEFT AT TEARDOWN:")?;
+            for (name, bytes) in &self.left_at_teardown {
+                write!(f, " {name} ({bytes} bytes)")?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl GpuMemory {
+    /// What is live now, the peak and the count made.
+    pub fn report(&self) -> MemoryReport {
+        let ledger = self.ledger.lock().unwrap_or_else(|e| e.into_inner());
+        let mut live: Vec<(String, u64)> = ledger.live.values().cloned().collect();
+        live.sort();
+        MemoryReport {
+            live,
+            live_bytes: ledger.live_bytes,
+            peak_allocations: ledger.peak_allocations,
+            peak_bytes: ledger.peak_bytes,
+            allocations_made: ledger.made,
+            left_at_teardown: ledger.left_at_teardown.clone(),
+        }
+    }
+
+    fn add(&self, key: (u64, u64), name: &str, size: u64) {
+        let mut ledger = self.ledger.lock().unwrap_or_else(|e| e.into_inner());
+        ledger.live.insert(key, (name.to_string(), size));
+        ledger.live_bytes += size;
+        ledger.made += 1;
+        ledger.peak_bytes = ledger.peak_bytes.max(ledger.live_bytes);
+        ledger.peak_allocations = ledger.peak_allocations.max(ledger.live.len());
+    }
+
+    fn remove(&self, key: (u64, u64)) {
+        let mut ledger = self.ledger.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, size)) = ledger.live.remove(&key) {
+            ledger.live_bytes -= size;
+        }
+    }
+
+    /// Records what the allocator still held of vkcrystal's when the device went.
+    pub(crate) fn set_left_at_teardown(&self, left: Vec<(String, u64)>) {
+        self.ledger
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .left_at_teardown = left;
+    }
+}
+
+/// The ledger's key of a live allocation: its memory block and offset.
+fn key(allocation: &Allocation) -> (u64, u64) {
+    // SAFETY: the handle is read as a number only, never used.
+    (unsafe { allocation.memory() }.as_raw(), allocation.offset())
+}
 
 fn allocate(
     device: &Device,
@@ -19,12 +140,12 @@ fn allocate(
         // gpu-allocator maps host-visible blocks when it allocates them.
         fault::point("vkMapMemory", name)?;
     }
-    device
+    let allocation = device
         .allocator()
         .lock()
         .expect("allocator lock")
         .allocate(&AllocationCreateDesc {
-            name,
+            name: &format!("{ALLOCATION_PREFIX}{name}"),
             requirements,
             location,
             linear,
@@ -33,11 +154,16 @@ fn allocate(
         .map_err(|source| VkError::Allocation {
             what: name.to_string(),
             source,
-        })
+        })?;
+    device
+        .gpu_memory()
+        .add(key(&allocation), name, allocation.size());
+    Ok(allocation)
 }
 
 fn free(device: &Device, allocation: Option<Allocation>) {
     if let (Some(allocation), Ok(mut allocator)) = (allocation, device.allocator().lock()) {
+        device.gpu_memory().remove(key(&allocation));
         let _ = allocator.free(allocation);
     }
 }

@@ -17,7 +17,8 @@
 //!
 //! Public from here: what a program that lets vkcrystal make its own instance and device uses
 //! ([`Instance`] and [`InstanceOptions`], [`Device`] and [`DeviceInfo`], the validation
-//! [`MessageCounts`], [`DEFAULT_WAIT_TIMEOUT`], [`default_cache_path`]), [`DeviceFeatures`]
+//! [`MessageCounts`], [`DEFAULT_WAIT_TIMEOUT`], [`default_cache_path`]), the account of
+//! vkcrystal's GPU memory ([`GpuMemory`], [`MemoryReport`]), [`DeviceFeatures`]
 //! (which an embedding host fills from its own features), the error [`VkError`] and `ash`'s
 //! [`vk`]. What records commands or owns GPU memory stays the crate's own.
 
@@ -51,6 +52,7 @@ pub use cache::default_cache_path;
 pub use debug::{MessageCounts, EXPECTED_MESSAGES};
 pub use device::{Device, DeviceFeatures, DeviceInfo, DEFAULT_WAIT_TIMEOUT};
 pub use instance::{Instance, InstanceOptions};
+pub use memory::{GpuMemory, MemoryReport, ALLOCATION_PREFIX};
 
 pub(crate) use commands::{Attachment, CommandPool, Recorder};
 pub(crate) use memory::{Buffer, Image, ImageDesc, MemoryLocation};

@@ -27,6 +27,7 @@ pub fn context() -> Context {
 pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
     let ctx = context();
     let messages = ctx.messages();
+    let memory = ctx.device.gpu_memory();
     let device = std::sync::Arc::downgrade(&ctx.device);
     let instance = std::sync::Arc::downgrade(ctx.device.instance());
     let out = f(&ctx);
@@ -41,12 +42,19 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
         instance.upgrade().is_none(),
         "the instance was not destroyed"
     );
+    let report = memory.report();
+    assert!(
+        report.left_at_teardown.is_empty() && report.live.is_empty(),
+        "GPU memory of vkcrystal's outlived its objects: {report}"
+    );
     assert_eq!(
         messages.total(),
         0,
-        "the validation layer reported {} errors and {} warnings (printed above)",
+        "the validation layer reported {} errors and {} warnings (printed above), and \
+         teardown {} leaked allocations",
         messages.errors(),
-        messages.warnings()
+        messages.warnings(),
+        messages.leaks()
     );
     out
 }

@@ -440,24 +440,52 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
     }
 }
 
-/// Runs `f` with a context; with validation, reports the message count once everything,
-/// the device included, has been destroyed (leaks are reported then).
+/// Runs `f` with a context; with validation, reports the message count and vkcrystal's GPU
+/// memory once everything, the device included, has been destroyed (leaks are reported
+/// then).
 fn with_context<T>(
     validation: bool,
     f: impl FnOnce(&Context) -> Result<T, Error>,
 ) -> Result<T, Error> {
     let ctx = Context::new(validation)?;
     let messages = ctx.messages();
+    let memory = ctx.device.gpu_memory();
     let result = f(&ctx);
+    let before_teardown = memory.report();
     drop(ctx);
     if validation {
-        eprintln!(
-            "vkcrystal: validation: {} errors, {} warnings",
-            messages.errors(),
-            messages.warnings()
-        );
+        report_teardown(&messages, &before_teardown, &memory.report());
     }
     result
+}
+
+/// What `--validation` prints at exit: the validation messages, and vkcrystal's GPU memory
+/// (what was live just before teardown, the peak, and what teardown found still allocated).
+fn report_teardown(
+    messages: &vkcrystal::vk::MessageCounts,
+    before: &vkcrystal::vk::MemoryReport,
+    after: &vkcrystal::vk::MemoryReport,
+) {
+    eprintln!(
+        "vkcrystal: validation: {} errors, {} warnings",
+        messages.errors(),
+        messages.warnings()
+    );
+    eprintln!(
+        "vkcrystal: GPU memory: peak {} allocations, {} bytes ({:.1} MiB); {} made; {} live \
+         at exit; {} left after teardown{}",
+        after.peak_allocations,
+        after.peak_bytes,
+        after.peak_bytes as f64 / (1024.0 * 1024.0),
+        after.allocations_made,
+        before.live.len(),
+        after.left_at_teardown.len(),
+        if after.left_at_teardown.is_empty() {
+            String::new()
+        } else {
+            format!(" (leaked: {after})")
+        }
+    );
 }
 
 fn run(cli: Cli) -> Result<(), Error> {
@@ -477,6 +505,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let target = output::check_output_path(&output)?;
             let (ctx, [t_instance, t_device]) = Context::timed(cli.validation, pipeline_cache())?;
             let messages = ctx.messages();
+            let memory = ctx.device.gpu_memory();
             let mut options = options_of(&look, Some(&ctx.device));
             options.transparent_background = format.transparent_background;
             options.supersample = supersample;
@@ -508,14 +537,11 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             steps.push(("pipeline cache save", t.elapsed()));
             let t = Instant::now();
+            let before_teardown = memory.report();
             drop(ctx);
             steps.push(("teardown", t.elapsed()));
             if cli.validation {
-                eprintln!(
-                    "vkcrystal: validation: {} errors, {} warnings",
-                    messages.errors(),
-                    messages.warnings()
-                );
+                report_teardown(&messages, &before_teardown, &memory.report());
             }
             let image = image?;
             vkcrystal::host::interrupt::check()?;
@@ -557,7 +583,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let watch = vkcrystal::core::presets::builtin(&style.preset)
                 .is_none()
                 .then(|| PathBuf::from(&style.preset));
-            let messages = vkcrystal::host::viewer::run(vkcrystal::host::viewer::ViewerOptions {
+            let summary = vkcrystal::host::viewer::run(vkcrystal::host::viewer::ViewerOptions {
                 params,
                 preset: style.preset.clone(),
                 watch,
@@ -579,7 +605,20 @@ fn run(cli: Cli) -> Result<(), Error> {
                 quality: style.quality,
             })?;
             if cli.validation {
-                eprintln!("vkcrystal: validation: {messages} messages");
+                eprintln!("vkcrystal: validation: {} messages", summary.messages);
+                eprintln!(
+                    "vkcrystal: GPU memory: {} allocations, {} bytes live at the first frame, \
+                     {} allocations, {} bytes at the last; peak {} allocations, {} bytes; {} \
+                     made; {} left after teardown",
+                    summary.first_frame.0,
+                    summary.first_frame.1,
+                    summary.last_frame.0,
+                    summary.last_frame.1,
+                    summary.memory.peak_allocations,
+                    summary.memory.peak_bytes,
+                    summary.memory.allocations_made,
+                    summary.memory.left_at_teardown.len()
+                );
             }
             Ok(())
         }
@@ -660,6 +699,18 @@ fn run(cli: Cli) -> Result<(), Error> {
                 mine.len(),
                 report.images_per_second()
             );
+            if cli.validation && report.rendered > 0 {
+                let ((a0, b0), (a1, b1)) = (report.memory_after_first, report.memory_after_last);
+                eprintln!(
+                    "vkcrystal batch: GPU memory live after the first job {a0} allocations, {b0} \
+                     bytes; after the last {a1} allocations, {b1} bytes{}",
+                    if (a0, b0) == (a1, b1) {
+                        " (steady)"
+                    } else {
+                        " (GREW)"
+                    }
+                );
+            }
             Ok(())
         }
         Command::Turntable {

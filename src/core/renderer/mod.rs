@@ -355,6 +355,26 @@ impl CrystalRenderer {
         self.options.format
     }
 
+    /// vkcrystal's GPU memory on this renderer's device: its live allocations (named, with
+    /// their sizes), the peak, and, read after the renderer is dropped, what its teardown
+    /// found still allocated (a leak; empty when all is well). Keep the handle past the
+    /// renderer to check that:
+    ///
+    /// ```no_run
+    /// # fn check(renderer: vkcrystal::CrystalRenderer) {
+    /// let memory = renderer.gpu_memory();
+    /// drop(renderer);
+    /// let report = memory.report();
+    /// assert!(report.live.is_empty() && report.left_at_teardown.is_empty(), "{report}");
+    /// # }
+    /// ```
+    ///
+    /// With [`crate::AllocatorChoice::Shared`] vkcrystal's allocations are the ones named
+    /// [`crate::vk::ALLOCATION_PREFIX`] in the host's allocator's own report.
+    pub fn gpu_memory(&self) -> Arc<crate::vk::GpuMemory> {
+        self.device.gpu_memory()
+    }
+
     /// What the device offers (as far as vkcrystal uses it).
     pub fn device_info(&self) -> &crate::vk::DeviceInfo {
         self.device.info()

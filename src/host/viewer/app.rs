@@ -15,6 +15,9 @@ pub(super) struct App {
     pub(super) error: Option<Error>,
     pub(super) stop: Arc<AtomicBool>,
     pub(super) messages: Option<Arc<crate::vk::MessageCounts>>,
+    pub(super) memory: Option<Arc<crate::vk::GpuMemory>>,
+    pub(super) first_frame: (usize, u64),
+    pub(super) last_frame: (usize, u64),
 }
 
 impl ApplicationHandler for App {
@@ -25,6 +28,7 @@ impl ApplicationHandler for App {
         match Viewer::new(event_loop, &self.options) {
             Ok(v) => {
                 self.messages = Some(v.device.instance().messages());
+                self.memory = Some(v.device.gpu_memory());
                 self.state = Some(v);
             }
             Err(e) => {
@@ -70,8 +74,17 @@ impl App {
     pub(super) fn finish(&mut self, event_loop: &ActiveEventLoop) {
         if let Some(viewer) = self.state.take() {
             let _ = viewer.wait_frames();
+            // On a normal exit every slot is finished (its capture saved and freed) by now.
+            self.first_frame = viewer.memory_at_first_frame;
+            self.last_frame = live_memory(&viewer.device);
             drop(viewer);
         }
         event_loop.exit();
     }
+}
+
+/// vkcrystal's live GPU allocations and bytes on `device`.
+pub(super) fn live_memory(device: &crate::vk::Device) -> (usize, u64) {
+    let report = device.gpu_memory().report();
+    (report.live.len(), report.live_bytes)
 }

@@ -229,6 +229,7 @@ impl Viewer {
         if self.frames == 1 {
             eprintln!("vkcrystal view: first frame");
             self.first_frame_at = Some(now);
+            self.memory_at_first_frame = super::app::live_memory(&self.device);
         }
         if self.exit_after.is_some_and(|n| self.frames >= n) {
             self.request_exit();

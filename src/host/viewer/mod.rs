@@ -73,8 +73,22 @@ pub struct ViewerOptions {
     pub quality: crate::core::options::Quality,
 }
 
-/// Runs the viewer until the window closes. Returns the validation message count.
-pub fn run(options: ViewerOptions) -> Result<u32, Error> {
+/// What a viewer run leaves to report.
+#[derive(Debug, Clone, Default)]
+pub struct ViewerSummary {
+    /// Validation messages and leaked allocations ([`crate::vk::MessageCounts::total`]).
+    pub messages: u32,
+    /// vkcrystal's live GPU allocations and bytes once the first frame was presented.
+    pub first_frame: (usize, u64),
+    /// The same once the last frame was done (its captures freed): equal to the first where
+    /// the window ends at its first size.
+    pub last_frame: (usize, u64),
+    /// vkcrystal's GPU memory after teardown: the peak, the count made, what was left.
+    pub memory: crate::vk::MemoryReport,
+}
+
+/// Runs the viewer until the window closes.
+pub fn run(options: ViewerOptions) -> Result<ViewerSummary, Error> {
     let event_loop = EventLoop::new().map_err(|e| {
         Error::Unsupported(format!(
             "cannot open a window: {e}. `vkcrystal view` needs a display (X11: set DISPLAY, \
@@ -91,6 +105,9 @@ pub fn run(options: ViewerOptions) -> Result<u32, Error> {
         error: None,
         stop,
         messages: None,
+        memory: None,
+        first_frame: (0, 0),
+        last_frame: (0, 0),
     };
     event_loop
         .run_app(&mut app)
@@ -98,7 +115,12 @@ pub fn run(options: ViewerOptions) -> Result<u32, Error> {
     if let Some(e) = app.error.take() {
         return Err(e);
     }
-    Ok(app.messages.map(|m| m.total()).unwrap_or(0))
+    Ok(ViewerSummary {
+        messages: app.messages.map(|m| m.total()).unwrap_or(0),
+        first_frame: app.first_frame,
+        last_frame: app.last_frame,
+        memory: app.memory.map(|m| m.report()).unwrap_or_default(),
+    })
 }
 
 struct FrameSlot {
@@ -172,6 +194,8 @@ struct Viewer {
     recreations: u32,
     zero_size_skips: u32,
     first_frame_at: Option<Instant>,
+    /// vkcrystal's live GPU allocations and bytes once the first frame was presented.
+    memory_at_first_frame: (usize, u64),
 }
 
 fn present_mode_name(m: vk::PresentModeKHR) -> &'static str {
@@ -342,6 +366,7 @@ impl Viewer {
             recreations: 0,
             zero_size_skips: 0,
             first_frame_at: None,
+            memory_at_first_frame: (0, 0),
         };
         viewer.make_targets()?;
         Ok(viewer)
