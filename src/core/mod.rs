@@ -10,15 +10,20 @@
 //! - [`geometry`]: the icosahedron patches and the CPU icosphere;
 //! - [`mesh`]: the crystal as a watertight triangle mesh with sharp ridges (export, or a host's
 //!   own vertex buffers);
+//! - [`environment`] and [`optics`]: the gem optics' environment maps (the built-in `studio`)
+//!   and its model on the CPU (dielectric Fresnel, refraction and total internal reflection,
+//!   dispersion, Beer–Lambert, rays meeting the exact surface) with a reference renderer;
 //! - [`renderer`]: [`renderer::CrystalRenderer`], the pipelines and the recording of one crystal
 //!   into a command buffer the host owns.
 
 pub mod camera;
 pub mod color;
 pub mod creases;
+pub mod environment;
 pub mod geometry;
 pub mod mesh;
 pub mod noise;
+pub mod optics;
 pub mod options;
 pub mod params;
 #[cfg(feature = "presets")]

@@ -1,0 +1,268 @@
+//! Environments for the gem optics: an equirectangular radiance map (linear light, HDR) and
+//! how a direction looks it up.
+//!
+//! Conventions: +Y is up. Longitude runs with the image's columns: the image's centre faces
+//! -Z (the direction the orbit camera looks at yaw 0 and pitch 0, so it is what shows behind
+//! the crystal), its left and right edges face +Z, a quarter of the width left of the centre
+//! faces -X. Rows run from straight up (the top row) to straight down. A rotation of the
+//! environment turns it about +Y, positive angles counter-clockwise seen from above (as the
+//! orbit camera's yaw moves the camera towards +X).
+//!
+//! [`Environment::studio`] is made in code: a few bright soft boxes over a dim gradient, so a
+//! gem looks right with no files. Files are read by [`Environment::from_texels`]'s callers
+//! (the hosts), which check them with it.
+
+use glam::Vec3;
+
+/// An equirectangular radiance map, linear light, row-major from the top row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Environment {
+    width: u32,
+    height: u32,
+    texels: Vec<[f32; 3]>,
+}
+
+/// The direction a texel centre of an equirectangular map of `width` x `height` faces.
+pub fn texel_direction(x: u32, y: u32, width: u32, height: u32) -> Vec3 {
+    let u = (x as f32 + 0.5) / width as f32;
+    let v = (y as f32 + 0.5) / height as f32;
+    direction_of(u, v)
+}
+
+/// The direction at map coordinates (u, v) in [0, 1]²: u = 0.5 faces -Z, v = 0 is up.
+pub fn direction_of(u: f32, v: f32) -> Vec3 {
+    let phi = (u - 0.5) * std::f32::consts::TAU;
+    let theta = v * std::f32::consts::PI;
+    let (st, ct) = theta.sin_cos();
+    Vec3::new(st * phi.sin(), ct, -st * phi.cos())
+}
+
+/// The map coordinates (u, v) of a unit direction: the inverse of [`direction_of`].
+pub fn coordinates_of(d: Vec3) -> (f32, f32) {
+    let u = 0.5 + d.x.atan2(-d.z) / std::f32::consts::TAU;
+    let v = d.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+    (u, v)
+}
+
+/// Smooth 0..1 ramp.
+fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// A soft rectangular light of the studio: centred on `dir`, `half_size` (radians of arc
+/// across its two axes), `radiance`, with an edge that falls off over `soft` of its size.
+struct SoftBox {
+    dir: Vec3,
+    half_size: [f32; 2],
+    radiance: Vec3,
+}
+
+impl SoftBox {
+    fn at(&self, d: Vec3) -> Vec3 {
+        let facing = d.dot(self.dir);
+        if facing <= 0.0 {
+            return Vec3::ZERO;
+        }
+        // Gnomonic coordinates on the box's plane.
+        let side = self.dir.cross(Vec3::Y).normalize_or(Vec3::X);
+        let up = side.cross(self.dir);
+        let p = d / facing;
+        let (a, b) = (p.dot(side).abs(), p.dot(up).abs());
+        let (ha, hb) = (self.half_size[0].tan(), self.half_size[1].tan());
+        let soft = 0.25;
+        let wa = 1.0 - smoothstep(ha * (1.0 - soft), ha, a);
+        let wb = 1.0 - smoothstep(hb * (1.0 - soft), hb, b);
+        self.radiance * (wa * wb)
+    }
+}
+
+impl Environment {
+    /// A map of `width` x `height` from its texels (row-major from the top row), checked: 2:1
+    /// (width = 2 height), at least 8 x 4, every value finite and non-negative. The message
+    /// names what is wrong (the caller adds the file).
+    pub fn from_texels(width: u32, height: u32, texels: Vec<[f32; 3]>) -> Result<Self, String> {
+        if width != 2 * height {
+            return Err(format!(
+                "an equirectangular environment is twice as wide as high; this one is \
+                 {width}x{height}"
+            ));
+        }
+        if height < 4 {
+            return Err(format!(
+                "the environment is {width}x{height}; at least 8x4 texels are needed"
+            ));
+        }
+        if texels.len() != (width * height) as usize {
+            return Err(format!("{} texels for {width}x{height}", texels.len()));
+        }
+        if let Some(i) = texels
+            .iter()
+            .position(|t| t.iter().any(|c| !c.is_finite() || *c < 0.0))
+        {
+            let (x, y) = (i as u32 % width, i as u32 / width);
+            return Err(format!(
+                "texel ({x}, {y}) is {:?}: radiance must be finite and non-negative",
+                texels[i]
+            ));
+        }
+        Ok(Self {
+            width,
+            height,
+            texels,
+        })
+    }
+
+    /// The same radiance in every direction (the furnace test's).
+    pub fn uniform(radiance: [f32; 3]) -> Self {
+        Self::from_fn(8, 4, |_| Vec3::from(radiance))
+    }
+
+    /// A map of `width` x `width / 2` texels whose radiance is `f` of each texel's direction.
+    pub fn from_fn(width: u32, height: u32, f: impl Fn(Vec3) -> Vec3) -> Self {
+        let texels = (0..height)
+            .flat_map(|y| (0..width).map(move |x| (x, y)))
+            .map(|(x, y)| f(texel_direction(x, y, width, height)).to_array())
+            .collect();
+        Self {
+            width,
+            height,
+            texels,
+        }
+    }
+
+    /// The built-in `studio`: a dim cool-to-warm gradient (sky above, floor below) and four
+    /// soft boxes: a large key above and in front of the camera's left, a fill on the right,
+    /// a strip overhead and a rim light behind the crystal. Peak radiance 12.
+    pub fn studio(width: u32) -> Self {
+        let boxes = [
+            SoftBox {
+                dir: Vec3::new(-0.55, 0.55, 0.63).normalize(),
+                half_size: [0.38, 0.30],
+                radiance: Vec3::new(12.0, 11.6, 11.0),
+            },
+            SoftBox {
+                dir: Vec3::new(0.8, 0.15, 0.58).normalize(),
+                half_size: [0.22, 0.42],
+                radiance: Vec3::new(3.2, 3.4, 3.8),
+            },
+            SoftBox {
+                dir: Vec3::new(0.0, 1.0, 0.02).normalize(),
+                half_size: [0.12, 0.5],
+                radiance: Vec3::new(6.0, 6.0, 6.0),
+            },
+            SoftBox {
+                dir: Vec3::new(0.25, 0.3, -0.92).normalize(),
+                half_size: [0.3, 0.12],
+                radiance: Vec3::new(5.0, 4.8, 4.4),
+            },
+        ];
+        Self::from_fn(width, width / 2, |d| {
+            let sky = Vec3::new(0.10, 0.11, 0.13).lerp(Vec3::new(0.05, 0.055, 0.07), d.y.max(0.0));
+            let floor = Vec3::new(0.035, 0.03, 0.028);
+            let base = floor.lerp(sky, smoothstep(-0.15, 0.1, d.y));
+            boxes.iter().fold(base, |acc, b| acc + b.at(d))
+        })
+    }
+
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The texels, row-major from the top row.
+    pub fn texels(&self) -> &[[f32; 3]] {
+        &self.texels
+    }
+
+    fn texel(&self, x: i64, y: i64) -> Vec3 {
+        let x = x.rem_euclid(self.width as i64) as u32;
+        let y = y.clamp(0, self.height as i64 - 1) as u32;
+        Vec3::from(self.texels[(y * self.width + x) as usize])
+    }
+
+    /// The radiance towards unit direction `d`, bilinear between texel centres (wrapping in
+    /// longitude, clamped at the poles), the map turned by `rotation` radians about +Y.
+    pub fn radiance(&self, d: Vec3, rotation: f32) -> Vec3 {
+        let (s, c) = (-rotation).sin_cos();
+        let d = Vec3::new(c * d.x + s * d.z, d.y, -s * d.x + c * d.z);
+        let (u, v) = coordinates_of(d);
+        let fx = u * self.width as f32 - 0.5;
+        let fy = v * self.height as f32 - 0.5;
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - x0, fy - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let top = self.texel(x0, y0).lerp(self.texel(x0 + 1, y0), tx);
+        let bottom = self.texel(x0, y0 + 1).lerp(self.texel(x0 + 1, y0 + 1), tx);
+        top.lerp(bottom, ty)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn directions_and_coordinates_are_inverse_and_the_centre_faces_minus_z() {
+        assert!((direction_of(0.5, 0.5) - Vec3::NEG_Z).length() < 1e-6);
+        assert!((direction_of(0.25, 0.5) - Vec3::NEG_X).length() < 1e-6);
+        assert!((direction_of(0.3, 0.0) - Vec3::Y).length() < 1e-6);
+        for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.7), (0.33, 0.95)] {
+            let (u2, v2) = coordinates_of(direction_of(u, v));
+            assert!((u - u2).abs() < 1e-5 && (v - v2).abs() < 1e-5, "{u} {v}");
+        }
+    }
+
+    #[test]
+    fn bad_texels_are_refused_with_the_reason() {
+        let ok = vec![[0.5f32; 3]; 32];
+        assert!(Environment::from_texels(8, 4, ok.clone()).is_ok());
+        let e = Environment::from_texels(8, 8, vec![[0.5; 3]; 64]).unwrap_err();
+        assert!(e.contains("twice as wide"), "{e}");
+        let mut nan = ok.clone();
+        nan[9][1] = f32::NAN;
+        let e = Environment::from_texels(8, 4, nan).unwrap_err();
+        assert!(e.contains("texel (1, 1)"), "{e}");
+        let mut negative = ok;
+        negative[3][0] = -1.0;
+        assert!(Environment::from_texels(8, 4, negative).is_err());
+    }
+
+    #[test]
+    fn lookups_interpolate_and_rotation_turns_about_y() {
+        let env = Environment::from_fn(64, 32, |d| Vec3::new(d.x.max(0.0), d.y.max(0.0), 0.0));
+        // A smooth map is reproduced between texels to within the interpolation error.
+        for d in [Vec3::X, Vec3::new(0.3, 0.5, -0.8).normalize()] {
+            let r = env.radiance(d, 0.0);
+            assert!((r.x - d.x.max(0.0)).abs() < 0.02, "{d} {r}");
+        }
+        // Turned by +90° about +Y, what faced +X faces -Z (the camera's yaw convention).
+        let quarter = std::f32::consts::FRAC_PI_2;
+        let r = env.radiance(Vec3::NEG_Z, quarter);
+        assert!((r.x - 1.0).abs() < 0.02, "{r}");
+        // (+X now shows what faced +Z, where d.x is 0; the seam's interpolation is 0.025.)
+        assert!(env.radiance(Vec3::X, quarter).x < 0.03);
+    }
+
+    #[test]
+    fn the_studio_is_dim_with_bright_boxes() {
+        let env = Environment::studio(256);
+        let texels = env.texels();
+        let max = texels.iter().map(|t| t[0]).fold(0.0, f32::max);
+        let dim = texels.iter().filter(|t| t[0] < 0.2).count();
+        assert!(max > 10.0 && max <= 12.5, "{max}");
+        assert!(
+            dim > texels.len() * 3 / 4,
+            "mostly dim: {dim} of {}",
+            texels.len()
+        );
+        // The key light is above, in front of the camera, on its left.
+        let key = env.radiance(Vec3::new(-0.55, 0.55, 0.63).normalize(), 0.0);
+        assert!(key.x > 10.0, "{key}");
+    }
+}

@@ -1,0 +1,604 @@
+//! The gem optics on the CPU: dielectric Fresnel, refraction and total internal reflection,
+//! dispersion from an Abbe number, Beer–Lambert absorption, the crystal's exact surface met by
+//! a ray from outside or inside, and a reference renderer of the whole model (small images,
+//! slow, exact: what a GPU implementation is checked against).
+//!
+//! The model, per colour channel (each with its own refractive index where there is
+//! dispersion):
+//! - the view ray meets the exact surface (the star-shaped radius `1 + D·e(u)`, through
+//!   [`crate::core::noise`]); it reflects the environment by the exact unpolarised Fresnel
+//!   factor `R` and refracts in with `1 - R`;
+//! - inside, the ray runs to where it meets the surface again, losing energy by Beer–Lambert
+//!   over the path; there a share `1 - R` refracts out into the environment and the rest
+//!   reflects (all of it past the critical angle: total internal reflection) for the next
+//!   segment, up to `bounces` segments; what is left after the last one leaves along its
+//!   direction unrefracted, so no energy is lost (under a uniform environment with no
+//!   absorption the crystal disappears: the furnace test);
+//! - a ray that leaves is looked up in the environment, never traced into another spike it may
+//!   cross (an approximation: the spikes are convex, and a ray leaving one through a valley
+//!   towards its neighbour is rare and short-lived).
+
+use crate::core::environment::Environment;
+use crate::core::noise::voronoi;
+use glam::Vec3;
+
+/// The Fraunhofer lines the three colour channels take their refractive index at (nm): red
+/// at C (656.3), green at d (587.6, where `ior` is given), blue at F (486.1). The Abbe number
+/// `(n_d - 1) / (n_F - n_C)` then sets exactly how far red and blue part.
+pub const CHANNEL_WAVELENGTHS_NM: [f32; 3] = [656.3, 587.6, 486.1];
+
+/// The optical properties of a gem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GemOptics {
+    /// Refractive index at 587.6 nm (the d line).
+    pub ior: f32,
+    /// Abbe number V_d (lower: more dispersion); None: no dispersion.
+    pub abbe: Option<f32>,
+    /// The colour white light turns into after `absorption_distance` inside (linear, 0..1;
+    /// white: no absorption). As glTF's `KHR_materials_volume` `attenuationColor`.
+    pub absorption_color: [f32; 3],
+    /// The distance (object units, the sphere's radius is 1) over which white becomes
+    /// `absorption_color`.
+    pub absorption_distance: f32,
+    /// Internal segments followed (0–8).
+    pub bounces: u32,
+}
+
+impl Default for GemOptics {
+    fn default() -> Self {
+        Self {
+            ior: 1.5,
+            abbe: None,
+            absorption_color: [1.0; 3],
+            absorption_distance: 1.0,
+            bounces: 4,
+        }
+    }
+}
+
+/// The exact Fresnel reflectance of unpolarised light meeting a dielectric interface with
+/// `cos_i` (> 0) between the ray and the normal on its side, `eta = n_incident /
+/// n_transmitted`. 1 past the critical angle (total internal reflection).
+pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let sin_t2 = eta * eta * (1.0 - cos_i * cos_i);
+    if sin_t2 >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin_t2).sqrt();
+    // With n_i = eta, n_t = 1 (only the ratio matters).
+    let rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// The refracted direction of unit `d` through a surface of unit normal `n` facing the ray
+/// (`dot(d, n) < 0`), `eta = n_incident / n_transmitted`; None past the critical angle.
+pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    let cos_i = -d.dot(n);
+    let sin_t2 = eta * eta * (1.0 - cos_i * cos_i);
+    if sin_t2 >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin_t2).sqrt();
+    Some((eta * d + (eta * cos_i - cos_t) * n).normalize())
+}
+
+/// The mirror direction of `d` about unit normal `n`.
+pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
+    d - 2.0 * d.dot(n) * n
+}
+
+/// Beer–Lambert: the share of each channel left after `distance` inside, white becoming
+/// `color` over `absorption_distance`: `color ^ (distance / absorption_distance)`.
+pub fn transmittance(color: [f32; 3], absorption_distance: f32, distance: f32) -> Vec3 {
+    let k = distance / absorption_distance.max(1e-9);
+    Vec3::from(color.map(|c| c.max(0.0).powf(k)))
+}
+
+/// The refractive index of each channel ([`CHANNEL_WAVELENGTHS_NM`]) from `ior` at the d line
+/// and an Abbe number (Cauchy's `n = A + B / λ²` through n_d, with n_F - n_C = (n_d - 1) /
+/// V), or `ior` for all three without.
+pub fn channel_iors(ior: f32, abbe: Option<f32>) -> [f32; 3] {
+    let Some(v) = abbe else {
+        return [ior; 3];
+    };
+    let inv2 = |nm: f32| 1.0 / (nm * nm);
+    let [c, d, f] = CHANNEL_WAVELENGTHS_NM;
+    let b = (ior - 1.0) / v / (inv2(f) - inv2(c));
+    let a = ior - b * inv2(d);
+    CHANNEL_WAVELENGTHS_NM.map(|nm| a + b * inv2(nm))
+}
+
+/// The crystal's shape: what the exact surface depends on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shape {
+    /// Voronoi cells per unit of radius.
+    pub cell_density: f32,
+    /// Outward push per unit of edge distance.
+    pub displacement: f32,
+    /// Noise seed.
+    pub seed: u32,
+}
+
+impl Shape {
+    /// The shape of `params`.
+    pub fn of(params: &crate::core::params::CrystalParams) -> Self {
+        Self {
+            cell_density: params.cell_density,
+            displacement: params.displacement,
+            seed: params.seed,
+        }
+    }
+
+    /// The radius beyond which nothing of the crystal lies.
+    pub fn bound(&self) -> f32 {
+        1.0 + self.displacement
+    }
+
+    /// Signed: negative inside, positive outside, 0 on the surface: `|q| - 1 - D e(k q/|q|)`.
+    pub fn field(&self, q: Vec3) -> f32 {
+        let rho = q.length();
+        if rho < 1e-6 {
+            return -1.0;
+        }
+        let x = q * (self.cell_density / rho);
+        rho - 1.0 - self.displacement * voronoi(x.to_array(), self.seed).edge
+    }
+
+    /// The outward unit normal at (or near) surface point `q`: the field's gradient, from the
+    /// facet the point lies on.
+    pub fn normal(&self, q: Vec3) -> Vec3 {
+        let rho = q.length();
+        let u = q / rho;
+        let x = u * self.cell_density;
+        let f = voronoi(x.to_array(), self.seed).facet;
+        let n = Vec3::new(f[0], f[1], f[2]);
+        (u + (self.displacement * self.cell_density / rho) * (n - n.dot(u) * u)).normalize()
+    }
+
+    /// Where the ray `origin + t dir` (unit `dir`) first crosses the surface for `t` in
+    /// (`t_min`, `t_max`]: from outside in when `entering`, else from inside out. Steps of at
+    /// most `step`, then bisection to 1e-6.
+    pub fn crossing(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+        step: f32,
+        entering: bool,
+    ) -> Option<f32> {
+        let crossed = |f: f32| if entering { f <= 0.0 } else { f >= 0.0 };
+        let mut t0 = t_min;
+        while t0 < t_max {
+            let t1 = (t0 + step).min(t_max);
+            if crossed(self.field(origin + t1 * dir)) {
+                let (mut a, mut b) = (t0, t1);
+                while b - a > 1e-6 {
+                    let m = 0.5 * (a + b);
+                    if crossed(self.field(origin + m * dir)) {
+                        b = m;
+                    } else {
+                        a = m;
+                    }
+                }
+                return Some(b);
+            }
+            t0 = t1;
+        }
+        None
+    }
+
+    /// The span of `t` over which the ray is inside the bounding sphere (a little larger than
+    /// [`Shape::bound`], so that a surface on it is crossed inside the span), if it meets it.
+    pub fn bounding_span(&self, origin: Vec3, dir: Vec3) -> Option<(f32, f32)> {
+        let r = self.bound() * 1.001 + 1e-3;
+        let b = origin.dot(dir);
+        let c = origin.length_squared() - r * r;
+        let disc = b * b - c;
+        (disc > 0.0).then(|| {
+            let s = disc.sqrt();
+            ((-b - s).max(0.0), -b + s)
+        })
+    }
+}
+
+/// How a ray meets the crystal: where it first enters (None: it misses), and from a point
+/// inside, where it leaves. The exact surface through the noise ([`ExactSurface`]) or, for
+/// checks, an analytic shape.
+pub trait Surface {
+    /// The first entry along the ray from outside: (t, outward unit normal).
+    fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)>;
+    /// The exit along the ray from a point inside: (t, outward unit normal).
+    fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)>;
+}
+
+/// The crystal's exact surface, stepped at a fraction of a cell and refined by bisection.
+pub struct ExactSurface {
+    /// The shape.
+    pub shape: Shape,
+    /// The longest step along a ray (object units).
+    pub step: f32,
+}
+
+impl ExactSurface {
+    /// Steps of a fiftieth of a cell, fine enough not to cross a spike's tip between two.
+    pub fn new(shape: Shape) -> Self {
+        Self {
+            step: 0.02 / shape.cell_density.max(0.5),
+            shape,
+        }
+    }
+}
+
+impl Surface for ExactSurface {
+    fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        let (t0, t1) = self.shape.bounding_span(origin, dir)?;
+        let t = self.shape.crossing(origin, dir, t0, t1, self.step, true)?;
+        Some((t, self.shape.normal(origin + t * dir)))
+    }
+
+    fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        let (_, t1) = self.shape.bounding_span(origin, dir)?;
+        let t = self
+            .shape
+            .crossing(origin, dir, 1e-4, t1, self.step, false)?;
+        Some((t, self.shape.normal(origin + t * dir)))
+    }
+}
+
+/// A sphere of radius `radius` at the origin, met in closed form (the ball-lens check).
+pub struct Sphere {
+    /// The radius.
+    pub radius: f32,
+}
+
+impl Surface for Sphere {
+    fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        let b = origin.dot(dir);
+        let c = origin.length_squared() - self.radius * self.radius;
+        let disc = b * b - c;
+        if disc <= 0.0 {
+            return None;
+        }
+        let t = -b - disc.sqrt();
+        (t > 0.0).then(|| (t, (origin + t * dir) / self.radius))
+    }
+
+    fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        let b = origin.dot(dir);
+        let c = origin.length_squared() - self.radius * self.radius;
+        let disc = (b * b - c).max(0.0);
+        let t = -b + disc.sqrt();
+        (t > 1e-5).then(|| (t, (origin + t * dir) / self.radius))
+    }
+}
+
+/// What lights a gem besides its environment: the directional light's highlight (reflected
+/// off the first surface by the Fresnel factor, a Phong lobe of `power`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    /// Towards the light (unit).
+    pub dir: Vec3,
+    /// Radiance scale of the highlight (linear).
+    pub color: Vec3,
+    /// Phong exponent.
+    pub power: f32,
+}
+
+/// The radiance one channel of a view ray carries back, with that channel's `ior`: the
+/// reflection, the light's highlight and everything refracted through the crystal. None where
+/// the ray misses the crystal.
+pub fn trace_channel(
+    surface: &dyn Surface,
+    env: &Environment,
+    rotation: f32,
+    optics: &GemOptics,
+    ior: f32,
+    light: Option<&Light>,
+    origin: Vec3,
+    dir: Vec3,
+    channel: usize,
+) -> Option<f32> {
+    let (t, n) = surface.enter(origin, dir)?;
+    let p = origin + t * dir;
+    let cos_i = -dir.dot(n);
+    let r = fresnel_dielectric(cos_i, 1.0 / ior);
+    let mirror = reflect(dir, n);
+    let mut radiance = r * env.radiance(mirror, rotation)[channel];
+    if let Some(l) = light {
+        radiance += r * l.color[channel] * mirror.dot(l.dir).max(0.0).powf(l.power);
+    }
+    let Some(mut d) = refract(dir, n, 1.0 / ior) else {
+        return Some(radiance);
+    };
+    let mut at = p;
+    let mut throughput = 1.0 - r;
+    for _ in 0..optics.bounces {
+        let Some((t, n)) = surface.leave(at, d) else {
+            break;
+        };
+        throughput *=
+            transmittance(optics.absorption_color, optics.absorption_distance, t)[channel];
+        at += t * d;
+        // Inside, meeting the surface from within: the normal on the ray's side is -n.
+        let cos_i = d.dot(n);
+        let r = fresnel_dielectric(cos_i, ior);
+        if let Some(out) = refract(d, -n, ior) {
+            radiance += throughput * (1.0 - r) * env.radiance(out, rotation)[channel];
+        }
+        throughput *= r;
+        d = reflect(d, -n);
+    }
+    // What is left leaves along its direction.
+    Some(radiance + throughput * env.radiance(d, rotation)[channel])
+}
+
+/// A pinhole camera for the reference renderer: eye, the point looked at, vertical field of
+/// view (radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pinhole {
+    /// The eye.
+    pub eye: Vec3,
+    /// The point at the image's centre.
+    pub target: Vec3,
+    /// Vertical field of view, radians.
+    pub fov_y: f32,
+}
+
+impl Pinhole {
+    /// The unit direction through pixel (x, y)'s point (sx, sy) in [0, 1)² of a `width` x
+    /// `height` image (y down).
+    pub fn ray(&self, x: f32, y: f32, width: u32, height: u32) -> Vec3 {
+        let forward = (self.target - self.eye).normalize();
+        let right = forward.cross(Vec3::Y).normalize();
+        let up = right.cross(forward);
+        let h = (0.5 * self.fov_y).tan();
+        let aspect = width as f32 / height as f32;
+        let px = (2.0 * x / width as f32 - 1.0) * h * aspect;
+        let py = (1.0 - 2.0 * y / height as f32) * h;
+        (forward + px * right + py * up).normalize()
+    }
+}
+
+/// The reference image of the gem model: linear radiance per pixel (`samples` x `samples`
+/// rays per pixel, box-filtered), and per pixel the share of its rays that met the crystal.
+/// Where a ray misses, the environment behind.
+#[allow(clippy::too_many_arguments)]
+pub fn render_reference(
+    surface: &dyn Surface,
+    env: &Environment,
+    rotation: f32,
+    optics: &GemOptics,
+    light: Option<&Light>,
+    camera: &Pinhole,
+    width: u32,
+    height: u32,
+    samples: u32,
+) -> (Vec<Vec3>, Vec<f32>) {
+    let iors = channel_iors(optics.ior, optics.abbe);
+    let mut image = Vec::with_capacity((width * height) as usize);
+    let mut coverage = Vec::with_capacity((width * height) as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let (mut sum, mut hits) = (Vec3::ZERO, 0u32);
+            for j in 0..samples {
+                for i in 0..samples {
+                    let sx = x as f32 + (i as f32 + 0.5) / samples as f32;
+                    let sy = y as f32 + (j as f32 + 0.5) / samples as f32;
+                    let dir = camera.ray(sx, sy, width, height);
+                    let mut c = [0.0f32; 3];
+                    let mut hit = false;
+                    for (ch, value) in c.iter_mut().enumerate() {
+                        *value = match trace_channel(
+                            surface, env, rotation, optics, iors[ch], light, camera.eye, dir, ch,
+                        ) {
+                            Some(v) => {
+                                hit = true;
+                                v
+                            }
+                            None => env.radiance(dir, rotation)[ch],
+                        };
+                    }
+                    hits += hit as u32;
+                    sum += Vec3::from(c);
+                }
+            }
+            let n = (samples * samples) as f32;
+            image.push(sum / n);
+            coverage.push(hits as f32 / n);
+        }
+    }
+    (image, coverage)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fresnel_at_normal_incidence_and_past_the_critical_angle() {
+        let n: f32 = 1.5;
+        let normal = ((n - 1.0) / (n + 1.0)).powi(2);
+        assert!((fresnel_dielectric(1.0, 1.0 / n) - normal).abs() < 1e-6);
+        assert!(
+            (fresnel_dielectric(1.0, n) - normal).abs() < 1e-6,
+            "symmetric"
+        );
+        // Grazing: everything reflects.
+        assert!(fresnel_dielectric(1e-4, 1.0 / n) > 0.99);
+        // Inside glass, past asin(1 / 1.5) = 41.8°: total internal reflection.
+        let critical = (1.0 / n).asin();
+        let just_past = (critical + 0.01).cos();
+        let just_before = (critical - 0.01).cos();
+        assert_eq!(fresnel_dielectric(just_past, n), 1.0);
+        assert!(fresnel_dielectric(just_before, n) < 1.0);
+        assert!(refract(
+            Vec3::new((critical + 0.01).sin(), -(critical + 0.01).cos(), 0.0),
+            Vec3::Y,
+            n
+        )
+        .is_none());
+        // Brewster's angle: p-polarised light is not reflected, so R = Rs / 2 there.
+        let brewster = n.atan();
+        let r = fresnel_dielectric(brewster.cos(), 1.0 / n);
+        let (ci, ct) = (brewster.cos(), (1.0 - (brewster.sin() / n).powi(2)).sqrt());
+        let rs = ((ci - n * ct) / (ci + n * ct)).powi(2);
+        assert!((r - 0.5 * rs).abs() < 1e-5, "{r} {rs}");
+    }
+
+    #[test]
+    fn refraction_obeys_snells_law() {
+        let n = 1.544;
+        for deg in [5.0f32, 30.0, 60.0, 85.0] {
+            let a = deg.to_radians();
+            let d = Vec3::new(a.sin(), -a.cos(), 0.0);
+            let t = refract(d, Vec3::Y, 1.0 / n).unwrap();
+            assert!((a.sin() - n * t.x).abs() < 1e-5, "{deg}°");
+            assert!(t.y < 0.0 && (t.length() - 1.0).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn beer_lambert_twice_the_path_is_the_square() {
+        let c = [0.8, 0.3, 0.1];
+        let one = transmittance(c, 0.7, 1.1);
+        let two = transmittance(c, 0.7, 2.2);
+        assert!((two - one * one).abs().max_element() < 1e-6);
+        assert!(
+            (transmittance(c, 0.7, 0.7) - Vec3::from(c))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+        assert_eq!(transmittance([1.0; 3], 0.1, 50.0), Vec3::ONE);
+    }
+
+    #[test]
+    fn dispersion_parts_the_channels_by_the_abbe_number() {
+        let [r, g, b] = channel_iors(2.417, Some(55.0));
+        assert!((g - 2.417).abs() < 1e-5);
+        assert!(r < g && g < b);
+        assert!(
+            ((g - 1.0) / (b - r) - 55.0).abs() < 0.01,
+            "V_d = {}",
+            (g - 1.0) / (b - r)
+        );
+        assert_eq!(channel_iors(1.5, None), [1.5; 3]);
+        // Through a prism-like interface the channels leave in different directions.
+        let d = Vec3::new(0.6, -0.8, 0.0);
+        let [tr, tg, tb] = channel_iors(1.5, Some(20.0)).map(|n| refract(d, Vec3::Y, 1.0 / n));
+        let (tr, tg, tb) = (tr.unwrap(), tg.unwrap(), tb.unwrap());
+        assert!(tr.x > tg.x && tg.x > tb.x, "blue bends most");
+    }
+
+    fn camera() -> Pinhole {
+        Pinhole {
+            eye: Vec3::new(0.0, 0.4, 4.5),
+            target: Vec3::ZERO,
+            fov_y: 0.6,
+        }
+    }
+
+    fn seed_shape() -> Shape {
+        Shape::of(&crate::core::params::CrystalParams::default())
+    }
+
+    /// Under a uniform white environment with no absorption and no light the gem vanishes,
+    /// whatever its index: every ray's energy comes back.
+    #[test]
+    fn furnace_the_gem_equals_a_uniform_environment() {
+        let env = Environment::uniform([1.0; 3]);
+        let surface = ExactSurface::new(seed_shape());
+        for ior in [1.3, 1.544, 2.417] {
+            let optics = GemOptics {
+                ior,
+                abbe: Some(40.0),
+                bounces: 6,
+                ..GemOptics::default()
+            };
+            let (image, coverage) =
+                render_reference(&surface, &env, 0.0, &optics, None, &camera(), 12, 12, 1);
+            assert!(coverage.iter().filter(|c| **c > 0.0).count() > 40);
+            for p in image {
+                assert!((p - Vec3::ONE).abs().max_element() < 1e-4, "ior {ior}: {p}");
+            }
+        }
+    }
+
+    /// At ior 1 nothing bends or reflects: the image is the environment alone.
+    #[test]
+    fn at_ior_one_the_gem_is_invisible() {
+        let env = Environment::studio(64);
+        let surface = ExactSurface::new(seed_shape());
+        let optics = GemOptics {
+            ior: 1.0,
+            ..GemOptics::default()
+        };
+        let (image, _) = render_reference(&surface, &env, 0.3, &optics, None, &camera(), 10, 10, 1);
+        for (i, p) in image.iter().enumerate() {
+            let (x, y) = ((i % 10) as f32 + 0.5, (i / 10) as f32 + 0.5);
+            let behind = env.radiance(camera().ray(x, y, 10, 10), 0.3);
+            assert!((*p - behind).abs().max_element() < 1e-4, "{p} {behind}");
+        }
+    }
+
+    /// With no displacement the crystal is the unit sphere: stepping on the noise gives the
+    /// closed-form sphere's image (a ball lens).
+    #[test]
+    fn a_ball_lens_matches_the_closed_form_sphere() {
+        let env = Environment::studio(128);
+        let flat = Shape {
+            displacement: 0.0,
+            ..seed_shape()
+        };
+        let optics = GemOptics {
+            ior: 1.5,
+            bounces: 3,
+            absorption_color: [0.9, 0.8, 0.7],
+            absorption_distance: 2.0,
+            ..GemOptics::default()
+        };
+        let light = Light {
+            dir: Vec3::new(0.3, 0.8, 0.5).normalize(),
+            color: Vec3::splat(4.0),
+            power: 60.0,
+        };
+        let render = |s: &dyn Surface| {
+            render_reference(s, &env, 0.0, &optics, Some(&light), &camera(), 16, 16, 1).0
+        };
+        let stepped = render(&ExactSurface::new(flat));
+        let closed = render(&Sphere { radius: 1.0 });
+        let worst = stepped
+            .iter()
+            .zip(&closed)
+            .map(|(a, b)| (*a - *b).abs().max_element() / b.max_element().max(0.05))
+            .fold(0.0, f32::max);
+        assert!(worst < 0.02, "relative difference {worst}");
+    }
+
+    #[test]
+    fn total_internal_reflection_traps_light_in_a_high_index_sphere() {
+        // A ray entering a sphere keeps its angle to the normal at every meeting inside, so it
+        // always leaves partly: with absorption the energy out falls with each bounce.
+        let env = Environment::uniform([1.0; 3]);
+        let optics = GemOptics {
+            ior: 2.417,
+            bounces: 8,
+            absorption_color: [0.5; 3],
+            absorption_distance: 1.0,
+            ..GemOptics::default()
+        };
+        let sphere = Sphere { radius: 1.0 };
+        let dir = Vec3::NEG_Z;
+        let origin = Vec3::new(0.7, 0.0, 5.0);
+        let v = trace_channel(&sphere, &env, 0.0, &optics, 2.417, None, origin, dir, 0).unwrap();
+        assert!(v > 0.0 && v < 1.0, "{v}");
+        // Inside a flat slab past the critical angle nothing leaves: all reflects.
+        let n = 2.417f32;
+        let steep = (1.0 / n).asin() + 0.2;
+        let inside = Vec3::new(steep.sin(), steep.cos(), 0.0);
+        assert_eq!(fresnel_dielectric(inside.y, n), 1.0);
+    }
+}
