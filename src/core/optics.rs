@@ -158,23 +158,36 @@ impl Shape {
     }
 
     /// Where the ray `origin + t dir` (unit `dir`) first crosses the surface for `t` in
-    /// (`t_min`, `t_max`]: from outside in when `entering`, else from inside out. Steps of at
-    /// most `step`, then bisection to 1e-6.
+    /// (`t_min`, `t_max`]: from outside in when `entering`, else from inside out.
+    ///
+    /// Sphere tracing, safe because the field is Lipschitz: the edge distance `e` is
+    /// 1-Lipschitz in noise space and `x = k q / |q|` moves by at most `k / |q|` per unit of
+    /// `q`, so the field changes by at most `L = 1 + D k / |q|` per unit. A step of `|f| / L`
+    /// (with `|q|` bounded below over the step) cannot pass the surface; steps never fall
+    /// below `min_step`, and the last is bisected to 1e-6.
     pub fn crossing(
         &self,
         origin: Vec3,
         dir: Vec3,
         t_min: f32,
         t_max: f32,
-        step: f32,
+        min_step: f32,
         entering: bool,
     ) -> Option<f32> {
         let crossed = |f: f32| if entering { f <= 0.0 } else { f >= 0.0 };
-        let mut t0 = t_min;
-        while t0 < t_max {
-            let t1 = (t0 + step).min(t_max);
+        let lift = self.displacement * self.cell_density;
+        let mut t = t_min;
+        for _ in 0..100_000 {
+            if t >= t_max {
+                return None;
+            }
+            let q = origin + t * dir;
+            let f = self.field(q);
+            let rho = q.length();
+            let lipschitz = 1.0 + lift / (rho - f.abs()).max(0.05);
+            let t1 = (t + (f.abs() / lipschitz).max(min_step)).min(t_max);
             if crossed(self.field(origin + t1 * dir)) {
-                let (mut a, mut b) = (t0, t1);
+                let (mut a, mut b) = (t, t1);
                 while b - a > 1e-6 {
                     let m = 0.5 * (a + b);
                     if crossed(self.field(origin + m * dir)) {
@@ -185,7 +198,7 @@ impl Shape {
                 }
                 return Some(b);
             }
-            t0 = t1;
+            t = t1;
         }
         None
     }
@@ -214,19 +227,20 @@ pub trait Surface {
     fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)>;
 }
 
-/// The crystal's exact surface, stepped at a fraction of a cell and refined by bisection.
+/// The crystal's exact surface, sphere-traced ([`Shape::crossing`]) and refined by bisection.
 pub struct ExactSurface {
     /// The shape.
     pub shape: Shape,
-    /// The longest step along a ray (object units).
-    pub step: f32,
+    /// The shortest step along a ray (object units): where a ray grazes the surface without
+    /// crossing it, how fast it moves on.
+    pub min_step: f32,
 }
 
 impl ExactSurface {
-    /// Steps of a fiftieth of a cell, fine enough not to cross a spike's tip between two.
+    /// Steps no shorter than a ten-thousandth of a cell.
     pub fn new(shape: Shape) -> Self {
         Self {
-            step: 0.02 / shape.cell_density.max(0.5),
+            min_step: 1e-4 / shape.cell_density.max(0.5),
             shape,
         }
     }
@@ -235,7 +249,9 @@ impl ExactSurface {
 impl Surface for ExactSurface {
     fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
         let (t0, t1) = self.shape.bounding_span(origin, dir)?;
-        let t = self.shape.crossing(origin, dir, t0, t1, self.step, true)?;
+        let t = self
+            .shape
+            .crossing(origin, dir, t0, t1, self.min_step, true)?;
         Some((t, self.shape.normal(origin + t * dir)))
     }
 
@@ -243,7 +259,7 @@ impl Surface for ExactSurface {
         let (_, t1) = self.shape.bounding_span(origin, dir)?;
         let t = self
             .shape
-            .crossing(origin, dir, 1e-4, t1, self.step, false)?;
+            .crossing(origin, dir, 1e-4, t1, self.min_step, false)?;
         Some((t, self.shape.normal(origin + t * dir)))
     }
 }
