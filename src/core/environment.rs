@@ -165,6 +165,36 @@ impl Environment {
         })
     }
 
+    /// Reads an equirectangular Radiance `.hdr` or OpenEXR `.exr` file (linear light; alpha
+    /// ignored) and checks it as [`Environment::from_texels`] does. Every failure is bad input
+    /// naming the file: missing or unreadable, not an image, not 2:1, a NaN or negative
+    /// texel.
+    #[cfg(feature = "headless")]
+    pub fn load(path: &std::path::Path) -> Result<Self, crate::Error> {
+        let bad =
+            |why: String| crate::Error::Input(format!("environment {}: {why}", path.display()));
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if !matches!(extension.as_deref(), Some("hdr" | "exr")) {
+            return Err(bad(
+                "an environment is an equirectangular .hdr or .exr file".into(),
+            ));
+        }
+        let reader = image::ImageReader::open(path)
+            .map_err(|e| bad(format!("cannot be read: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| bad(format!("cannot be read: {e}")))?;
+        let image = reader
+            .decode()
+            .map_err(|e| bad(format!("is not a readable image: {e}")))?
+            .into_rgb32f();
+        let (width, height) = image.dimensions();
+        let texels = image.pixels().map(|p| p.0).collect();
+        Self::from_texels(width, height, texels).map_err(bad)
+    }
+
     /// Width in texels.
     pub fn width(&self) -> u32 {
         self.width
@@ -247,6 +277,63 @@ mod tests {
         assert!((r.x - 1.0).abs() < 0.02, "{r}");
         // (+X now shows what faced +Z, where d.x is 0; the seam's interpolation is 0.025.)
         assert!(env.radiance(Vec3::X, quarter).x < 0.03);
+    }
+
+    #[cfg(feature = "headless")]
+    #[test]
+    fn files_are_read_and_bad_ones_refused_naming_the_file() {
+        let dir = std::env::temp_dir().join(format!("vkcrystal-env-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let write = |name: &str, w: u32, h: u32, f: &dyn Fn(u32, u32) -> [f32; 3]| {
+            let path = dir.join(name);
+            image::Rgb32FImage::from_fn(w, h, |x, y| image::Rgb(f(x, y)))
+                .save(&path)
+                .unwrap();
+            path
+        };
+        let good = write("good.exr", 16, 8, &|x, y| [x as f32 * 0.1, y as f32, 0.5]);
+        let env = Environment::load(&good).unwrap();
+        assert_eq!((env.width(), env.height()), (16, 8));
+        let t = env.texels()[16 + 3]; // x 3, y 1
+        assert!(
+            (t[0] - 0.3).abs() < 1e-3 && t[1] == 1.0 && t[2] == 0.5,
+            "{t:?}"
+        );
+        let hdr = write("good.hdr", 16, 8, &|_, _| [2.0, 1.0, 0.25]);
+        let env = Environment::load(&hdr).unwrap();
+        assert!(
+            (env.texels()[5][0] - 2.0).abs() < 0.02,
+            "{:?}",
+            env.texels()[5]
+        );
+        let message = |path: &std::path::Path| Environment::load(path).unwrap_err().to_string();
+        let square = write("square.exr", 8, 8, &|_, _| [1.0; 3]);
+        assert!(message(&square).contains("square.exr") && message(&square).contains("twice"));
+        let nan = write("nan.exr", 16, 8, &|x, _| {
+            [if x == 5 { f32::NAN } else { 1.0 }; 3]
+        });
+        assert!(message(&nan).contains("texel (5, 0)"), "{}", message(&nan));
+        let negative = write("negative.exr", 16, 8, &|_, y| {
+            [if y == 7 { -1.0 } else { 1.0 }; 3]
+        });
+        assert!(message(&negative).contains("non-negative"));
+        let missing = dir.join("missing.hdr");
+        assert!(message(&missing).contains("missing.hdr"));
+        let garbage = dir.join("garbage.exr");
+        std::fs::write(&garbage, b"not an image at all").unwrap();
+        assert!(
+            message(&garbage).contains("not a readable image"),
+            "{}",
+            message(&garbage)
+        );
+        let png = dir.join("sky.png");
+        assert!(message(&png).contains(".hdr or .exr"));
+        assert_eq!(
+            Environment::load(&garbage).unwrap_err().exit_code(),
+            2,
+            "bad input"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

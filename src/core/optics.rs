@@ -303,52 +303,62 @@ pub struct Light {
     pub power: f32,
 }
 
-/// The radiance one channel of a view ray carries back, with that channel's `ior`: the
-/// reflection, the light's highlight and everything refracted through the crystal. None where
-/// the ray misses the crystal.
-pub fn trace_channel(
-    surface: &dyn Surface,
-    env: &Environment,
-    rotation: f32,
-    optics: &GemOptics,
-    ior: f32,
-    light: Option<&Light>,
-    origin: Vec3,
-    dir: Vec3,
-    channel: usize,
-) -> Option<f32> {
-    let (t, n) = surface.enter(origin, dir)?;
-    let p = origin + t * dir;
-    let cos_i = -dir.dot(n);
-    let r = fresnel_dielectric(cos_i, 1.0 / ior);
-    let mirror = reflect(dir, n);
-    let mut radiance = r * env.radiance(mirror, rotation)[channel];
-    if let Some(l) = light {
-        radiance += r * l.color[channel] * mirror.dot(l.dir).max(0.0).powf(l.power);
-    }
-    let Some(mut d) = refract(dir, n, 1.0 / ior) else {
-        return Some(radiance);
-    };
-    let mut at = p;
-    let mut throughput = 1.0 - r;
-    for _ in 0..optics.bounces {
-        let Some((t, n)) = surface.leave(at, d) else {
-            break;
-        };
-        throughput *=
-            transmittance(optics.absorption_color, optics.absorption_distance, t)[channel];
-        at += t * d;
-        // Inside, meeting the surface from within: the normal on the ray's side is -n.
-        let cos_i = d.dot(n);
-        let r = fresnel_dielectric(cos_i, ior);
-        if let Some(out) = refract(d, -n, ior) {
-            radiance += throughput * (1.0 - r) * env.radiance(out, rotation)[channel];
+/// What a gem is seen in: its surface, its optics, the environment (turned by `rotation`
+/// radians about +Y) and the light.
+pub struct Scene<'a> {
+    /// How rays meet the crystal.
+    pub surface: &'a dyn Surface,
+    /// The optics.
+    pub optics: GemOptics,
+    /// The environment.
+    pub env: &'a Environment,
+    /// The environment's turn about +Y, radians.
+    pub rotation: f32,
+    /// The directional light's highlight, if any.
+    pub light: Option<Light>,
+}
+
+impl Scene<'_> {
+    /// The radiance one channel of a view ray carries back, with that channel's `ior`: the
+    /// reflection, the light's highlight and everything refracted through the crystal. None
+    /// where the ray misses the crystal.
+    pub fn trace_channel(&self, ior: f32, origin: Vec3, dir: Vec3, channel: usize) -> Option<f32> {
+        let (surface, env, rotation, optics) =
+            (self.surface, self.env, self.rotation, &self.optics);
+        let light = self.light.as_ref();
+        let (t, n) = surface.enter(origin, dir)?;
+        let p = origin + t * dir;
+        let cos_i = -dir.dot(n);
+        let r = fresnel_dielectric(cos_i, 1.0 / ior);
+        let mirror = reflect(dir, n);
+        let mut radiance = r * env.radiance(mirror, rotation)[channel];
+        if let Some(l) = light {
+            radiance += r * l.color[channel] * mirror.dot(l.dir).max(0.0).powf(l.power);
         }
-        throughput *= r;
-        d = reflect(d, -n);
+        let Some(mut d) = refract(dir, n, 1.0 / ior) else {
+            return Some(radiance);
+        };
+        let mut at = p;
+        let mut throughput = 1.0 - r;
+        for _ in 0..optics.bounces {
+            let Some((t, n)) = surface.leave(at, d) else {
+                break;
+            };
+            throughput *=
+                transmittance(optics.absorption_color, optics.absorption_distance, t)[channel];
+            at += t * d;
+            // Inside, meeting the surface from within: the normal on the ray's side is -n.
+            let cos_i = d.dot(n);
+            let r = fresnel_dielectric(cos_i, ior);
+            if let Some(out) = refract(d, -n, ior) {
+                radiance += throughput * (1.0 - r) * env.radiance(out, rotation)[channel];
+            }
+            throughput *= r;
+            d = reflect(d, -n);
+        }
+        // What is left leaves along its direction.
+        Some(radiance + throughput * env.radiance(d, rotation)[channel])
     }
-    // What is left leaves along its direction.
-    Some(radiance + throughput * env.radiance(d, rotation)[channel])
 }
 
 /// A pinhole camera for the reference renderer: eye, the point looked at, vertical field of
@@ -378,22 +388,17 @@ impl Pinhole {
     }
 }
 
-/// The reference image of the gem model: linear radiance per pixel (`samples` x `samples`
-/// rays per pixel, box-filtered), and per pixel the share of its rays that met the crystal.
-/// Where a ray misses, the environment behind.
-#[allow(clippy::too_many_arguments)]
+/// The reference image of the gem model in `scene`: linear radiance per pixel (`samples` x
+/// `samples` rays per pixel, box-filtered), and per pixel the share of its rays that met the
+/// crystal. Where a ray misses, the environment behind.
 pub fn render_reference(
-    surface: &dyn Surface,
-    env: &Environment,
-    rotation: f32,
-    optics: &GemOptics,
-    light: Option<&Light>,
+    scene: &Scene<'_>,
     camera: &Pinhole,
     width: u32,
     height: u32,
     samples: u32,
 ) -> (Vec<Vec3>, Vec<f32>) {
-    let iors = channel_iors(optics.ior, optics.abbe);
+    let iors = channel_iors(scene.optics.ior, scene.optics.abbe);
     let mut image = Vec::with_capacity((width * height) as usize);
     let mut coverage = Vec::with_capacity((width * height) as usize);
     for y in 0..height {
@@ -407,14 +412,12 @@ pub fn render_reference(
                     let mut c = [0.0f32; 3];
                     let mut hit = false;
                     for (ch, value) in c.iter_mut().enumerate() {
-                        *value = match trace_channel(
-                            surface, env, rotation, optics, iors[ch], light, camera.eye, dir, ch,
-                        ) {
+                        *value = match scene.trace_channel(iors[ch], camera.eye, dir, ch) {
                             Some(v) => {
                                 hit = true;
                                 v
                             }
-                            None => env.radiance(dir, rotation)[ch],
+                            None => scene.env.radiance(dir, scene.rotation)[ch],
                         };
                     }
                     hits += hit as u32;
@@ -534,8 +537,14 @@ mod tests {
                 bounces: 6,
                 ..GemOptics::default()
             };
-            let (image, coverage) =
-                render_reference(&surface, &env, 0.0, &optics, None, &camera(), 12, 12, 1);
+            let scene = Scene {
+                surface: &surface,
+                optics,
+                env: &env,
+                rotation: 0.0,
+                light: None,
+            };
+            let (image, coverage) = render_reference(&scene, &camera(), 12, 12, 1);
             assert!(coverage.iter().filter(|c| **c > 0.0).count() > 40);
             for p in image {
                 assert!((p - Vec3::ONE).abs().max_element() < 1e-4, "ior {ior}: {p}");
@@ -552,7 +561,14 @@ mod tests {
             ior: 1.0,
             ..GemOptics::default()
         };
-        let (image, _) = render_reference(&surface, &env, 0.3, &optics, None, &camera(), 10, 10, 1);
+        let scene = Scene {
+            surface: &surface,
+            optics,
+            env: &env,
+            rotation: 0.3,
+            light: None,
+        };
+        let (image, _) = render_reference(&scene, &camera(), 10, 10, 1);
         for (i, p) in image.iter().enumerate() {
             let (x, y) = ((i % 10) as f32 + 0.5, (i / 10) as f32 + 0.5);
             let behind = env.radiance(camera().ray(x, y, 10, 10), 0.3);
@@ -581,8 +597,15 @@ mod tests {
             color: Vec3::splat(4.0),
             power: 60.0,
         };
-        let render = |s: &dyn Surface| {
-            render_reference(s, &env, 0.0, &optics, Some(&light), &camera(), 16, 16, 1).0
+        let render = |surface: &dyn Surface| {
+            let scene = Scene {
+                surface,
+                optics,
+                env: &env,
+                rotation: 0.0,
+                light: Some(light),
+            };
+            render_reference(&scene, &camera(), 16, 16, 1).0
         };
         let stepped = render(&ExactSurface::new(flat));
         let closed = render(&Sphere { radius: 1.0 });
@@ -609,7 +632,14 @@ mod tests {
         let sphere = Sphere { radius: 1.0 };
         let dir = Vec3::NEG_Z;
         let origin = Vec3::new(0.7, 0.0, 5.0);
-        let v = trace_channel(&sphere, &env, 0.0, &optics, 2.417, None, origin, dir, 0).unwrap();
+        let scene = Scene {
+            surface: &sphere,
+            optics,
+            env: &env,
+            rotation: 0.0,
+            light: None,
+        };
+        let v = scene.trace_channel(2.417, origin, dir, 0).unwrap();
         assert!(v > 0.0 && v < 1.0, "{v}");
         // Inside a flat slab past the critical angle nothing leaves: all reflects.
         let n = 2.417f32;
