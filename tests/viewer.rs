@@ -357,3 +357,46 @@ fn the_view_goes_beside_the_panel() {
         assert_similar(&format!("viewer-beside-{hide}"), &reference, &shot, 0.01);
     }
 }
+
+/// CPU time of process `pid` so far (user and system, all threads), in clock ticks.
+fn cpu_ticks(pid: u32) -> u64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).expect("/proc/PID/stat");
+    // The fields after the command's closing parenthesis: state is the 3rd, utime the 14th.
+    let fields: Vec<&str> = stat[stat.rfind(')').unwrap() + 2..].split(' ').collect();
+    fields[11].parse::<u64>().unwrap() + fields[12].parse::<u64>().unwrap()
+}
+
+/// A window nobody touches costs next to nothing: over 5 s at rest the viewer uses at most 2 %
+/// of one core (it wakes ten times a second to look for an interrupt or a reloaded file, and
+/// draws nothing).
+#[test]
+fn an_idle_window_rests() {
+    let x = XServer::start();
+    let mut viewer = Viewer::start(&x, &LOOK);
+    viewer.wait_for("first frame", Duration::from_secs(120));
+    std::thread::sleep(Duration::from_secs(1));
+    let pid = viewer.child.id();
+    let clock = String::from_utf8(
+        Command::new("getconf")
+            .arg("CLK_TCK")
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap()
+    .trim()
+    .parse::<f64>()
+    .unwrap();
+    let before = cpu_ticks(pid);
+    std::thread::sleep(Duration::from_secs(5));
+    let share = (cpu_ticks(pid) - before) as f64 / clock / 5.0;
+    viewer.terminate();
+    let (code, log) = viewer.finish(Duration::from_secs(60));
+    assert_clean(code, &log);
+    eprintln!("idle viewer: {:.1} % of one core over 5 s", share * 100.0);
+    assert!(
+        share <= 0.02,
+        "the idle viewer used {:.1} % of one core",
+        share * 100.0
+    );
+}

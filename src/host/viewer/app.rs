@@ -4,9 +4,10 @@ use super::{Viewer, ViewerOptions};
 use crate::error::Error;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
-use winit::event_loop::ActiveEventLoop;
+use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::WindowId;
 
 pub(super) struct App {
@@ -64,8 +65,21 @@ impl ApplicationHandler for App {
         viewer.step_resize_storm();
         if viewer.exit_now {
             self.finish(event_loop);
-        } else {
-            viewer.window.request_redraw();
+            return;
+        }
+        let now = Instant::now();
+        match viewer.next_frame_at(now) {
+            Some(at) if at <= now => {
+                event_loop.set_control_flow(ControlFlow::Poll);
+                viewer.window.request_redraw();
+            }
+            // At rest: wake for egui's next frame, and at least every 100 ms to see an
+            // interrupt or a reloaded file (ten wake-ups a second cost next to nothing).
+            at => {
+                let poll = now + std::time::Duration::from_millis(100);
+                let wake = at.map_or(poll, |at| at.min(poll));
+                event_loop.set_control_flow(ControlFlow::WaitUntil(wake));
+            }
         }
     }
 }

@@ -15,9 +15,16 @@ impl Viewer {
         }
         if self.size.0 == 0 || self.size.1 == 0 {
             self.zero_size_skips += 1;
-            return Ok(()); // minimised
+            // Minimised: nothing to draw until the window comes back (a resize says when).
+            self.dirty = false;
+            return Ok(());
         }
         let mut egui_output = self.run_panel();
+        self.dirty = false;
+        self.egui_repaint_at = egui_output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .and_then(|v| Instant::now().checked_add(v.repaint_delay));
         self.egui_state
             .handle_platform_output(&self.window, egui_output.platform_output.clone());
         // Texture changes wait here until a frame is actually recorded.

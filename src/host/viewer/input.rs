@@ -23,6 +23,11 @@ impl Viewer {
     pub(super) fn window_event(&mut self, event: &WindowEvent) -> Result<(), Error> {
         let egui_response = self.egui_state.on_window_event(&self.window, event);
         let egui_wants_pointer = self.panel_visible && self.egui_ctx.egui_wants_pointer_input();
+        // Any event but the redraw itself may change the picture (input, a resize, the window
+        // shown again): the next frame is drawn. An idle window gets none, and rests.
+        if !matches!(event, WindowEvent::RedrawRequested) {
+            self.dirty = true;
+        }
         match event {
             WindowEvent::CloseRequested => self.request_exit(),
             WindowEvent::Resized(size) => self.on_resize(size.width, size.height),
@@ -112,6 +117,26 @@ impl Viewer {
         self.params.camera_yaw = self.preset_params.camera_yaw;
         self.params.camera_pitch = self.preset_params.camera_pitch;
         self.params.fov = self.preset_params.fov;
+    }
+
+    /// When the next frame is due: now where something changed or is under way (input, a
+    /// property, a reload, a resize, the resize storm, a screenshot or the exit in progress,
+    /// a scripted run with `--exit-after-frames`, which draws continuously), else when egui
+    /// asked for one, or never (None): at rest.
+    pub(super) fn next_frame_at(&self, now: std::time::Instant) -> Option<std::time::Instant> {
+        let busy = self.dirty
+            || self.frames == 0
+            || self.recreate
+            || self.exit_after.is_some()
+            || self.exit_requested
+            || self.screenshot_next.is_some()
+            || self.storm_left > 0
+            || self.slots.iter().any(|s| s.capture.is_some());
+        if busy {
+            Some(now)
+        } else {
+            self.egui_repaint_at
+        }
     }
 
     pub(super) fn step_resize_storm(&mut self) {

@@ -196,6 +196,10 @@ struct Viewer {
     first_frame_at: Option<Instant>,
     /// vkcrystal's live GPU allocations and bytes once the first frame was presented.
     memory_at_first_frame: (usize, u64),
+    /// Something changed since the last frame (input, a property, a reload, a resize): draw.
+    dirty: bool,
+    /// When egui asked to be drawn again (an animation, a tooltip's delay).
+    egui_repaint_at: Option<Instant>,
 }
 
 fn present_mode_name(m: vk::PresentModeKHR) -> &'static str {
@@ -367,6 +371,8 @@ impl Viewer {
             zero_size_skips: 0,
             first_frame_at: None,
             memory_at_first_frame: (0, 0),
+            dirty: true,
+            egui_repaint_at: None,
         };
         viewer.make_targets()?;
         Ok(viewer)

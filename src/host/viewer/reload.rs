@@ -19,6 +19,7 @@ impl Viewer {
         if !changed {
             return;
         }
+        self.dirty = true;
         let path = path.clone();
         match crate::core::presets::load_preset_file(&path, &CrystalParams::default()) {
             Ok(preset) => {
