@@ -156,15 +156,18 @@ impl Floor {
             min_depth: 0.0,
             max_depth: 1.0,
         };
-        // SAFETY: inside the host's rendering scope, with attachments matching the pipeline.
-        unsafe {
-            let d = &host.device;
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
-            d.cmd_set_viewport(cmd, 0, &[viewport]);
-            d.cmd_set_scissor(cmd, 0, &[area]);
-            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::VERTEX, 0, bytes);
-            d.cmd_draw(cmd, 6, 1, 0, 0);
-        }
+        host.labelled(cmd, c"host floor", || {
+            // SAFETY: inside the host's rendering scope, with attachments matching the
+            // pipeline.
+            unsafe {
+                let d = &host.device;
+                d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
+                d.cmd_set_viewport(cmd, 0, &[viewport]);
+                d.cmd_set_scissor(cmd, 0, &[area]);
+                d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::VERTEX, 0, bytes);
+                d.cmd_draw(cmd, 6, 1, 0, 0);
+            }
+        });
     }
 
     /// Destroys the pipeline (after the work using it is done).

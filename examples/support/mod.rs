@@ -52,6 +52,8 @@ pub struct Host {
     pub entry: ash::Entry,
     pub instance: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// Command-buffer labels (with the debug extension, where validation is on).
+    labels: Option<ash::ext::debug_utils::Device>,
     messages: Box<AtomicU32>,
     pub physical: vk::PhysicalDevice,
     pub device: ash::Device,
@@ -203,9 +205,13 @@ impl Host {
             allocation_sizes: Default::default(),
         })
         .map_err(|e| format!("the host's allocator: {e}"))?;
+        let labels = debug
+            .as_ref()
+            .map(|_| ash::ext::debug_utils::Device::new(&instance, &device));
         Ok(Self {
             entry,
             instance,
+            labels,
             debug,
             messages,
             physical,
@@ -229,6 +235,22 @@ impl Host {
             debug_utils: self.debug.is_some(),
             pipeline_cache: vk::PipelineCache::null(),
         }
+    }
+
+    /// Records `f` inside a debug label region named `name` (where the debug extension is
+    /// on), so a frame capture shows the host's own passes beside vkcrystal's.
+    pub fn labelled<T>(&self, cmd: vk::CommandBuffer, name: &CStr, f: impl FnOnce() -> T) -> T {
+        let label = vk::DebugUtilsLabelEXT::default().label_name(name);
+        if let Some(du) = &self.labels {
+            // SAFETY: `cmd` is recording; the name outlives the call.
+            unsafe { du.cmd_begin_debug_utils_label(cmd, &label) };
+        }
+        let out = f();
+        if let Some(du) = &self.labels {
+            // SAFETY: closes the region begun above, in the same command buffer.
+            unsafe { du.cmd_end_debug_utils_label(cmd) };
+        }
+        out
     }
 
     /// The host's allocator, to share with vkcrystal.

@@ -427,6 +427,9 @@ impl OffscreenTarget {
             S::COLOR_ATTACHMENT_OUTPUT,
             A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
         );
+        // The rendering scope (the multisampled image resolves at its end), then the readback:
+        // a capture shows the two as regions.
+        rec.begin_label("offscreen rendering and resolve");
         crate::host::target::begin_crystal_rendering(
             rec,
             self.extent,
@@ -441,6 +444,8 @@ impl OffscreenTarget {
     pub fn end_and_copy(&self, rec: &mut Recorder<'_>) {
         use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
         rec.end_rendering();
+        rec.end_label();
+        rec.begin_label("readback");
         rec.image_barrier(
             &self.resolve,
             L::COLOR_ATTACHMENT_OPTIMAL,
@@ -452,6 +457,7 @@ impl OffscreenTarget {
         );
         rec.copy_image_to_buffer(&self.resolve, &self.readback);
         rec.buffer_to_host_barrier(&self.readback);
+        rec.end_label();
     }
 
     /// The last copied pixels, rows top to bottom: RGBA, sRGB-encoded bytes or linear half

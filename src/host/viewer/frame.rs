@@ -139,6 +139,7 @@ impl Viewer {
             rec.end_label();
 
             let copy = |rec: &mut crate::vk::Recorder<'_>, buffer: &Buffer| {
+                rec.begin_label("screenshot readback");
                 rec.raw_image_barrier(
                     image,
                     vk::ImageAspectFlags::COLOR,
@@ -157,6 +158,7 @@ impl Viewer {
                     (S::COPY, A::TRANSFER_READ),
                     color_stage,
                 );
+                rec.end_label();
             };
             if let Some(buffer) = capture.as_ref().filter(|_| !self.screenshot_with_panel) {
                 copy(&mut rec, buffer); // the frame without the panel
