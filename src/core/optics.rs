@@ -206,14 +206,7 @@ impl Shape {
     /// The span of `t` over which the ray is inside the bounding sphere (a little larger than
     /// [`Shape::bound`], so that a surface on it is crossed inside the span), if it meets it.
     pub fn bounding_span(&self, origin: Vec3, dir: Vec3) -> Option<(f32, f32)> {
-        let r = self.bound() * 1.001 + 1e-3;
-        let b = origin.dot(dir);
-        let c = origin.length_squared() - r * r;
-        let disc = b * b - c;
-        (disc > 0.0).then(|| {
-            let s = disc.sqrt();
-            ((-b - s).max(0.0), -b + s)
-        })
+        sphere_span(origin, dir, self.bound() * 1.001 + 1e-3).map(|(t0, t1)| (t0.max(0.0), t1))
     }
 }
 
@@ -264,6 +257,17 @@ impl Surface for ExactSurface {
     }
 }
 
+/// Where the line `origin + t dir` (unit `dir`) is inside the sphere of `radius` at the
+/// origin: (t in, t out), if it meets it.
+fn sphere_span(origin: Vec3, dir: Vec3, radius: f32) -> Option<(f32, f32)> {
+    let b = origin.dot(dir);
+    let disc = b * b - (origin.length_squared() - radius * radius);
+    (disc > 0.0).then(|| {
+        let s = disc.sqrt();
+        (-b - s, -b + s)
+    })
+}
+
 /// A sphere of radius `radius` at the origin, met in closed form (the ball-lens check).
 pub struct Sphere {
     /// The radius.
@@ -272,21 +276,13 @@ pub struct Sphere {
 
 impl Surface for Sphere {
     fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
-        let b = origin.dot(dir);
-        let c = origin.length_squared() - self.radius * self.radius;
-        let disc = b * b - c;
-        if disc <= 0.0 {
-            return None;
-        }
-        let t = -b - disc.sqrt();
+        let (t, _) = sphere_span(origin, dir, self.radius)?;
         (t > 0.0).then(|| (t, (origin + t * dir) / self.radius))
     }
 
     fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
-        let b = origin.dot(dir);
-        let c = origin.length_squared() - self.radius * self.radius;
-        let disc = (b * b - c).max(0.0);
-        let t = -b + disc.sqrt();
+        // From a point on or inside the sphere the line always meets it (up to rounding).
+        let (_, t) = sphere_span(origin, dir, self.radius).unwrap_or((0.0, 0.0));
         (t > 1e-5).then(|| (t, (origin + t * dir) / self.radius))
     }
 }

@@ -510,8 +510,7 @@ pub fn run(
                 break;
             }
             let rendered = renderer.render(&job.params, &options);
-            let live = device.gpu_memory().report();
-            let live = (live.live.len(), live.live_bytes);
+            let live = device.gpu_memory().live();
             if i == 0 {
                 report.memory_after_first = live;
             }

@@ -82,6 +82,13 @@ impl std::fmt::Display for MemoryReport {
 }
 
 impl GpuMemory {
+    /// The live allocations and their bytes: what [`GpuMemory::report`] counts, without
+    /// copying names (cheap enough for every frame or job).
+    pub fn live(&self) -> (usize, u64) {
+        let ledger = self.ledger.lock().unwrap_or_else(|e| e.into_inner());
+        (ledger.live.len(), ledger.live_bytes)
+    }
+
     /// What is live now, the peak and the count made.
     pub fn report(&self) -> MemoryReport {
         let ledger = self.ledger.lock().unwrap_or_else(|e| e.into_inner());

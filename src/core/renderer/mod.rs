@@ -408,7 +408,10 @@ impl CrystalRenderer {
         let geometry = self.geometry(frame);
         if geometry == Geometry::Tessellated && self.modules.tessellation.is_none() {
             return Err(Error::Unsupported(
-                "Frame::geometry is Geometry::Tessellated, but this device has no tessellation                  shaders (DeviceFeatures::tessellation is false): draw Geometry::Mesh, or leave                  Frame::geometry None for the device's best (on the command line: --geometry                  mesh)"
+                "Frame::geometry is Geometry::Tessellated, but this device has no tessellation \
+                 shaders (DeviceFeatures::tessellation is false): draw Geometry::Mesh, or leave \
+                 Frame::geometry None for the device's best (on the command line: --geometry \
+                 mesh)"
                     .into(),
             ));
         }

@@ -99,6 +99,5 @@ impl App {
 
 /// vkcrystal's live GPU allocations and bytes on `device`.
 pub(super) fn live_memory(device: &crate::vk::Device) -> (usize, u64) {
-    let report = device.gpu_memory().report();
-    (report.live.len(), report.live_bytes)
+    device.gpu_memory().live()
 }
