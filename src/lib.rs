@@ -182,6 +182,12 @@ pub mod spirv {
     pub const CRYSTAL_FRAG: &[u8] = spv!("crystal.frag");
     /// The crystal's fragment stage, `--quality reference`.
     pub const CRYSTAL_REFERENCE_FRAG: &[u8] = spv!("crystal_reference.frag");
+    /// The crystal's fragment stage, `optics = "gem"`.
+    pub const CRYSTAL_GEM_FRAG: &[u8] = spv!("crystal_gem.frag");
+    /// The environment behind a gem: vertex stage.
+    pub const ENVIRONMENT_VERT: &[u8] = spv!("environment.vert");
+    /// The environment behind a gem: fragment stage.
+    pub const ENVIRONMENT_FRAG: &[u8] = spv!("environment.frag");
     /// The benchmark's flat fragment stage.
     pub const FLAT_FRAG: &[u8] = spv!("flat.frag");
     /// Background: vertex stage.
@@ -194,10 +200,13 @@ pub mod spirv {
         ("background.frag", BACKGROUND_FRAG),
         ("background.vert", BACKGROUND_VERT),
         ("crystal.frag", CRYSTAL_FRAG),
+        ("crystal_gem.frag", CRYSTAL_GEM_FRAG),
         ("crystal.tesc", CRYSTAL_TESC),
         ("crystal.tese", CRYSTAL_TESE),
         ("crystal.vert", CRYSTAL_VERT),
         ("crystal_reference.frag", CRYSTAL_REFERENCE_FRAG),
+        ("environment.frag", ENVIRONMENT_FRAG),
+        ("environment.vert", ENVIRONMENT_VERT),
         ("flat.frag", FLAT_FRAG),
         ("mesh.vert", MESH_VERT),
     ];

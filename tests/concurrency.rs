@@ -10,6 +10,8 @@ use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
 
 const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
 
+/// The report-model presets (the gem's pipelines take lavapipe seconds each to compile; what
+/// this tests is the sharing of one device and one folder).
 fn presets() -> Vec<(String, vkcrystal::CrystalParams)> {
     vkcrystal::core::presets::BUILTIN
         .iter()
@@ -17,6 +19,7 @@ fn presets() -> Vec<(String, vkcrystal::CrystalParams)> {
             let p = vkcrystal::core::presets::builtin(name).expect("built in");
             (name.to_string(), p.params)
         })
+        .filter(|(_, p)| p.optics == vkcrystal::core::params::Optics::Report)
         .collect()
 }
 

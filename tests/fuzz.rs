@@ -37,6 +37,14 @@ fn within_ranges(params: &CrystalParams) -> Result<(), String> {
                 v.len() == 3 && v.iter().all(|x| x.is_finite()) && v.iter().any(|x| *x != 0.0)
             }
             Kind::ColorMode => ["blend", "noise", "cells"].contains(&text.as_str()),
+            Kind::Optics => ["report", "gem"].contains(&text.as_str()),
+            Kind::Environment => !text.trim().is_empty(),
+            Kind::Abbe => {
+                text == "off"
+                    || text
+                        .parse::<f32>()
+                        .is_ok_and(|v| (5.0..=1000.0).contains(&v))
+            }
         };
         if !ok {
             return Err(format!(

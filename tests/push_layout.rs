@@ -72,6 +72,9 @@ fn crystal_push_block_matches_rust_struct() {
             "crystal_reference.frag",
             vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG,
         ),
+        ("crystal_gem.frag", vkcrystal::spirv::CRYSTAL_GEM_FRAG),
+        ("environment.vert", vkcrystal::spirv::ENVIRONMENT_VERT),
+        ("environment.frag", vkcrystal::spirv::ENVIRONMENT_FRAG),
     ] {
         assert_eq!(members(spirv, "CrystalPush"), rust, "{stage}");
     }
@@ -133,6 +136,15 @@ fn fragment_specialisation_ids_match_rust() {
     ] {
         assert_eq!(spec_constants(spirv), rust, "{stage}");
     }
+    // The gem's fragment stage colours by its optics, not by a colour mode.
+    let mut gem = rust.clone();
+    gem.remove("COLOR_MODE");
+    gem.insert("GEM_DISPERSION".to_string(), spec_id::GEM_DISPERSION);
+    assert_eq!(
+        spec_constants(vkcrystal::spirv::CRYSTAL_GEM_FRAG),
+        gem,
+        "crystal_gem.frag"
+    );
     // The control stage's switch between adaptive and uniform (reference) tessellation, and
     // the colour mode the control stage mixes the albedo for.
     let tesc = spec_constants(vkcrystal::spirv::CRYSTAL_TESC);

@@ -3,10 +3,9 @@
 //! tessellation at the highest level and the exact noise in every fragment), at 1280x720:
 //! close enough that the fast path is the same crystal.
 //!
-//! And the default render against the same view supersampled 4x per side (`render
-//! --supersample 4`: 64 geometry samples and 16 shading samples per pixel, box-filtered in
-//! linear light), for every preset at 512x512 and 1024x1024: what one shading sample and 4x
-//! MSAA lose. The geometry itself is held to the exact surface by tests/exact_geometry.rs.
+//! And the default render against the exact surface shaded, for every preset at 512x512 and
+//! 1024x1024 (a supersampled render of the same geometry would share its errors). The
+//! geometry itself is held to the exact surface by tests/exact_geometry.rs.
 
 mod common;
 
@@ -20,37 +19,6 @@ const MAX_MEAN_FLIP: f32 = 0.026;
 
 /// The presets, each tested.
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
-
-/// The largest mean FLIP allowed between a default render and its 4x supersampled ground
-/// truth, by image side (the README has the measured values).
-const MAX_FLIP_VS_SUPERSAMPLED: [(u32, f32); 2] = [(512, 0.025), (1024, 0.0135)];
-
-#[test]
-fn default_render_matches_supersampled_ground_truth() {
-    let mut failures = Vec::new();
-    for (size, bound) in MAX_FLIP_VS_SUPERSAMPLED {
-        for preset in PRESETS {
-            let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
-            let plain = RenderOptions {
-                width: size,
-                height: size,
-                ..Default::default()
-            };
-            let truth = RenderOptions {
-                supersample: 4,
-                ..plain
-            };
-            let image = common::render(&params, &plain);
-            let (map, mean) = common::flip(&common::render(&params, &truth), &image);
-            eprintln!("{preset} {size}x{size}: mean FLIP against 4x supersampled {mean:.4}");
-            if mean > bound {
-                common::save_failure(&format!("supersampled-{preset}-{size}"), &image, &map);
-                failures.push(format!("{preset} at {size}: {mean:.4} > {bound}"));
-            }
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("; "));
-}
 
 /// The largest mean FLIP allowed between a default render and the exact surface shaded
 /// (`common::exact::exact_shaded`), by image side (the README has the measured values).

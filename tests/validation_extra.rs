@@ -7,6 +7,19 @@ use vkcrystal::core::options::Geometry;
 use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::vk::{vk, InstanceOptions};
 
+/// Every report-model preset and one gem preset (the gem pipelines take lavapipe seconds each
+/// to compile; tests/gem.rs renders every gem preset with validation on).
+fn presets() -> Vec<&'static str> {
+    vkcrystal::core::presets::BUILTIN
+        .iter()
+        .map(|(name, _)| *name)
+        .filter(|name| {
+            let preset = vkcrystal::core::presets::builtin(name).expect("built in");
+            preset.params.optics == vkcrystal::core::params::Optics::Report || *name == "glass"
+        })
+        .collect()
+}
+
 fn render_every_preset(feature: vk::ValidationFeatureEnableEXT) {
     let (ctx, _) = Context::with_options(
         InstanceOptions {
@@ -29,7 +42,7 @@ fn render_every_preset(feature: vk::ValidationFeatureEnableEXT) {
             ..Default::default()
         };
         let mut renderer = HeadlessRenderer::new(&ctx.device, &options).expect("renderer");
-        for (name, _) in vkcrystal::core::presets::BUILTIN {
+        for name in presets() {
             let preset = vkcrystal::core::presets::builtin(name).expect("built in");
             let image = renderer.render(&preset.params, &options).expect("render");
             assert!(image.pixels().any(|p| p[3] == 255), "{name}: empty image");
@@ -38,7 +51,7 @@ fn render_every_preset(feature: vk::ValidationFeatureEnableEXT) {
     }
     drop(ctx);
     assert!(device.upgrade().is_none(), "objects outlived the context");
-    assert_eq!(rendered, 2 * vkcrystal::core::presets::BUILTIN.len());
+    assert_eq!(rendered, 2 * presets().len());
     assert_eq!(
         messages.total(),
         0,

@@ -21,13 +21,22 @@
 //   curves between its corners. The fragment first follows its view ray from the triangle onto
 //   the exact surface (refine_onto_surface) and finds its facet there, so the creases in the
 //   picture are where the exact surface puts them, whatever the triangles' size.
+// - GEM 1 (crystal_gem.frag, `optics = "gem"`): the same facets, creases and normals, each
+//   facet lit by the gem optics (gem.glsl) instead of the report's model: opaque, what refracts
+//   through the crystal coming back from the environment.
 // What to show and how to colour are specialisation constants (spec_constants.glsl).
+#ifndef GEM
+#define GEM 0
+#endif
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
 #include "voronoi.glsl"
 #include "color.glsl"
 #include "lighting.glsl"
 #include "output.glsl"
+#if GEM
+#include "gem.glsl"
+#endif
 
 // Where a fragment is among the facets (see the top of the file). Planes as in voronoi.glsl:
 // w - dot(x, xyz) is the signed distance, positive on the nearest site's side.
@@ -236,10 +245,15 @@ vec3 facet_normal(vec4 plane, float e, vec3 u, vec3 dx, vec3 dy, vec3 V) {
 
 // One facet's colour in linear light (alpha separate), seen along V with normal N, where its
 // edge distance is `e` and its cell's random value `cell_value`.
-vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value) {
+vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value, vec3 surface) {
     if (VIEW == VIEW_NORMALS) {
         return vec4(srgb_to_linear(N * 0.5 + 0.5), 1.0);
     }
+#if GEM
+    // The highlight: the light's colour scaled by the specular strength.
+    vec3 light = v_light_color * unpackUnorm4x8(pc.specular_color).w;
+    return vec4(gem_color(surface, -V, N, v_light_dir, light), 1.0);
+#endif
     vec2 blend_transparency = unpackUnorm2x16(pc.blend_transparency);
     vec2 power_translucency = unpackHalf2x16(pc.power_translucency);
     float color_blend = blend_transparency.x;
@@ -322,15 +336,16 @@ vec4 crystal_color() {
 
     vec3 surface = sphere_point * (1.0 + pc.displacement * e);
     vec3 V = normalize(pc.camera_pos - surface);
-    vec4 color = shade_facet(facet_normal(s.facet, e, sphere_point, dx, dy, V), V, e, s.value);
+    vec4 color =
+        shade_facet(facet_normal(s.facet, e, sphere_point, dx, dy, V), V, e, s.value, surface);
     if (coverage < 1.0) {
         // The facet beyond the nearer crease: across the ridge the same cell's next facet,
         // across the valley the neighbouring cell's side of the same bisector.
         vec4 plane = ridge_nearer ? s.ridge : -s.facet;
         float e_beyond = ridge_nearer ? e_ridge : -e;
         float value = ridge_nearer ? s.value : s.across_value;
-        vec4 beyond =
-            shade_facet(facet_normal(plane, e_beyond, sphere_point, dx, dy, V), V, e_beyond, value);
+        vec4 beyond = shade_facet(facet_normal(plane, e_beyond, sphere_point, dx, dy, V), V,
+                                  e_beyond, value, surface);
         if (VIEW == VIEW_NORMALS) {
             // Normals are data: blended as their encoded values (N * 0.5 + 0.5), as a
             // resolve or a box filter of the two parts would, not in linear light.

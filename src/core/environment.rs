@@ -44,6 +44,19 @@ pub fn coordinates_of(d: Vec3) -> (f32, f32) {
     (u, v)
 }
 
+/// The value of IEEE 754 binary16 bits.
+fn half_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = ((h >> 10) & 0x1f) as i32;
+    let mantissa = (h & 0x3ff) as f32;
+    sign * match exp {
+        0 => mantissa * 2f32.powi(-24),
+        0x1f if mantissa == 0.0 => f32::INFINITY,
+        0x1f => f32::NAN,
+        e => (1.0 + mantissa / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
 /// Smooth 0..1 ramp.
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
@@ -193,6 +206,32 @@ impl Environment {
         let (width, height) = image.dimensions();
         let texels = image.pixels().map(|p| p.0).collect();
         Self::from_texels(width, height, texels).map_err(bad)
+    }
+
+    /// The map as the gem's fragment stages read it (`gem.glsl`): a header of (width,
+    /// height), then each texel's red and green as half floats in the first word, blue in the
+    /// second, row-major from the top row.
+    pub fn gpu_words(&self) -> Vec<[u32; 2]> {
+        use crate::core::push::pack_half2x16;
+        let mut words = Vec::with_capacity(self.texels.len() + 1);
+        words.push([self.width, self.height]);
+        words.extend(
+            self.texels
+                .iter()
+                .map(|[r, g, b]| [pack_half2x16(*r, *g), pack_half2x16(*b, 0.0)]),
+        );
+        words
+    }
+
+    /// The map with every texel rounded to half precision as [`Environment::gpu_words`]
+    /// stores it (for comparing the CPU reference with a GPU render texel for texel).
+    pub fn rounded_to_half(&self) -> Self {
+        let round = |v: f32| half_to_f32(crate::core::push::f16_bits(v));
+        Self {
+            width: self.width,
+            height: self.height,
+            texels: self.texels.iter().map(|t| t.map(round)).collect(),
+        }
     }
 
     /// Width in texels.

@@ -60,6 +60,9 @@ impl Default for GemOptics {
 /// `cos_i` (> 0) between the ray and the normal on its side, `eta = n_incident /
 /// n_transmitted`. 1 past the critical angle (total internal reflection).
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    if eta == 1.0 {
+        return 0.0; // no interface
+    }
     let cos_i = cos_i.clamp(0.0, 1.0);
     let sin_t2 = eta * eta * (1.0 - cos_i * cos_i);
     if sin_t2 >= 1.0 {
@@ -177,16 +180,16 @@ impl Shape {
         let crossed = |f: f32| if entering { f <= 0.0 } else { f >= 0.0 };
         let lift = self.displacement * self.cell_density;
         let mut t = t_min;
+        let mut f = self.field(origin + t * dir);
         for _ in 0..100_000 {
             if t >= t_max {
                 return None;
             }
-            let q = origin + t * dir;
-            let f = self.field(q);
-            let rho = q.length();
+            let rho = (origin + t * dir).length();
             let lipschitz = 1.0 + lift / (rho - f.abs()).max(0.05);
             let t1 = (t + (f.abs() / lipschitz).max(min_step)).min(t_max);
-            if crossed(self.field(origin + t1 * dir)) {
+            let f1 = self.field(origin + t1 * dir);
+            if crossed(f1) {
                 let (mut a, mut b) = (t, t1);
                 while b - a > 1e-6 {
                     let m = 0.5 * (a + b);
@@ -198,7 +201,7 @@ impl Shape {
                 }
                 return Some(b);
             }
-            t = t1;
+            (t, f) = (t1, f1);
         }
         None
     }

@@ -41,6 +41,51 @@ impl ColorMode {
     }
 }
 
+/// Which optics model lights the crystal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Optics {
+    /// The report's: Lambert + ambient, Phong with a Fresnel weight, Henyey-Greenstein
+    /// scattering, alpha over the background.
+    #[default]
+    Report,
+    /// A dielectric gem: exact Fresnel reflection of the environment, refraction in, internal
+    /// reflections on the exact surface, dispersion and absorption ([`crate::core::optics`]).
+    Gem,
+}
+
+impl Optics {
+    /// Both models.
+    pub const ALL: [Optics; 2] = [Optics::Report, Optics::Gem];
+
+    /// The name used in presets and `--set`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Optics::Report => "report",
+            Optics::Gem => "gem",
+        }
+    }
+}
+
+/// Where a gem's environment comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum EnvironmentSource {
+    /// The built-in studio: soft boxes over a dim gradient
+    /// ([`crate::core::environment::Environment::studio`]).
+    #[default]
+    Studio,
+    /// An equirectangular `.hdr` or `.exr` file.
+    File(std::path::PathBuf),
+}
+
+impl fmt::Display for EnvironmentSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EnvironmentSource::Studio => f.write_str("studio"),
+            EnvironmentSource::File(path) => write!(f, "{}", path.display()),
+        }
+    }
+}
+
 /// Every property of the crystal, the light, the camera and the background.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CrystalParams {
@@ -88,6 +133,24 @@ pub struct CrystalParams {
     pub background_top: Srgb8,
     /// Sky gradient bottom.
     pub background_bottom: Srgb8,
+    /// The optics model.
+    pub optics: Optics,
+    /// The gem's environment.
+    pub environment: EnvironmentSource,
+    /// The environment's turn about +Y, degrees.
+    pub environment_rotation: f32,
+    /// Scale of the environment's radiance.
+    pub environment_intensity: f32,
+    /// Refractive index at 587.6 nm.
+    pub ior: f32,
+    /// Abbe number; 0: no dispersion.
+    pub dispersion: f32,
+    /// The colour white turns into after `absorption_distance` inside (sRGB).
+    pub absorption_color: Srgb8,
+    /// The distance over which white becomes `absorption_color`, sphere radii.
+    pub absorption_distance: f32,
+    /// Internal segments followed.
+    pub bounces: u32,
 }
 
 impl CrystalParams {
@@ -116,7 +179,28 @@ impl CrystalParams {
         fov: 40.0,
         background_top: Srgb8::new(0x1f, 0x2b, 0x40),
         background_bottom: Srgb8::new(0x7d, 0x8c, 0xa3),
+        optics: Optics::Report,
+        environment: EnvironmentSource::Studio,
+        environment_rotation: 0.0,
+        environment_intensity: 1.0,
+        ior: 1.5,
+        dispersion: 0.0,
+        absorption_color: Srgb8::new(0xff, 0xff, 0xff),
+        absorption_distance: 1.0,
+        bounces: 4,
     };
+
+    /// The gem optics of these properties ([`crate::core::optics`]): the absorption colour
+    /// decoded to linear light, the Abbe number None where dispersion is off.
+    pub fn gem_optics(&self) -> crate::core::optics::GemOptics {
+        crate::core::optics::GemOptics {
+            ior: self.ior,
+            abbe: (self.dispersion > 0.0).then_some(self.dispersion),
+            absorption_color: self.absorption_color.to_linear(),
+            absorption_distance: self.absorption_distance,
+            bounces: self.bounces,
+        }
+    }
 }
 
 impl Default for CrystalParams {
@@ -360,6 +444,69 @@ impl CrystalParams {
                 };
                 *field(self) = [parts[0] as f32, parts[1] as f32, parts[2] as f32];
             }
+            Kind::Optics => {
+                let Value::Text(t) = value else {
+                    return Err(format!(
+                        "{} expects report or gem, got {}",
+                        p.name,
+                        describe(value)
+                    ));
+                };
+                let Access::Optics(_, field) = p.access else {
+                    unreachable!("{name}: an optics row reaches an optics field")
+                };
+                *field(self) = Optics::ALL
+                    .into_iter()
+                    .find(|m| m.name() == t.trim())
+                    .ok_or_else(|| format!("{} expects report or gem, got '{t}'", p.name))?;
+            }
+            Kind::Environment => {
+                let Value::Text(t) = value else {
+                    return Err(format!(
+                        "{} expects studio or the path of an .hdr or .exr file, got {}",
+                        p.name,
+                        describe(value)
+                    ));
+                };
+                let t = t.trim();
+                if t.is_empty() {
+                    return Err(format!(
+                        "{} expects studio or the path of an .hdr or .exr file, got ''",
+                        p.name
+                    ));
+                }
+                let Access::Environment(_, field) = p.access else {
+                    unreachable!("{name}: an environment row reaches an environment field")
+                };
+                *field(self) = if t == "studio" {
+                    EnvironmentSource::Studio
+                } else {
+                    EnvironmentSource::File(t.into())
+                };
+            }
+            Kind::Abbe => {
+                let v = match value {
+                    Value::Text(t) if t.trim() == "off" => 0.0,
+                    other => number_of(p, other).map_err(|_| {
+                        format!(
+                            "{} expects an Abbe number (5 to 1000) or off, got {}",
+                            p.name,
+                            describe(other)
+                        )
+                    })?,
+                };
+                if !(v == 0.0 || (5.0..=1000.0).contains(&v)) {
+                    return Err(format!(
+                        "{} = {v}: an Abbe number is 5 to 1000 (diamond 55, quartz 70), or off \
+                         (0) for no dispersion",
+                        p.name
+                    ));
+                }
+                let Access::Float(_, field) = p.access else {
+                    unreachable!("{name}: an Abbe row reaches a float field")
+                };
+                *field(self) = v as f32;
+            }
             Kind::ColorMode => {
                 let Value::Text(t) = value else {
                     return Err(format!(
@@ -396,6 +543,9 @@ impl CrystalParams {
     pub fn get(&self, name: &str) -> Option<String> {
         let p = property(name)?;
         Some(match p.access {
+            Access::Float(field, _) if p.kind == Kind::Abbe && *field(self) == 0.0 => {
+                "off".to_string()
+            }
             Access::Float(field, _) => format_float(*field(self)),
             Access::Int(field, _) => field(self).to_string(),
             Access::Color(field, _) => field(self).to_string(),
@@ -405,6 +555,8 @@ impl CrystalParams {
                 .collect::<Vec<_>>()
                 .join(","),
             Access::ColorMode(field, _) => field(self).name().to_string(),
+            Access::Optics(field, _) => field(self).name().to_string(),
+            Access::Environment(field, _) => field(self).to_string(),
         })
     }
 }

@@ -4,7 +4,9 @@
 //! needs no TOML parser.
 
 use crate::core::color::Srgb8;
-use crate::core::params::{ColorMode, CrystalParams, Kind, ParamError, Value, PROPERTIES};
+use crate::core::params::{
+    ColorMode, CrystalParams, EnvironmentSource, Kind, Optics, ParamError, Value, PROPERTIES,
+};
 use std::path::Path;
 
 /// The built-in presets: name and TOML text. `seed` comes first and is the default.
@@ -15,6 +17,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("ice", include_str!("../../presets/ice.toml")),
     ("cells", include_str!("../../presets/cells.toml")),
     ("backlit", include_str!("../../presets/backlit.toml")),
+    ("diamond", include_str!("../../presets/diamond.toml")),
+    ("quartz", include_str!("../../presets/quartz.toml")),
+    ("ruby", include_str!("../../presets/ruby.toml")),
+    ("glass", include_str!("../../presets/glass.toml")),
 ];
 
 impl CrystalParams {
@@ -24,7 +30,8 @@ impl CrystalParams {
         for p in PROPERTIES {
             let v = self.get(p.name).expect("every property has a value");
             let line = match p.kind {
-                Kind::Color | Kind::ColorMode => toml_string(&v),
+                Kind::Color | Kind::ColorMode | Kind::Optics | Kind::Environment => toml_string(&v),
+                Kind::Abbe if v == "off" => toml_string(&v),
                 Kind::Direction => format!("[{}]", v.replace(',', ", ")),
                 _ => v,
             };
@@ -167,6 +174,15 @@ fn fallback() -> CrystalParams {
         fov: 40.0,
         background_top: grey,
         background_bottom: grey,
+        optics: Optics::Report,
+        environment: EnvironmentSource::Studio,
+        environment_rotation: 0.0,
+        environment_intensity: 1.0,
+        ior: 1.0,
+        dispersion: 0.0,
+        absorption_color: grey,
+        absorption_distance: 1.0,
+        bounces: 0,
     }
 }
 

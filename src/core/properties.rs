@@ -3,7 +3,7 @@
 //! viewer's panel and preset files all read it.
 
 use crate::core::color::Srgb8;
-use crate::core::params::{ColorMode, CrystalParams};
+use crate::core::params::{ColorMode, CrystalParams, EnvironmentSource, Optics};
 
 /// What kind of value a property takes, with its range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +30,12 @@ pub enum Kind {
     Direction,
     /// One of the colour mode names.
     ColorMode,
+    /// One of the optics models' names (`report`, `gem`).
+    Optics,
+    /// An environment: `studio` (built in) or the path of an equirectangular `.hdr` / `.exr`.
+    Environment,
+    /// An Abbe number in `5..=1000` (lower: more dispersion), or `off` (also written 0).
+    Abbe,
 }
 
 /// Where a property's value lives in [`CrystalParams`]: read and write accessors of the field
@@ -55,6 +61,14 @@ pub(crate) enum Access {
     ColorMode(
         fn(&CrystalParams) -> &ColorMode,
         fn(&mut CrystalParams) -> &mut ColorMode,
+    ),
+    Optics(
+        fn(&CrystalParams) -> &Optics,
+        fn(&mut CrystalParams) -> &mut Optics,
+    ),
+    Environment(
+        fn(&CrystalParams) -> &EnvironmentSource,
+        fn(&mut CrystalParams) -> &mut EnvironmentSource,
     ),
 }
 
@@ -260,6 +274,71 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Color,
         "sky gradient at the bottom of the image (sRGB)",
+    ),
+    row!(
+        optics,
+        Optics,
+        None,
+        Kind::Optics,
+        "report (the report's shading, alpha over the sky) | gem (refraction, internal \
+         reflection, dispersion and absorption under an environment)",
+    ),
+    row!(
+        environment,
+        Environment,
+        None,
+        Kind::Environment,
+        "gem: studio (built in) or an equirectangular .hdr / .exr file (+y up, the image's \
+         centre facing -z)",
+    ),
+    row!(
+        environment_rotation,
+        Float,
+        None,
+        float(-360.0, 360.0, false),
+        "gem: degrees the environment turns about +y",
+    ),
+    row!(
+        environment_intensity,
+        Float,
+        None,
+        float(0.0, 100.0, false),
+        "gem: scale of the environment's radiance",
+    ),
+    row!(
+        ior,
+        Float,
+        None,
+        float(1.0, 4.0, false),
+        "gem: refractive index at 587.6 nm (the d line)",
+    ),
+    row!(
+        dispersion,
+        Float,
+        None,
+        Kind::Abbe,
+        "gem: Abbe number (diamond 55, quartz 70; lower parts the colours more) or off",
+    ),
+    row!(
+        absorption_color,
+        Color,
+        None,
+        Kind::Color,
+        "gem: the colour white light turns into after absorption_distance inside (sRGB)",
+    ),
+    row!(
+        absorption_distance,
+        Float,
+        None,
+        float(0.0, 1000.0, true),
+        "gem: the distance (sphere radii) over which white becomes absorption_color",
+    ),
+    row!(
+        bounces,
+        Int,
+        None,
+        Kind::Int { min: 0, max: 8 },
+        "gem: internal segments followed; what is left after the last leaves unrefracted",
     ),
 ];
 

@@ -3,7 +3,7 @@
 //! SPIR-V.
 
 use crate::core::camera::{OrbitCamera, Placement};
-use crate::core::params::CrystalParams;
+use crate::core::params::{CrystalParams, Optics};
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
@@ -138,7 +138,7 @@ impl PushConstants {
         } else {
             params.displacement
         };
-        Self {
+        let mut push = Self {
             view_proj: view_proj.to_cols_array_2d(),
             camera_pos: placement.eye.to_array(),
             cell_density: params.cell_density,
@@ -156,7 +156,26 @@ impl PushConstants {
             blend_transparency: pack_unorm2x16(params.color_blend, params.transparency),
             power_translucency: pack_half2x16(params.specular_power, params.translucency),
             viewport: (viewport.0.min(0xffff)) | (viewport.1.min(0xffff) << 16),
+        };
+        if params.optics == Optics::Gem && view == View::Shaded {
+            push.pack_gem(params);
         }
+        push
+    }
+
+    /// The gem's values in the words the report's model alone reads (see
+    /// `push_constants.glsl` and `gem.glsl`).
+    fn pack_gem(&mut self, params: &CrystalParams) {
+        let turns = (params.environment_rotation / 360.0).rem_euclid(1.0);
+        let rotation = ((turns * 65536.0).round() as u32) & 0xffff;
+        self.tess_level = (params.tessellation & 0xffff) | (rotation << 16);
+        self.main_color =
+            (params.absorption_color.pack() & 0x00ff_ffff) | (params.bounces.min(255) << 24);
+        self.base_color = params.ior.to_bits();
+        self.ambient_color = params.dispersion.to_bits();
+        self.blend_transparency = params.absorption_distance.to_bits();
+        self.power_translucency =
+            pack_half2x16(params.specular_power, params.environment_intensity);
     }
 
     /// The bytes to push.

@@ -1,7 +1,8 @@
 //! The headless host: an offscreen target, one submission per frame, readback to an image.
 
+use crate::core::environment::Environment;
 use crate::core::options::{Geometry, Quality, RendererOptions, Shading, TargetFormat};
-use crate::core::params::CrystalParams;
+use crate::core::params::{CrystalParams, EnvironmentSource, Optics};
 use crate::core::push::View;
 use crate::core::renderer::{CrystalRenderer, Frame, Tile};
 use crate::error::Error;
@@ -627,6 +628,7 @@ impl HeadlessRenderer {
         // Each frame is waited for, so other levels' meshes can go at once.
         let keep = (options.geometry == Geometry::Mesh).then_some(params.tessellation);
         self.renderer.release_meshes_when_idle(keep)?;
+        self.renderer.release_environments_when_idle()?;
         let clear = if options.transparent_background {
             [0.0; 4]
         } else {
@@ -728,6 +730,16 @@ fn unpremultiply(pixels: &mut [u8]) {
             let lin = srgb_to_linear(*c as f32 / 255.0) / a;
             *c = (linear_to_srgb(lin.min(1.0)) * 255.0).round() as u8;
         }
+    }
+}
+
+/// Reads and checks the environment file of a gem's properties (bad input naming the file:
+/// missing, not an image, not 2:1, a NaN or negative texel), so that a host finds it out
+/// before any Vulkan work. Nothing to do for the report's model or the built-in studio.
+pub fn check_environment(params: &CrystalParams) -> Result<(), Error> {
+    match (&params.optics, &params.environment) {
+        (Optics::Gem, EnvironmentSource::File(path)) => Environment::load(path).map(drop),
+        _ => Ok(()),
     }
 }
 

@@ -27,6 +27,8 @@ pub struct DeviceInfo {
     pub max_push_constants_size: u32,
     /// `maxViewportDimensions`.
     pub max_viewport: [u32; 2],
+    /// `maxStorageBufferRange` (the largest environment map, in bytes).
+    pub max_storage_buffer_range: u32,
     /// `viewportBoundsRange`.
     pub viewport_bounds: [f32; 2],
     /// Sample counts usable for both colour and depth attachments.
@@ -650,6 +652,7 @@ fn describe(
         },
         max_push_constants_size: limits.max_push_constants_size,
         max_viewport: limits.max_viewport_dimensions,
+        max_storage_buffer_range: limits.max_storage_buffer_range,
         viewport_bounds: limits.viewport_bounds_range,
         sample_counts: limits.framebuffer_color_sample_counts
             & limits.framebuffer_depth_sample_counts,

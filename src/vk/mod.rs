@@ -4,6 +4,7 @@
 //! device choice, logical device, queue, allocator; or a host's device, referred to, never
 //! waited on or destroyed), `memory` (buffers and images from gpu-allocator), `pipeline`
 //! (shader modules, layouts, graphics pipelines for dynamic rendering or a render pass),
+//! `descriptor` (the environment's descriptor set layout and sets),
 //! `commands` (command pools, the recorder), `sync` (fences, semaphores), `query`
 //! (timestamps, pipeline statistics), `swapchain` (window
 //! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `debug`
@@ -12,6 +13,7 @@
 //! One owner per object family, each destroying what it created in `Drop`: `Instance`
 //! (entry, instance, debug messenger), `Device` (logical device, queue, memory allocator),
 //! `Buffer` and `Image` (memory), `Pipeline`, `PipelineLayout` and `ShaderModule`,
+//! `DescriptorSetLayout` and `DescriptorSet` (with its pool),
 //! `CommandPool`, `QueryPool`, `Fence`, `Semaphore`, `Surface`, `Swapchain`. Objects hold an
 //! `Arc<Device>`, so the device outlives them, and the device holds an `Arc<Instance>`.
 //!
@@ -32,6 +34,7 @@
 mod cache;
 mod commands;
 mod debug;
+mod descriptor;
 mod device;
 /// Fault injection for tests (feature `fault-injection`).
 pub mod fault;
@@ -55,6 +58,7 @@ pub use instance::{Instance, InstanceOptions};
 pub use memory::{GpuMemory, MemoryReport, ALLOCATION_PREFIX};
 
 pub(crate) use commands::{Attachment, CommandPool, Recorder};
+pub(crate) use descriptor::{DescriptorSet, DescriptorSetLayout};
 pub(crate) use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub(crate) use pipeline::{
     BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget, ShaderModule,

@@ -49,27 +49,33 @@ impl Drop for ShaderModule {
     }
 }
 
-/// A pipeline layout with one push-constant range and no descriptor sets.
+/// A pipeline layout with one push-constant range and the given descriptor set layouts.
 pub struct PipelineLayout {
     device: Arc<Device>,
     raw: vk::PipelineLayout,
     stages: vk::ShaderStageFlags,
+    _sets: Vec<Arc<super::DescriptorSetLayout>>,
 }
 
 impl PipelineLayout {
-    /// Creates a layout whose only content is `size` bytes of push constants for `stages`.
+    /// Creates a layout of `size` bytes of push constants for `stages` and the descriptor
+    /// set layouts `sets` (set 0, 1, ...).
     pub fn new(
         device: &Arc<Device>,
         name: &str,
         stages: vk::ShaderStageFlags,
         size: u32,
+        sets: &[Arc<super::DescriptorSetLayout>],
     ) -> VkResult<Self> {
         let ranges = [vk::PushConstantRange {
             stage_flags: stages,
             offset: 0,
             size,
         }];
-        let info = vk::PipelineLayoutCreateInfo::default().push_constant_ranges(&ranges);
+        let set_layouts: Vec<vk::DescriptorSetLayout> = sets.iter().map(|s| s.raw()).collect();
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .push_constant_ranges(&ranges)
+            .set_layouts(&set_layouts);
         let raw = call("vkCreatePipelineLayout", name, || {
             // SAFETY: a valid create info on a live device.
             unsafe { device.raw.create_pipeline_layout(&info, None) }
@@ -79,6 +85,7 @@ impl PipelineLayout {
             device: device.clone(),
             raw,
             stages,
+            _sets: sets.to_vec(),
         })
     }
 
@@ -110,6 +117,8 @@ pub enum BlendMode {
     Opaque,
     /// Colour: source alpha over destination; alpha: "over" (premultiplied result).
     AlphaOver,
+    /// No colour written (a depth pre-pass).
+    NoColor,
 }
 
 /// Vertex input of a pipeline.
@@ -257,6 +266,8 @@ impl Pipeline {
         let attachment = match desc.blend {
             BlendMode::Opaque => vk::PipelineColorBlendAttachmentState::default()
                 .color_write_mask(vk::ColorComponentFlags::RGBA),
+            BlendMode::NoColor => vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::empty()),
             BlendMode::AlphaOver => vk::PipelineColorBlendAttachmentState::default()
                 .blend_enable(true)
                 .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)

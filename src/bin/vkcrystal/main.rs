@@ -416,6 +416,9 @@ fn params_of(style: &Style) -> Result<CrystalParams, Error> {
     for assignment in &style.set {
         params.apply_assignment(assignment)?;
     }
+    // A gem's environment file is read here, before any Vulkan work, so that a missing or bad
+    // file is bad input (exit 2) naming it.
+    vkcrystal::host::headless::check_environment(&params)?;
     Ok(params)
 }
 

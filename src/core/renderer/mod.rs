@@ -23,17 +23,18 @@
 //!   an [`Error`] without touching the command buffer.
 
 use crate::core::camera::{Camera, Placement};
+use crate::core::environment::Environment;
 use crate::core::geometry;
 use crate::core::options::{
     AllocatorChoice, Geometry, HostDevice, RenderMode, RendererOptions, Shading, TargetFormat,
 };
-use crate::core::params::CrystalParams;
+use crate::core::params::{CrystalParams, EnvironmentSource};
 use crate::core::push::{BackgroundPush, PushConstants, View};
 use crate::error::Error;
 use crate::spirv;
 use crate::vk::{
-    vk, BlendMode, Buffer, Device, GraphicsPipelineDesc, Pipeline, PipelineLayout, Recorder,
-    ShaderModule, VertexInput,
+    vk, BlendMode, Buffer, DescriptorSet, DescriptorSetLayout, Device, GraphicsPipelineDesc,
+    Pipeline, PipelineLayout, Recorder, ShaderModule, VertexInput,
 };
 use std::sync::Arc;
 
@@ -135,11 +136,18 @@ pub mod spec_id {
     pub const ADAPTIVE: u32 = 2;
     /// Fragment stages: [`crate::core::options::OutputEncoding`] as u32 (0 linear, 1 sRGB).
     pub const OUTPUT_ENCODING: u32 = 3;
+    /// The gem's fragment stage: 1 where the channels part (dispersion), 0 where one path
+    /// carries all three.
+    pub const GEM_DISPERSION: u32 = 4;
 }
 
 /// The shader modules, kept to make pipelines when a frame first needs them.
 struct Modules {
     frag: ShaderModule,
+    /// The gem optics' fragment stage (`optics = "gem"`).
+    gem_frag: ShaderModule,
+    /// The environment behind a gem.
+    environment: [ShaderModule; 2],
     mesh_vert: ShaderModule,
     /// Vertex, control and evaluation stages, where the device has tessellation.
     tessellation: Option<[ShaderModule; 3]>,
@@ -152,6 +160,17 @@ struct MeshBuffers {
     indices: Buffer,
     index_count: u32,
 }
+
+/// An environment on the GPU: the map in a storage buffer and the descriptor set that points
+/// at it (see `gem.glsl`).
+struct GpuEnvironment {
+    source: EnvironmentSource,
+    set: DescriptorSet,
+    _buffer: Buffer,
+}
+
+/// The width of the built-in `studio` environment the renderer makes (its height is half).
+pub const STUDIO_WIDTH: u32 = 512;
 
 /// The crystal's pipelines and geometry for one [`RendererOptions`].
 ///
@@ -168,6 +187,12 @@ pub struct CrystalRenderer {
     modules: Modules,
     passes: Vec<Passes>,
     background: Pipeline,
+    /// The environment behind a gem, made when a frame first needs it.
+    environment_background: Option<Pipeline>,
+    environment_layout: Arc<DescriptorSetLayout>,
+    /// The environments uploaded, the current one last (the others stay until released, for
+    /// frames in flight).
+    environments: Vec<GpuEnvironment>,
     patches: Buffer,
     meshes: Vec<MeshBuffers>,
 }
@@ -258,17 +283,26 @@ impl CrystalRenderer {
             stages |= vk::ShaderStageFlags::TESSELLATION_CONTROL
                 | vk::ShaderStageFlags::TESSELLATION_EVALUATION;
         }
+        // Set 0: the environment the gem's fragment stages read (the report's model reads no
+        // descriptor, so its pipelines need no set bound).
+        let environment_layout = Arc::new(DescriptorSetLayout::storage_buffer(
+            device,
+            "environment set layout",
+            vk::ShaderStageFlags::FRAGMENT,
+        )?);
         let layout = Arc::new(PipelineLayout::new(
             device,
             "crystal pipeline layout",
             stages,
             std::mem::size_of::<PushConstants>() as u32,
+            std::slice::from_ref(&environment_layout),
         )?);
         let background_layout = Arc::new(PipelineLayout::new(
             device,
             "background pipeline layout",
             vk::ShaderStageFlags::VERTEX,
             std::mem::size_of::<BackgroundPush>() as u32,
+            &[],
         )?);
 
         let frag = match shading {
@@ -282,6 +316,11 @@ impl CrystalRenderer {
         };
         let modules = Modules {
             frag,
+            gem_frag: ShaderModule::new(device, "crystal_gem.frag", spirv::CRYSTAL_GEM_FRAG)?,
+            environment: [
+                ShaderModule::new(device, "environment.vert", spirv::ENVIRONMENT_VERT)?,
+                ShaderModule::new(device, "environment.frag", spirv::ENVIRONMENT_FRAG)?,
+            ],
             mesh_vert: ShaderModule::new(device, "mesh.vert", spirv::MESH_VERT)?,
             tessellation: if info.tessellation {
                 Some([
@@ -340,9 +379,108 @@ impl CrystalRenderer {
             modules,
             passes: Vec::new(),
             background,
+            environment_background: None,
+            environment_layout,
+            environments: Vec::new(),
             patches,
             meshes: Vec::new(),
         })
+    }
+
+    /// Makes `environment` the one gem frames reflect and refract (and show behind the
+    /// crystal), recorded as coming from `source`: [`CrystalRenderer::prepare`] loads
+    /// `CrystalParams::environment` itself where it differs from the current source, so a
+    /// host that has already loaded the file (to check it before any GPU work) hands it over
+    /// here. The map goes into a new buffer and descriptor set; the previous ones stay until
+    /// [`CrystalRenderer::release_unused_environments`], so frames in flight keep theirs.
+    pub fn set_environment(
+        &mut self,
+        source: EnvironmentSource,
+        environment: &Environment,
+    ) -> Result<(), Error> {
+        let words = environment.gpu_words();
+        let bytes: &[u8] = bytemuck::cast_slice(&words);
+        let limit = self.device.info().max_storage_buffer_range as usize;
+        if bytes.len() > limit {
+            return Err(Error::Input(format!(
+                "environment {source}: {}x{} texels take {} bytes, above this device's limit of \
+                 {limit} (maxStorageBufferRange): use a smaller map",
+                environment.width(),
+                environment.height(),
+                bytes.len()
+            )));
+        }
+        let name = format!("environment {source}");
+        let buffer = Buffer::with_data(
+            &self.device,
+            &name,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            bytes,
+        )?;
+        let set =
+            DescriptorSet::storage_buffer(&self.device, &name, &self.environment_layout, &buffer)?;
+        self.environments.push(GpuEnvironment {
+            source,
+            set,
+            _buffer: buffer,
+        });
+        Ok(())
+    }
+
+    /// Frees every environment but the current one.
+    ///
+    /// # Safety
+    /// No command buffer that recorded this renderer drawing a gem with another environment
+    /// is pending execution.
+    pub unsafe fn release_unused_environments(&mut self) {
+        self.keep_current_environment();
+    }
+
+    fn keep_current_environment(&mut self) {
+        let n = self.environments.len();
+        if n > 1 {
+            self.environments.drain(..n - 1);
+        }
+    }
+
+    /// For vkcrystal's own hosts: frees every environment but the current one, after waiting
+    /// for the device if there is any to free.
+    #[cfg_attr(not(feature = "headless"), allow(dead_code))]
+    pub(crate) fn release_environments_when_idle(&mut self) -> Result<(), Error> {
+        if self.environments.len() > 1 {
+            self.device.wait_idle()?;
+            self.keep_current_environment();
+        }
+        Ok(())
+    }
+
+    /// Where the current environment came from (None before any gem frame or
+    /// [`CrystalRenderer::set_environment`]).
+    pub fn environment_source(&self) -> Option<&EnvironmentSource> {
+        self.environments.last().map(|e| &e.source)
+    }
+
+    /// Makes the environment `source` current if it is not: the built-in studio, or (with the
+    /// `headless` feature, which reads image files) a file.
+    fn ensure_environment(&mut self, source: &EnvironmentSource) -> Result<(), Error> {
+        if self.environment_source() == Some(source) {
+            return Ok(());
+        }
+        let environment = match source {
+            EnvironmentSource::Studio => Environment::studio(STUDIO_WIDTH),
+            #[cfg(feature = "headless")]
+            EnvironmentSource::File(path) => Environment::load(path)?,
+            #[cfg(not(feature = "headless"))]
+            EnvironmentSource::File(path) => {
+                return Err(Error::Usage(format!(
+                    "environment {}: reading image files needs vkcrystal's `headless` \
+                     feature; load the map yourself and give it with \
+                     CrystalRenderer::set_environment",
+                    path.display()
+                )))
+            }
+        };
+        self.set_environment(source.clone(), &environment)
     }
 
     /// What the renderer was made for.
@@ -484,6 +622,12 @@ impl CrystalRenderer {
         if !self.passes.iter().any(|p| p.key == key) {
             let passes = self.make_passes(key)?;
             self.passes.push(passes);
+        }
+        if key.gem {
+            self.ensure_environment(&frame.params.environment)?;
+            if frame.background && self.environment_background.is_none() {
+                self.environment_background = Some(self.make_environment_background()?);
+            }
         }
         if geometry != Geometry::Mesh {
             return Ok(());
@@ -684,9 +828,30 @@ impl CrystalRenderer {
         };
         let guard = self.guard_band(frame.area);
         let push = self.push_constants_with(frame, guard);
+        let environment = if key.gem {
+            let (Some(environment), true) = (
+                self.environments.last(),
+                self.environment_background.is_some() || !frame.background,
+            ) else {
+                return Err(Error::Usage(
+                    "CrystalRenderer::prepare was not called for this gem frame".into(),
+                ));
+            };
+            Some(environment)
+        } else {
+            None
+        };
 
         rec.begin_label("vkcrystal");
-        if frame.background {
+        if let (Some(environment), true) = (environment, frame.background) {
+            rec.begin_label("environment");
+            rec.set_guard_band_viewport(frame.area, guard);
+            rec.bind_pipeline(self.environment_background.as_ref().expect("checked"));
+            rec.bind_descriptor_set(&self.layout, &environment.set);
+            rec.push_constants(&self.layout, push.bytes());
+            rec.draw(3);
+            rec.end_label();
+        } else if frame.background {
             rec.begin_label("background");
             rec.set_viewport_scissor(frame.area);
             rec.bind_pipeline(&self.background);
@@ -705,22 +870,34 @@ impl CrystalRenderer {
 
         // A guard band keeps triangles that cross the area's edges out of the clipper.
         rec.set_guard_band_viewport(frame.area, guard);
+        let draw_geometry = |rec: &mut Recorder<'_>| match mesh {
+            None => {
+                rec.bind_vertex_buffer(&self.patches);
+                rec.draw(geometry::ICOSAHEDRON_FACES.len() as u32 * 3);
+            }
+            Some(mesh) => {
+                rec.bind_vertex_buffer(&mesh.vertices);
+                rec.bind_index_buffer(&mesh.indices);
+                rec.draw_indexed(mesh.index_count);
+            }
+        };
+        if let Some(prepass) = &passes.depth_prepass {
+            rec.begin_label("gem depth pre-pass");
+            rec.bind_pipeline(prepass);
+            rec.push_constants(&self.layout, push.bytes());
+            rec.set_cull_mode(vk::CullModeFlags::BACK);
+            draw_geometry(rec);
+            rec.end_label();
+        }
         rec.bind_pipeline(&passes.pipeline);
+        if let Some(environment) = environment {
+            rec.bind_descriptor_set(&self.layout, &environment.set);
+        }
         rec.push_constants(&self.layout, push.bytes());
         for (label, cull_mode) in passes.draws {
             rec.begin_label(label);
             rec.set_cull_mode(*cull_mode);
-            match mesh {
-                None => {
-                    rec.bind_vertex_buffer(&self.patches);
-                    rec.draw(geometry::ICOSAHEDRON_FACES.len() as u32 * 3);
-                }
-                Some(mesh) => {
-                    rec.bind_vertex_buffer(&mesh.vertices);
-                    rec.bind_index_buffer(&mesh.indices);
-                    rec.draw_indexed(mesh.index_count);
-                }
-            }
+            draw_geometry(rec);
             rec.end_label();
         }
         rec.set_viewport_scissor(frame.area);

@@ -17,6 +17,10 @@ pub(super) struct PassKey {
     geometry: Geometry,
     view: View,
     color_mode: u32,
+    /// The gem optics (the shaded view of `optics = "gem"`; the flat baseline has none).
+    pub(super) gem: bool,
+    /// The gem's channels part (`dispersion` is not off).
+    dispersion: bool,
 }
 
 impl PassKey {
@@ -28,7 +32,10 @@ impl PassKey {
         } else {
             frame.view
         };
-        let color_mode = if view == View::Shaded {
+        let gem = view == View::Shaded
+            && shading != Shading::Flat
+            && frame.params.optics == crate::core::params::Optics::Gem;
+        let color_mode = if view == View::Shaded && !gem {
             frame.params.color_mode.index()
         } else {
             0
@@ -37,6 +44,8 @@ impl PassKey {
             geometry,
             view,
             color_mode,
+            gem,
+            dispersion: gem && frame.params.dispersion > 0.0,
         }
     }
 }
@@ -47,6 +56,9 @@ pub(super) struct Passes {
     /// One pipeline for every draw of the key (the cull mode is dynamic): one set of shaders
     /// for the driver to compile.
     pub(super) pipeline: Pipeline,
+    /// A depth-only pipeline drawn first with the same geometry (the gem: each pixel is then
+    /// shaded once, not once per surface the rasterizer meets).
+    pub(super) depth_prepass: Option<Pipeline>,
     /// (label, cull mode) of each draw, in order.
     pub(super) draws: &'static [(&'static str, vk::CullModeFlags)],
 }
@@ -57,12 +69,19 @@ const SHADED_DRAWS: &[(&str, vk::CullModeFlags)] = &[
     ("crystal back faces", vk::CullModeFlags::FRONT),
     ("crystal front faces", vk::CullModeFlags::BACK),
 ];
+/// A gem is opaque: its front faces alone (what refracts through comes from the environment).
+const GEM_DRAWS: &[(&str, vk::CullModeFlags)] = &[("gem front faces", vk::CullModeFlags::BACK)];
 const WIREFRAME_DRAWS: &[(&str, vk::CullModeFlags)] =
     &[("crystal wireframe", vk::CullModeFlags::BACK)];
 
 impl CrystalRenderer {
     /// Makes the pipelines of `key`: back faces then front faces, or the wireframe.
     pub(super) fn make_passes(&self, key: PassKey) -> Result<Passes, Error> {
+        let frag = if key.gem {
+            &self.modules.gem_frag
+        } else {
+            &self.modules.frag
+        };
         let stage_list: Vec<(vk::ShaderStageFlags, &ShaderModule)> = match key.geometry {
             Geometry::Tessellated => {
                 let [vert, tesc, tese] = self.modules.tessellation.as_ref().expect("checked");
@@ -70,19 +89,20 @@ impl CrystalRenderer {
                     (vk::ShaderStageFlags::VERTEX, vert),
                     (vk::ShaderStageFlags::TESSELLATION_CONTROL, tesc),
                     (vk::ShaderStageFlags::TESSELLATION_EVALUATION, tese),
-                    (vk::ShaderStageFlags::FRAGMENT, &self.modules.frag),
+                    (vk::ShaderStageFlags::FRAGMENT, frag),
                 ]
             }
             Geometry::Mesh => vec![
                 (vk::ShaderStageFlags::VERTEX, &self.modules.mesh_vert),
-                (vk::ShaderStageFlags::FRAGMENT, &self.modules.frag),
+                (vk::ShaderStageFlags::FRAGMENT, frag),
             ],
         };
         let (topology, control_points) = match key.geometry {
             Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
             Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
         };
-        let mut constants = [0u32; 4];
+        let mut constants = [0u32; 5];
+        constants[spec_id::GEM_DISPERSION as usize] = u32::from(key.dispersion);
         constants[spec_id::VIEW as usize] = key.view as u32;
         constants[spec_id::COLOR_MODE as usize] = key.color_mode;
         constants[spec_id::ADAPTIVE as usize] = u32::from(self.shading != Shading::Reference);
@@ -107,7 +127,7 @@ impl CrystalRenderer {
             blend: BlendMode::AlphaOver,
             target: pipeline_target(&self.options),
         };
-        let label = self.shading.name();
+        let label = if key.gem { "gem" } else { self.shading.name() };
         let name = |what: &str| {
             let mode = ColorMode::ALL
                 .get(key.color_mode as usize)
@@ -118,6 +138,7 @@ impl CrystalRenderer {
                 key.view.name()
             )
         };
+        let mut depth_prepass = None;
         let (pipeline, draws) = if key.view == View::Wireframe {
             let wire = Pipeline::graphics(
                 &self.device,
@@ -130,6 +151,49 @@ impl CrystalRenderer {
                 },
             )?;
             (wire, WIREFRAME_DRAWS)
+        } else if key.gem {
+            // With a depth attachment that may be written: depth first, then each pixel's
+            // nearest surface alone is shaded (the same stages place both passes' vertices).
+            let prepass =
+                self.options.format.depth != vk::Format::UNDEFINED && self.options.depth_write;
+            let or_equal = match self.options.depth_compare {
+                vk::CompareOp::LESS => vk::CompareOp::LESS_OR_EQUAL,
+                vk::CompareOp::GREATER => vk::CompareOp::GREATER_OR_EQUAL,
+                other => other,
+            };
+            let gem = Pipeline::graphics(
+                &self.device,
+                &self.layout,
+                &GraphicsPipelineDesc {
+                    name: &name("front faces"),
+                    blend: BlendMode::Opaque,
+                    depth_write: base.depth_write && !prepass,
+                    depth_compare: if prepass {
+                        or_equal
+                    } else {
+                        base.depth_compare
+                    },
+                    ..base
+                },
+            )?;
+            if prepass {
+                let depth_stages: Vec<(vk::ShaderStageFlags, &ShaderModule)> = stage_list
+                    .iter()
+                    .copied()
+                    .filter(|(stage, _)| *stage != vk::ShaderStageFlags::FRAGMENT)
+                    .collect();
+                depth_prepass = Some(Pipeline::graphics(
+                    &self.device,
+                    &self.layout,
+                    &GraphicsPipelineDesc {
+                        name: &name("depth pre-pass"),
+                        stages: &depth_stages,
+                        blend: BlendMode::NoColor,
+                        ..base
+                    },
+                )?);
+            }
+            (gem, GEM_DRAWS)
         } else {
             let shaded = Pipeline::graphics(
                 &self.device,
@@ -144,8 +208,43 @@ impl CrystalRenderer {
         Ok(Passes {
             key,
             pipeline,
+            depth_prepass,
             draws,
         })
+    }
+}
+
+impl CrystalRenderer {
+    /// The environment behind a gem: a full-screen triangle on the crystal's layout (its push
+    /// constants give the rays).
+    pub(super) fn make_environment_background(&self) -> Result<Pipeline, Error> {
+        let [vert, frag] = &self.modules.environment;
+        let mut constants = [0u32; 4];
+        constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(&self.options);
+        Ok(Pipeline::graphics(
+            &self.device,
+            &self.layout,
+            &GraphicsPipelineDesc {
+                name: "environment background",
+                stages: &[
+                    (vk::ShaderStageFlags::VERTEX, vert),
+                    (vk::ShaderStageFlags::FRAGMENT, frag),
+                ],
+                constants: &constants,
+                vertex_input: VertexInput::None,
+                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                patch_control_points: 0,
+                cull_mode: vk::CullModeFlags::NONE,
+                dynamic_cull_mode: false,
+                front_face: vk::FrontFace::CLOCKWISE,
+                polygon_mode: vk::PolygonMode::FILL,
+                depth_test: false,
+                depth_write: false,
+                depth_compare: self.options.depth_compare,
+                blend: BlendMode::Opaque,
+                target: pipeline_target(&self.options),
+            },
+        )?)
     }
 }
 

@@ -52,9 +52,17 @@ impl Viewer {
             // A runtime failure ends the viewer.
             Err(e @ Error::Vulkan(_)) => return Err(e),
             Err(e) => {
-                // A value the device cannot take (e.g. a tessellation level): say so, go on.
+                // A value the device cannot take (e.g. a tessellation level) or an environment
+                // file that cannot be read: say so, go back to what worked, go on.
                 self.message = Some((true, e.to_string()));
                 self.params.tessellation = self.params.tessellation.min(self.max_tessellation());
+                if self.renderer.environment_source() != Some(&self.params.environment) {
+                    self.params.environment = self
+                        .renderer
+                        .environment_source()
+                        .cloned()
+                        .unwrap_or_default();
+                }
                 return Ok(());
             }
         }
@@ -91,6 +99,7 @@ impl Viewer {
 
         let keep = (self.geometry == Geometry::Mesh).then_some(self.params.tessellation);
         self.renderer.release_meshes_when_idle(keep)?;
+        self.renderer.release_environments_when_idle()?;
         let capture_path = self.screenshot_next.take();
         let capture = match &capture_path {
             Some(_) if swapchain.can_copy() => Some(Buffer::new(

@@ -2,7 +2,7 @@
 //! Every edit goes through [`CrystalParams::apply`], the same path as presets and `--set`.
 
 use crate::core::color::Srgb8;
-use crate::core::params::{ColorMode, CrystalParams, Kind, Property, Value, PROPERTIES};
+use crate::core::params::{ColorMode, CrystalParams, Kind, Optics, Property, Value, PROPERTIES};
 
 /// The widget a property gets, derived from its row of the table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,7 +31,16 @@ pub enum Widget {
     Direction,
     /// The colour-mode menu.
     ColorMode,
+    /// The optics-model menu.
+    Optics,
+    /// A text field: `studio` or a file's path, taken when the edit ends.
+    Environment,
+    /// An Abbe number slider over 5..=100, below 5 meaning off.
+    Abbe,
 }
+
+/// The Abbe slider's ends: below [`ABBE_SLIDER`]`.0` the slider means no dispersion.
+pub const ABBE_SLIDER: (f64, f64) = (5.0, 100.0);
 
 /// The widget for `p`. `max_tessellation` is the device's limit for the current geometry.
 pub fn widget_for(p: &Property, max_tessellation: u32) -> Widget {
@@ -69,6 +78,9 @@ pub fn widget_for(p: &Property, max_tessellation: u32) -> Widget {
         Kind::Color => Widget::Color,
         Kind::Direction => Widget::Direction,
         Kind::ColorMode => Widget::ColorMode,
+        Kind::Optics => Widget::Optics,
+        Kind::Environment => Widget::Environment,
+        Kind::Abbe => Widget::Abbe,
     }
 }
 
@@ -153,6 +165,58 @@ pub fn property_widgets(
                     });
                 (mode != params.color_mode).then(|| Value::Text(mode.name().to_string()))
             }
+            Widget::Optics => {
+                let mut optics = params.optics;
+                egui::ComboBox::from_label(p.name)
+                    .selected_text(optics.name())
+                    .show_ui(ui, |ui| {
+                        for m in Optics::ALL {
+                            ui.selectable_value(&mut optics, m, m.name());
+                        }
+                    });
+                (optics != params.optics).then(|| Value::Text(optics.name().to_string()))
+            }
+            Widget::Environment => {
+                let id = ui.id().with(p.name);
+                let mut text = ui
+                    .data_mut(|d| d.get_temp::<String>(id))
+                    .unwrap_or(current.clone());
+                let response = ui
+                    .horizontal(|ui| {
+                        let r = ui.text_edit_singleline(&mut text);
+                        ui.label(p.name).on_hover_text(p.description);
+                        r
+                    })
+                    .inner;
+                if response.has_focus() {
+                    ui.data_mut(|d| d.insert_temp(id, text.clone()));
+                    None
+                } else {
+                    ui.data_mut(|d| d.remove::<String>(id));
+                    (response.lost_focus() && text != current).then_some(Value::Text(text))
+                }
+            }
+            Widget::Abbe => {
+                let (lo, hi) = ABBE_SLIDER;
+                let mut v: f64 = current.parse().unwrap_or(lo - 1.0);
+                let slider = egui::Slider::new(&mut v, (lo - 1.0)..=hi)
+                    .text(p.name)
+                    .custom_formatter(|v, _| {
+                        if v < lo {
+                            "off".to_string()
+                        } else {
+                            format!("{v:.1}")
+                        }
+                    });
+                let changed = ui.add(slider).on_hover_text(p.description).changed();
+                changed.then(|| {
+                    if v < lo {
+                        Value::Text("off".into())
+                    } else {
+                        Value::Number(v)
+                    }
+                })
+            }
         };
         if let Some(v) = new_value {
             if let Err(e) = params.apply(p.name, &v) {
@@ -233,9 +297,18 @@ mod tests {
                     assert!(params.apply(p.name, &Value::Integer(vmax)).is_ok());
                     assert!(params.apply(p.name, &Value::Integer(vmax + 1)).is_err());
                 }
+                (Widget::Abbe, Kind::Abbe) => {
+                    let (lo, hi) = ABBE_SLIDER;
+                    assert!(params.apply(p.name, &Value::Number(lo)).is_ok());
+                    assert!(params.apply(p.name, &Value::Number(hi)).is_ok());
+                    assert!(params.apply(p.name, &Value::Text("off".into())).is_ok());
+                    assert!(params.apply(p.name, &Value::Number(lo - 1.0)).is_err());
+                }
                 (Widget::Color, Kind::Color)
                 | (Widget::Direction, Kind::Direction)
-                | (Widget::ColorMode, Kind::ColorMode) => {}
+                | (Widget::ColorMode, Kind::ColorMode)
+                | (Widget::Optics, Kind::Optics)
+                | (Widget::Environment, Kind::Environment) => {}
                 (w, k) => panic!("{}: widget {w:?} does not fit {k:?}", p.name),
             }
         }

@@ -1,0 +1,9 @@
+#version 450
+// The environment along each pixel's view ray (see environment.vert and include/gem.glsl).
+#include "gem.glsl"
+#include "output.glsl"
+layout(location = 0) noperspective in vec4 v_ray_point;
+void main() {
+    vec3 dir = normalize(v_ray_point.xyz / v_ray_point.w - pc.camera_pos);
+    write_output(vec4(environment_radiance(dir), 1.0));
+}
