@@ -11,7 +11,7 @@
 #define GEM_GLSL
 
 #include "push_constants.glsl"
-#include "voronoi.glsl"
+#include "hash.glsl"
 #include "color.glsl"
 
 // The environment: an equirectangular map, linear light, as half floats (rgb, then 0), row
@@ -110,14 +110,6 @@ vec3 channel_iors(float ior, float abbe) {
 vec3 transmittance(float distance) {
     return pow(max(gem_absorption_color(), vec3(0.0)),
                vec3(distance / max(gem_absorption_distance(), 1e-9)));
-}
-
-// The exact surface as a signed field: |q| - 1 - D e(k q / |q|), negative inside.
-float gem_field(vec3 q, out vec4 facet) {
-    float rho = length(q);
-    Voronoi v = voronoi(q * (pc.cell_density / rho), pc.seed);
-    facet = v.facet;
-    return rho - 1.0 - pc.displacement * v.edge;
 }
 
 // The outward unit normal of the facet `facet` at surface point q: the field's gradient.
@@ -219,6 +211,25 @@ vec4 bisector(vec3 a, vec3 b) {
     return vec4(n, dot(0.5 * (a + b), n));
 }
 
+// The exact field |q| - 1 - D e at q (noise position x = k q / |q|) from the 27 sites of x's
+// lattice cube, nearest site index m: the edge distance is the smallest of m's bisectors'
+// distances, and `facet` that bisector.
+float sites_field(vec3 sites[27], int m, vec3 q, vec3 x, out vec4 facet) {
+    float e = 1e30;
+    facet = vec4(0.0, 0.0, 1.0, 0.0);
+    for (int c = 0; c < 27; ++c) {
+        if (c != m) {
+            vec4 plane = bisector(sites[m], sites[c]);
+            float dist = plane.w - dot(x, plane.xyz);
+            if (dist < e) {
+                e = dist;
+                facet = plane;
+            }
+        }
+    }
+    return length(q) - 1.0 - pc.displacement * max(e, 0.0);
+}
+
 // Where the ray from inside point o along unit d first meets the exact surface: (t, normal).
 // Inside the unit sphere everything is inside: the ray skips across it. Within a lattice cube
 // of the noise the 27 sites around it are the ones the noise reads at any of its points, and
@@ -226,12 +237,12 @@ vec4 bisector(vec3 a, vec3 b) {
 // radius is 1 + D min_j d_j): the ray leaves it at the nearest of its facets' exits
 // (facet_exit, for the site's 26 bisectors). That exit is taken if it comes before the cube's
 // edge with the same site still the nearest; else the search goes on from there (the ray passed
-// into another spike's domain, or into the next cube), or, where the field there is outside,
-// the crossing before it is found by bisection on the exact field.
+// into another spike's domain, or into the next cube), or, where the field there is outside
+// (the ray left through a domain the cube's planes did not cover), the crossing is taken on
+// the secant of the field between the step's two ends.
 bool gem_leave(vec3 o, vec3 d, out float t_hit, out vec3 normal) {
     float k = pc.cell_density;
-    float D = pc.displacement;
-    float bound = (1.0 + D) * 1.001 + 1e-3;
+    float bound = (1.0 + pc.displacement) * 1.001 + 1e-3;
     float b = dot(o, d);
     float t_max = -b + sqrt(max(b * b - (dot(o, o) - bound * bound), 0.0));
     float t = 1e-4;
@@ -260,19 +271,8 @@ bool gem_leave(vec3 o, vec3 d, out float t_hit, out vec3 normal) {
         }
         int m = nearest_of(sites, x);
         // The field where the step starts, from the sites.
-        float e_t = 1e30;
-        vec4 facet_t = vec4(0.0, 0.0, 1.0, 0.0);
-        for (int c = 0; c < 27; ++c) {
-            if (c != m) {
-                vec4 plane = bisector(sites[m], sites[c]);
-                float dist = plane.w - dot(x, plane.xyz);
-                if (dist < e_t) {
-                    e_t = dist;
-                    facet_t = plane;
-                }
-            }
-        }
-        f = rho - 1.0 - D * max(e_t, 0.0);
+        vec4 facet_t;
+        f = sites_field(sites, m, q, x, facet_t);
         if (f >= 0.0) {
             if (step == 0) {
                 // A contour pixel's point may lie off the exact surface, outside: nothing to
@@ -309,19 +309,8 @@ bool gem_leave(vec3 o, vec3 d, out float t_hit, out vec3 normal) {
             return true;
         }
         // The field there, from the same sites (the cube's, up to its boundary).
-        float e = 1e30;
-        vec4 facet_b = best_plane;
-        for (int c = 0; c < 27; ++c) {
-            if (c != mb) {
-                vec4 plane = bisector(sites[mb], sites[c]);
-                float dist = plane.w - dot(xb, plane.xyz);
-                if (dist < e) {
-                    e = dist;
-                    facet_b = plane;
-                }
-            }
-        }
-        float fb = length(qb) - 1.0 - D * max(e, 0.0);
+        vec4 facet_b;
+        float fb = sites_field(sites, mb, qb, xb, facet_b);
         if (fb < 0.0) {
             t = best + 1e-5;
             f = fb;

@@ -33,13 +33,13 @@ use crate::core::push::{BackgroundPush, PushConstants, View};
 use crate::error::Error;
 use crate::spirv;
 use crate::vk::{
-    vk, BlendMode, Buffer, DescriptorSet, DescriptorSetLayout, Device, GraphicsPipelineDesc,
-    Pipeline, PipelineLayout, Recorder, ShaderModule, VertexInput,
+    vk, Buffer, DescriptorSet, DescriptorSetLayout, Device, Pipeline, PipelineLayout, Recorder,
+    ShaderModule,
 };
 use std::sync::Arc;
 
 mod pipelines;
-use pipelines::{encoding_constant, pipeline_target, PassKey, Passes};
+use pipelines::{full_screen_pipeline, PassKey, Passes};
 
 /// One frame's input to [`CrystalRenderer::cmd_draw`].
 #[derive(Debug, Clone, Copy)]
@@ -335,31 +335,12 @@ impl CrystalRenderer {
 
         let bg_vert = ShaderModule::new(device, "background.vert", spirv::BACKGROUND_VERT)?;
         let bg_frag = ShaderModule::new(device, "background.frag", spirv::BACKGROUND_FRAG)?;
-        let mut constants = [0u32; 4];
-        constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(options);
-        let background = Pipeline::graphics(
+        let background = full_screen_pipeline(
             device,
             &background_layout,
-            &GraphicsPipelineDesc {
-                name: "background gradient",
-                stages: &[
-                    (vk::ShaderStageFlags::VERTEX, &bg_vert),
-                    (vk::ShaderStageFlags::FRAGMENT, &bg_frag),
-                ],
-                constants: &constants,
-                vertex_input: VertexInput::None,
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                patch_control_points: 0,
-                cull_mode: vk::CullModeFlags::NONE,
-                dynamic_cull_mode: false,
-                front_face: vk::FrontFace::CLOCKWISE,
-                polygon_mode: vk::PolygonMode::FILL,
-                depth_test: false,
-                depth_write: false,
-                depth_compare: options.depth_compare,
-                blend: BlendMode::Opaque,
-                target: pipeline_target(options),
-            },
+            "background gradient",
+            [&bg_vert, &bg_frag],
+            options,
         )?;
 
         let patch_data = geometry::icosahedron_patches();

@@ -219,33 +219,51 @@ impl CrystalRenderer {
     /// constants give the rays).
     pub(super) fn make_environment_background(&self) -> Result<Pipeline, Error> {
         let [vert, frag] = &self.modules.environment;
-        let mut constants = [0u32; 4];
-        constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(&self.options);
-        Ok(Pipeline::graphics(
+        full_screen_pipeline(
             &self.device,
             &self.layout,
-            &GraphicsPipelineDesc {
-                name: "environment background",
-                stages: &[
-                    (vk::ShaderStageFlags::VERTEX, vert),
-                    (vk::ShaderStageFlags::FRAGMENT, frag),
-                ],
-                constants: &constants,
-                vertex_input: VertexInput::None,
-                topology: vk::PrimitiveTopology::TRIANGLE_LIST,
-                patch_control_points: 0,
-                cull_mode: vk::CullModeFlags::NONE,
-                dynamic_cull_mode: false,
-                front_face: vk::FrontFace::CLOCKWISE,
-                polygon_mode: vk::PolygonMode::FILL,
-                depth_test: false,
-                depth_write: false,
-                depth_compare: self.options.depth_compare,
-                blend: BlendMode::Opaque,
-                target: pipeline_target(&self.options),
-            },
-        )?)
+            "environment background",
+            [vert, frag],
+            &self.options,
+        )
     }
+}
+
+/// A full-screen triangle's pipeline (no vertex buffer, no depth, opaque) for the renderer's
+/// attachments: the sky gradient and the environment behind a gem.
+pub(super) fn full_screen_pipeline(
+    device: &std::sync::Arc<crate::vk::Device>,
+    layout: &std::sync::Arc<crate::vk::PipelineLayout>,
+    name: &str,
+    [vert, frag]: [&ShaderModule; 2],
+    options: &RendererOptions,
+) -> Result<Pipeline, Error> {
+    let mut constants = [0u32; 4];
+    constants[spec_id::OUTPUT_ENCODING as usize] = encoding_constant(options);
+    Ok(Pipeline::graphics(
+        device,
+        layout,
+        &GraphicsPipelineDesc {
+            name,
+            stages: &[
+                (vk::ShaderStageFlags::VERTEX, vert),
+                (vk::ShaderStageFlags::FRAGMENT, frag),
+            ],
+            constants: &constants,
+            vertex_input: VertexInput::None,
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+            patch_control_points: 0,
+            cull_mode: vk::CullModeFlags::NONE,
+            dynamic_cull_mode: false,
+            front_face: vk::FrontFace::CLOCKWISE,
+            polygon_mode: vk::PolygonMode::FILL,
+            depth_test: false,
+            depth_write: false,
+            depth_compare: options.depth_compare,
+            blend: BlendMode::Opaque,
+            target: pipeline_target(options),
+        },
+    )?)
 }
 
 /// The pipelines' attachments.
