@@ -7,8 +7,8 @@
 #                               use the Khronos glTF validator, installed with npm)
 #   ./dev.sh spirv              recompile shaders/ and refresh the committed shaders/spirv/
 #                               (what crates depending on vkcrystal build with)
-# Each installs the Vulkan loader, Mesa's lavapipe, the validation layers and the glslang /
-# shaderc libraries with apt-get when they are missing (as root, or through sudo).
+# Each installs the Vulkan loader, Mesa's lavapipe, the validation layers, the glslang /
+# shaderc libraries and libwebp with apt-get when they are missing (as root, or through sudo).
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -21,6 +21,9 @@ TEST_FEATURES=(--features shader-compiler,fault-injection)
 
 PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev glslang-dev
   spirv-tools)
+# The turntables' WebP encoder links the system's libwebp when pkg-config finds it (without
+# it, libwebp is compiled from source twice, about a minute of a clean build).
+PACKAGES+=(libwebp-dev pkg-config)
 # The viewer (and its tests, under Xvfb) also needs X11's client libraries.
 VIEWER_PACKAGES=(xvfb libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0)
 # The batch tests run four shards at once under GNU parallel.

@@ -24,6 +24,8 @@ fn cargo(dir: &Path, target: &Path, args: &[&str]) -> String {
         // Nothing of this repository's build reaches the outside crate.
         .env_remove("RUSTFLAGS")
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env_remove("RUSTC_WORKSPACE_WRAPPER")
+        .env_remove("CLIPPY_ARGS")
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -5,7 +5,7 @@
 //! the nearest surface over it.
 
 use glam::{Mat4, Vec2, Vec3, Vec3Swizzles, Vec4Swizzles};
-use image::RgbaImage;
+use image::{Rgba32FImage, RgbaImage};
 use vkcrystal::core::camera::{OrbitCamera, Placement};
 use vkcrystal::core::mesh::{CrystalMesh, ShadedMesh};
 use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
@@ -282,32 +282,70 @@ pub fn truth_image(truth: &Truth) -> RgbaImage {
     })
 }
 
-/// The exact surface shaded at each of `sizes` (square), supersampled 4x per side: the
-/// ground-truth mesh drawn through the mesh path with `CrystalRenderer::use_mesh`, in the
-/// reference quality (no snapping, the full noise in every fragment). It shares the shading
-/// with the render under test, and nothing of its geometry.
+/// The exact surface shaded at each of `sizes` (square): the ground-truth mesh drawn through
+/// the mesh path with `CrystalRenderer::use_mesh`, in the reference quality (no snapping, the
+/// full noise in every fragment). It shares the shading with the render under test, and
+/// nothing of its geometry. The largest size is supersampled 4x per side; a smaller size that
+/// divides it is that image box-filtered in linear light (so 8x at half the side: the same
+/// 4x-per-side samples a render of its own at 8x would take, for none of its cost).
 pub fn exact_shaded(params: &CrystalParams, sizes: &[u32]) -> Vec<RgbaImage> {
+    let largest = *sizes.iter().max().expect("a size");
     let mesh = CrystalMesh::build(params, TRUTH_DETAIL).expect("ground-truth mesh");
     let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
-    super::with_context(|ctx| {
-        sizes
-            .iter()
-            .map(|&size| {
-                let options = RenderOptions {
-                    width: size,
-                    height: size,
-                    geometry: Geometry::Mesh,
-                    quality: Quality::Reference,
-                    supersample: 4,
-                    ..Default::default()
-                };
-                let mut renderer = HeadlessRenderer::new(&ctx.device, &options).expect("renderer");
-                renderer
-                    .renderer_mut()
-                    .use_mesh(params.tessellation, &mesh.sphere_points, &indices)
-                    .expect("the exact mesh");
-                renderer.render(params, &options).expect("render")
-            })
-            .collect()
+    let render = |size: u32| {
+        super::with_context(|ctx| {
+            let options = RenderOptions {
+                width: size,
+                height: size,
+                geometry: Geometry::Mesh,
+                quality: Quality::Reference,
+                supersample: 4,
+                ..Default::default()
+            };
+            let mut renderer = HeadlessRenderer::new(&ctx.device, &options).expect("renderer");
+            renderer
+                .renderer_mut()
+                .use_mesh(params.tessellation, &mesh.sphere_points, &indices)
+                .expect("the exact mesh");
+            renderer.draw(params, &options).expect("render");
+            renderer.read_linear()
+        })
+    };
+    let full = render(largest);
+    sizes
+        .iter()
+        .map(|&size| match largest % size {
+            0 => box_filter(&full, largest / size),
+            _ => box_filter(&render(size), 1),
+        })
+        .collect()
+}
+
+/// Linear premultiplied `image` reduced by `factor` per side (each output pixel the mean of
+/// its factor x factor block, as the renderer's own supersampling filters), as 8-bit sRGB with
+/// straight alpha: rounded once, as the renderer's output is.
+pub fn box_filter(image: &Rgba32FImage, factor: u32) -> RgbaImage {
+    use vkcrystal::core::color::linear_to_srgb;
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let (w, h) = (image.width() / factor, image.height() / factor);
+    let n = (factor * factor) as f32;
+    RgbaImage::from_fn(w, h, |x, y| {
+        let mut sum = [0.0f32; 4];
+        for j in 0..factor {
+            for i in 0..factor {
+                let p = image.get_pixel(x * factor + i, y * factor + j);
+                for c in 0..4 {
+                    sum[c] += p[c] / n;
+                }
+            }
+        }
+        let alpha = sum[3].clamp(0.0, 1.0);
+        let colour = if alpha > 0.0 { 1.0 / alpha } else { 0.0 };
+        image::Rgba([
+            byte(linear_to_srgb(sum[0] * colour)),
+            byte(linear_to_srgb(sum[1] * colour)),
+            byte(linear_to_srgb(sum[2] * colour)),
+            byte(alpha),
+        ])
     })
 }
