@@ -215,8 +215,8 @@ impl Shape {
 
 /// How a ray meets the crystal: where it first enters (None: it misses), and from a point
 /// inside, where it leaves. The exact surface through the noise ([`ExactSurface`]) or, for
-/// checks, an analytic shape.
-pub trait Surface {
+/// checks, an analytic shape. `Sync`: [`render_reference`] shares it among threads.
+pub trait Surface: Sync {
     /// The first entry along the ray from outside: (t, outward unit normal).
     fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)>;
     /// The exit along the ray from a point inside: (t, outward unit normal).
@@ -389,7 +389,8 @@ impl Pinhole {
 
 /// The reference image of the gem model in `scene`: linear radiance per pixel (`samples` x
 /// `samples` rays per pixel, box-filtered), and per pixel the share of its rays that met the
-/// crystal. Where a ray misses, the environment behind.
+/// crystal. Where a ray misses, the environment behind. Rows are shared among the machine's
+/// cores; each pixel is computed alone, so the image does not depend on how many there are.
 pub fn render_reference(
     scene: &Scene<'_>,
     camera: &Pinhole,
@@ -398,37 +399,46 @@ pub fn render_reference(
     samples: u32,
 ) -> (Vec<Vec3>, Vec<f32>) {
     let iors = channel_iors(scene.optics.ior, scene.optics.abbe);
-    let mut image = Vec::with_capacity((width * height) as usize);
-    let mut coverage = Vec::with_capacity((width * height) as usize);
-    for y in 0..height {
-        for x in 0..width {
-            let (mut sum, mut hits) = (Vec3::ZERO, 0u32);
-            for j in 0..samples {
-                for i in 0..samples {
-                    let sx = x as f32 + (i as f32 + 0.5) / samples as f32;
-                    let sy = y as f32 + (j as f32 + 0.5) / samples as f32;
-                    let dir = camera.ray(sx, sy, width, height);
-                    let mut c = [0.0f32; 3];
-                    let mut hit = false;
-                    for (ch, value) in c.iter_mut().enumerate() {
-                        *value = match scene.trace_channel(iors[ch], camera.eye, dir, ch) {
-                            Some(v) => {
-                                hit = true;
-                                v
-                            }
-                            None => scene.env.radiance(dir, scene.rotation)[ch],
-                        };
-                    }
-                    hits += hit as u32;
-                    sum += Vec3::from(c);
+    let pixel = |x: u32, y: u32| {
+        let (mut sum, mut hits) = (Vec3::ZERO, 0u32);
+        for j in 0..samples {
+            for i in 0..samples {
+                let sx = x as f32 + (i as f32 + 0.5) / samples as f32;
+                let sy = y as f32 + (j as f32 + 0.5) / samples as f32;
+                let dir = camera.ray(sx, sy, width, height);
+                let mut c = [0.0f32; 3];
+                let mut hit = false;
+                for (ch, value) in c.iter_mut().enumerate() {
+                    *value = match scene.trace_channel(iors[ch], camera.eye, dir, ch) {
+                        Some(v) => {
+                            hit = true;
+                            v
+                        }
+                        None => scene.env.radiance(dir, scene.rotation)[ch],
+                    };
                 }
+                hits += hit as u32;
+                sum += Vec3::from(c);
             }
-            let n = (samples * samples) as f32;
-            image.push(sum / n);
-            coverage.push(hits as f32 / n);
         }
-    }
-    (image, coverage)
+        let n = (samples * samples) as f32;
+        (sum / n, hits as f32 / n)
+    };
+    let mut out = vec![(Vec3::ZERO, 0.0f32); (width * height) as usize];
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let rows_each = (height as usize).div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|scope| {
+        for (chunk, rows) in out.chunks_mut(rows_each * width as usize).enumerate() {
+            let pixel = &pixel;
+            scope.spawn(move || {
+                for (k, value) in rows.iter_mut().enumerate() {
+                    let y = (chunk * rows_each + k / width as usize) as u32;
+                    *value = pixel(k as u32 % width, y);
+                }
+            });
+        }
+    });
+    out.into_iter().unzip()
 }
 
 #[cfg(test)]
