@@ -359,7 +359,7 @@ fn the_khronos_validator_reports_nothing_for_every_preset() {
           .catch(e => { console.error(String(e)); process.exit(1); });\n",
     )
     .unwrap();
-    for preset in ["seed", "cells"] {
+    for preset in ["seed", "cells", "diamond", "ruby", "glass"] {
         let glb = dir.join(format!("{preset}.glb"));
         export(&glb, &["--preset", preset, "--detail", "32"]);
         let run = std::process::Command::new("node")
@@ -379,6 +379,99 @@ fn the_khronos_validator_reports_nothing_for_every_preset() {
             assert_eq!(issues[key], 0, "{preset}: {key} in {stdout}");
         }
     }
+}
+
+/// The JSON chunk of a `.glb`.
+fn glb_json(path: &Path) -> serde_json::Value {
+    let bytes = std::fs::read(path).unwrap();
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    assert_eq!(&bytes[16..20], b"JSON");
+    serde_json::from_slice(&bytes[20..20 + len]).unwrap()
+}
+
+/// A gem's `.glb` is its model in glTF's terms: a smooth, fully transmissive dielectric with
+/// the preset's ior, absorption (distance in the file's units) and dispersion (20 / Abbe), no
+/// vertex colours; the report's model keeps its colours and KHR_materials_specular.
+#[test]
+fn a_gem_exports_as_a_transmissive_dielectric() {
+    let dir = common::scratch_dir("export", "gem");
+    let close = |a: &serde_json::Value, b: f64| (a.as_f64().unwrap() - b).abs() < 1e-5;
+    for (preset, ior, abbe, distance) in [
+        ("diamond", 2.417, Some(55.0), None),
+        ("ruby", 1.77, Some(72.0), Some(0.6)),
+        ("glass", 1.5, None, None),
+    ] {
+        let glb = dir.join(format!("{preset}.glb"));
+        export(
+            &glb,
+            &["--preset", preset, "--detail", "16", "--scale", "2"],
+        );
+        let json = glb_json(&glb);
+        let used: Vec<&str> = json["extensionsUsed"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e.as_str().unwrap())
+            .collect();
+        assert_eq!(used, vkcrystal::tools::export::GEM_EXTENSIONS, "{preset}");
+        let material = &json["materials"][0];
+        let ext = &material["extensions"];
+        assert!(close(
+            &material["pbrMetallicRoughness"]["roughnessFactor"],
+            0.0
+        ));
+        assert!(close(
+            &material["pbrMetallicRoughness"]["metallicFactor"],
+            0.0
+        ));
+        assert!(close(
+            &ext["KHR_materials_transmission"]["transmissionFactor"],
+            1.0
+        ));
+        assert!(
+            close(&ext["KHR_materials_ior"]["ior"], ior),
+            "{preset}: {ext}"
+        );
+        let dispersion = abbe.map_or(0.0, |v: f64| 20.0 / v);
+        assert!(
+            close(&ext["KHR_materials_dispersion"]["dispersion"], dispersion),
+            "{preset}: {ext}"
+        );
+        let volume = &ext["KHR_materials_volume"];
+        let params = vkcrystal::core::presets::builtin(preset).unwrap().params;
+        assert!(close(
+            &volume["attenuationDistance"],
+            2.0 * f64::from(params.absorption_distance)
+        ));
+        if let Some(d) = distance {
+            assert!(
+                close(&volume["attenuationDistance"], 2.0 * d),
+                "{preset}: {volume}"
+            );
+        }
+        let color = params.absorption_color.to_linear();
+        for k in 0..3 {
+            assert!(close(&volume["attenuationColor"][k], f64::from(color[k])));
+        }
+        // Twice the unit crystal's mean extent (about 2 x 2.5).
+        let thickness = volume["thicknessFactor"].as_f64().unwrap();
+        assert!((4.0..6.0).contains(&thickness), "{preset}: {thickness}");
+        let attributes = &json["meshes"][0]["primitives"][0]["attributes"];
+        assert!(
+            attributes.get("COLOR_0").is_none(),
+            "{preset}: {attributes}"
+        );
+    }
+    let glb = dir.join("seed.glb");
+    export(&glb, &["--preset", "seed", "--detail", "16"]);
+    let json = glb_json(&glb);
+    assert_eq!(
+        json["extensionsUsed"],
+        serde_json::json!(["KHR_materials_specular"])
+    );
+    assert!(json["meshes"][0]["primitives"][0]["attributes"]
+        .get("COLOR_0")
+        .is_some());
 }
 
 #[test]

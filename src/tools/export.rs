@@ -8,7 +8,11 @@
 //!   material: metallic 0, roughness from the specular power (the Blinn-Phong exponent `n` as
 //!   the GGX width `a = sqrt(2 / (n + 2))`, perceptual roughness `sqrt(a)`), the specular
 //!   colour and strength through `KHR_materials_specular`, and alpha blending where the
-//!   crystal is transparent. Written with the `gltf` crate's JSON types and GLB container.
+//!   crystal is transparent. A gem (`optics = gem`) is instead what its model is: a smooth,
+//!   fully transmissive dielectric without vertex colours, through `KHR_materials_transmission`,
+//!   `KHR_materials_ior`, `KHR_materials_volume` (the absorption's colour and distance) and
+//!   `KHR_materials_dispersion` (20 / Abbe number). Written with the `gltf` crate's JSON types
+//!   and GLB container.
 //! - `.obj` + `.mtl`: the welded points (watertight), the facets' normals, one material
 //!   (`Kd` the mean albedo, `Ks` the specular colour, `Ns` the specular power, `d` the mean
 //!   alpha). No crate writes OBJ well-kept and current, so this is the one format written
@@ -23,7 +27,7 @@
 
 use crate::core::color::linear_to_srgb;
 use crate::core::mesh::{self, CrystalMesh, MeshStats, ShadedMesh};
-use crate::core::params::CrystalParams;
+use crate::core::params::{CrystalParams, Optics};
 use crate::error::Error;
 use crate::host::output;
 use std::fmt::Write as _;
@@ -140,7 +144,7 @@ pub fn export(
     }
     let stats = mesh.stats();
     let vertices = match format {
-        MeshFormat::Glb => write_glb(&mesh, params, path)?,
+        MeshFormat::Glb => write_glb(&mesh, params, options.scale, path)?,
         MeshFormat::Obj => write_obj(&mesh, params, path, &files[1])?,
         MeshFormat::Stl => write_stl(&mesh, path)?,
         MeshFormat::Ply => write_ply(&mesh, params, path)?,
@@ -184,13 +188,21 @@ fn mean_albedo(mesh: &CrystalMesh, params: &CrystalParams) -> [f32; 4] {
 // The material extension's struct grows a field for each KHR extension a build enables (cargo
 // features unify across a dependency graph), so its `..Default::default()` stays.
 #[allow(clippy::needless_update)]
-fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<usize, Error> {
+fn write_glb(
+    mesh: &CrystalMesh,
+    params: &CrystalParams,
+    scale: f32,
+    path: &Path,
+) -> Result<usize, Error> {
     use gltf::json;
     use json::validation::Checked::Valid;
     use json::validation::USize64;
 
     let shaded: ShadedMesh = mesh.shaded();
     let n = shaded.positions.len();
+    // A gem is a clear dielectric: no vertex colours (glTF would tint the transmitted light
+    // by them), its colour is the volume's absorption.
+    let gem = params.optics == Optics::Gem;
     // One buffer: positions, normals, colours (unsigned short, normalised), indices.
     let mut bin: Vec<u8> = Vec::with_capacity(n * (12 + 12 + 8) + shaded.indices.len() * 4);
     let mut min = [f32::INFINITY; 3];
@@ -207,10 +219,12 @@ fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<
         bin.extend_from_slice(bytemuck::cast_slice(nrm));
     }
     let colors_at = bin.len();
-    for (&p, &f) in shaded.point_of.iter().zip(&shaded.facet_of) {
-        let c = mesh.albedo(params, p, f);
-        let q = c.map(|v| (v.clamp(0.0, 1.0) * 65535.0).round() as u16);
-        bin.extend_from_slice(bytemuck::cast_slice(&q));
+    if !gem {
+        for (&p, &f) in shaded.point_of.iter().zip(&shaded.facet_of) {
+            let c = mesh.albedo(params, p, f);
+            let q = c.map(|v| (v.clamp(0.0, 1.0) * 65535.0).round() as u16);
+            bin.extend_from_slice(bytemuck::cast_slice(&q));
+        }
     }
     let indices_at = bin.len();
     bin.extend_from_slice(bytemuck::cast_slice(&shaded.indices));
@@ -221,7 +235,11 @@ fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<
             version: "2.0".into(),
             ..Default::default()
         },
-        extensions_used: vec!["KHR_materials_specular".into()],
+        extensions_used: if gem {
+            GEM_EXTENSIONS.iter().map(|e| e.to_string()).collect()
+        } else {
+            vec!["KHR_materials_specular".into()]
+        },
         ..Default::default()
     };
     let buffer = root.push(json::Buffer {
@@ -250,12 +268,14 @@ fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<
         n * 12,
         json::buffer::Target::ArrayBuffer,
     );
-    let v_col = view(
-        &mut root,
-        colors_at,
-        n * 8,
-        json::buffer::Target::ArrayBuffer,
-    );
+    let v_col = (!gem).then(|| {
+        view(
+            &mut root,
+            colors_at,
+            n * 8,
+            json::buffer::Target::ArrayBuffer,
+        )
+    });
     let v_idx = view(
         &mut root,
         indices_at,
@@ -295,7 +315,7 @@ fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<
         Some((min, max)),
     );
     let a_nrm = accessor(&mut root, v_nrm, n, C::F32, T::Vec3, false, None);
-    let a_col = accessor(&mut root, v_col, n, C::U16, T::Vec4, true, None);
+    let a_col = v_col.map(|v| accessor(&mut root, v, n, C::U16, T::Vec4, true, None));
     let a_idx = accessor(
         &mut root,
         v_idx,
@@ -306,36 +326,45 @@ fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<
         None,
     );
 
-    let specular = crate::core::mesh::specular_linear(params);
-    let material = root.push(json::Material {
-        name: Some("vkcrystal crystal".into()),
-        alpha_mode: Valid(if params.transparency > 0.0 {
-            json::material::AlphaMode::Blend
-        } else {
-            json::material::AlphaMode::Opaque
-        }),
-        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-            base_color_factor: json::material::PbrBaseColorFactor([1.0, 1.0, 1.0, 1.0]),
-            metallic_factor: json::material::StrengthFactor(0.0),
-            roughness_factor: json::material::StrengthFactor(roughness(params.specular_power)),
-            ..Default::default()
-        },
-        extensions: Some(json::extensions::material::Material {
-            specular: Some(json::extensions::material::Specular {
-                specular_factor: json::extensions::material::SpecularFactor(1.0),
-                specular_texture: None,
-                specular_color_factor: json::extensions::material::SpecularColorFactor(specular),
-                specular_color_texture: None,
-                extras: Default::default(),
+    let material = if gem {
+        let size = (0..3).map(|k| max[k] - min[k]).sum::<f32>() / 3.0;
+        root.push(gem_material(params, scale, size))
+    } else {
+        let specular = crate::core::mesh::specular_linear(params);
+        root.push(json::Material {
+            name: Some("vkcrystal crystal".into()),
+            alpha_mode: Valid(if params.transparency > 0.0 {
+                json::material::AlphaMode::Blend
+            } else {
+                json::material::AlphaMode::Opaque
+            }),
+            pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                base_color_factor: json::material::PbrBaseColorFactor([1.0, 1.0, 1.0, 1.0]),
+                metallic_factor: json::material::StrengthFactor(0.0),
+                roughness_factor: json::material::StrengthFactor(roughness(params.specular_power)),
+                ..Default::default()
+            },
+            extensions: Some(json::extensions::material::Material {
+                specular: Some(json::extensions::material::Specular {
+                    specular_factor: json::extensions::material::SpecularFactor(1.0),
+                    specular_texture: None,
+                    specular_color_factor: json::extensions::material::SpecularColorFactor(
+                        specular,
+                    ),
+                    specular_color_texture: None,
+                    extras: Default::default(),
+                }),
+                ..Default::default()
             }),
             ..Default::default()
-        }),
-        ..Default::default()
-    });
+        })
+    };
     let mut attributes = std::collections::BTreeMap::new();
     attributes.insert(Valid(json::mesh::Semantic::Positions), a_pos);
     attributes.insert(Valid(json::mesh::Semantic::Normals), a_nrm);
-    attributes.insert(Valid(json::mesh::Semantic::Colors(0)), a_col);
+    if let Some(a_col) = a_col {
+        attributes.insert(Valid(json::mesh::Semantic::Colors(0)), a_col);
+    }
     let gltf_mesh = root.push(json::Mesh {
         name: Some("crystal".into()),
         primitives: vec![json::mesh::Primitive {
@@ -381,6 +410,64 @@ fn write_glb(mesh: &CrystalMesh, params: &CrystalParams, path: &Path) -> Result<
             .map_err(|e| Error::write_failed(path, format_args!("GLB: {e}")))
     })?;
     Ok(n)
+}
+
+/// The glTF extensions a gem's material uses.
+pub const GEM_EXTENSIONS: [&str; 4] = [
+    "KHR_materials_transmission",
+    "KHR_materials_ior",
+    "KHR_materials_volume",
+    "KHR_materials_dispersion",
+];
+
+/// A gem's material: the gem model as glTF states it, a smooth dielectric (the model reflects
+/// and refracts the environment as a perfect mirror would; `specular_power` shapes only the
+/// light's highlight, which glTF's lights make by themselves), fully transmissive, with the
+/// ior, the volume's absorption (colour and distance, the distance in the file's units) and
+/// the dispersion as glTF defines it, 20 / Abbe number (0: none). The volume's thickness, which
+/// rasterisers use to fake the path inside, is the crystal's mean extent `size`.
+#[allow(clippy::needless_update)]
+fn gem_material(params: &CrystalParams, scale: f32, size: f32) -> gltf::json::Material {
+    use gltf::json;
+    use json::extensions::material as ext;
+    let optics = params.gem_optics();
+    let dispersion = optics.abbe.map_or(0.0, |v| 20.0 / f64::from(v));
+    let dispersion_ext: json::Value = [("dispersion", json::Value::from(dispersion))]
+        .into_iter()
+        .collect();
+    json::Material {
+        name: Some("vkcrystal gem".into()),
+        alpha_mode: json::validation::Checked::Valid(json::material::AlphaMode::Opaque),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor([1.0, 1.0, 1.0, 1.0]),
+            metallic_factor: json::material::StrengthFactor(0.0),
+            roughness_factor: json::material::StrengthFactor(0.0),
+            ..Default::default()
+        },
+        extensions: Some(ext::Material {
+            transmission: Some(ext::Transmission {
+                transmission_factor: ext::TransmissionFactor(1.0),
+                transmission_texture: None,
+                extras: Default::default(),
+            }),
+            ior: Some(ext::Ior {
+                ior: ext::IndexOfRefraction(optics.ior),
+                extras: Default::default(),
+            }),
+            volume: Some(ext::Volume {
+                thickness_factor: ext::ThicknessFactor(size),
+                thickness_texture: None,
+                attenuation_distance: ext::AttenuationDistance(optics.absorption_distance * scale),
+                attenuation_color: ext::AttenuationColor(optics.absorption_color),
+                extras: Default::default(),
+            }),
+            others: [("KHR_materials_dispersion".to_string(), dispersion_ext)]
+                .into_iter()
+                .collect(),
+            ..Default::default()
+        }),
+        ..Default::default()
+    }
 }
 
 fn write_obj(
