@@ -214,6 +214,50 @@ fn bench_runs_clean_under_validation() {
     }
 }
 
+/// `bench --gem PRESET` times the same crystal with a gem preset's optics in the same rounds
+/// (a gem costs more than the report's model: the ratio is above 1); a preset that is no gem,
+/// or none at all, is bad input naming `--gem`.
+#[test]
+fn bench_times_a_gem_beside_the_crystal() {
+    let out = vkcrystal(&[
+        "--validation",
+        "bench",
+        "--width",
+        "24",
+        "--height",
+        "24",
+        "--frames",
+        "1",
+        "--json",
+        "--gem",
+        "glass",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("[vulkan"), "validation messages: {stderr}");
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert!(json["gem_ms"].as_f64().is_some_and(|v| v > 0.0), "{json}");
+    assert!(
+        json["gem_ratio"].as_f64().is_some_and(|v| v > 1.0),
+        "{json}"
+    );
+    let plain = vkcrystal(&[
+        "bench", "--width", "24", "--height", "24", "--frames", "1", "--json",
+    ]);
+    let json: serde_json::Value = serde_json::from_slice(&plain.stdout).expect("one JSON object");
+    assert!(json["gem_ms"].is_null(), "no gem asked for: {json}");
+    for (name, needle) in [
+        ("seed", "optics is \"report\""),
+        ("nope", "no built-in preset"),
+    ] {
+        let out = vkcrystal(&["bench", "--frames", "1", "--gem", name]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--gem {name}: {stderr}");
+        assert!(stderr.contains(&format!("--gem {name}")), "{stderr}");
+        assert!(stderr.contains(needle), "{stderr}");
+    }
+}
+
 #[test]
 fn render_writes_the_png_and_prints_its_path() {
     let path = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-render.png");

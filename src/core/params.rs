@@ -190,6 +190,24 @@ impl CrystalParams {
         bounces: 4,
     };
 
+    /// These properties with `other`'s optics (`optics`, the environment and its rotation and
+    /// intensity, `ior`, `dispersion`, the absorption and `bounces`): the same crystal, lit as
+    /// `other` is (the benchmark's gem variant puts a gem preset's optics on its shape).
+    pub fn with_optics_of(&self, other: &CrystalParams) -> CrystalParams {
+        CrystalParams {
+            optics: other.optics,
+            environment: other.environment.clone(),
+            environment_rotation: other.environment_rotation,
+            environment_intensity: other.environment_intensity,
+            ior: other.ior,
+            dispersion: other.dispersion,
+            absorption_color: other.absorption_color,
+            absorption_distance: other.absorption_distance,
+            bounces: other.bounces,
+            ..self.clone()
+        }
+    }
+
     /// The gem optics of these properties ([`crate::core::optics`]): the absorption colour
     /// decoded to linear light, the Abbe number None where dispersion is off.
     pub fn gem_optics(&self) -> crate::core::optics::GemOptics {

@@ -57,6 +57,9 @@ pub struct BenchReport {
     pub statistics: Option<Statistics>,
     /// The reference's pipeline statistics.
     pub reference_statistics: Option<Statistics>,
+    /// The gem variant, where asked for: the same shape with a gem's optics.
+    pub gem: Option<Timing>,
+    gem_ratio: Option<f64>,
     ratio: f64,
     reference_speedup: f64,
     fragment_speedup: f64,
@@ -87,6 +90,12 @@ impl BenchReport {
         self.fragment_speedup
     }
 
+    /// How many times longer the gem variant's frame takes than the crystal's (the report's
+    /// model): the median over rounds of gem / crystal, if it ran.
+    pub fn gem_ratio(&self) -> Option<f64> {
+        self.gem_ratio
+    }
+
     /// One JSON object.
     pub fn to_json(&self) -> String {
         serde_json::json!({
@@ -106,6 +115,9 @@ impl BenchReport {
             "reference_fragments_ms": self.reference_fragments.wall_ms,
             "reference_fragments_gpu_ms": self.reference_fragments.gpu_ms,
             "fragment_speedup": self.fragment_speedup(),
+            "gem_ms": self.gem.map(|t| t.wall_ms),
+            "gem_gpu_ms": self.gem.and_then(|t| t.gpu_ms),
+            "gem_ratio": self.gem_ratio(),
             "primitives": self.statistics.map(|s| s.primitives),
             "fragment_invocations": self.statistics.map(|s| s.fragment_invocations),
             "reference_primitives": self.reference_statistics.map(|s| s.primitives),
@@ -133,6 +145,9 @@ impl fmt::Display for BenchReport {
         ] {
             writeln!(f, "{name:<19} {:>9.2} {:>8}", t.wall_ms, gpu(t.gpu_ms))?;
         }
+        if let Some(t) = self.gem {
+            writeln!(f, "{:<19} {:>9.2} {:>8}", "gem", t.wall_ms, gpu(t.gpu_ms))?;
+        }
         writeln!(
             f,
             "crystal / flat:                   {:.2} (gpu {})",
@@ -149,6 +164,9 @@ impl fmt::Display for BenchReport {
             "reference fragments / crystal:    {:.2}",
             self.fragment_speedup()
         )?;
+        if let Some(r) = self.gem_ratio() {
+            writeln!(f, "gem / crystal:                    {r:.2}")?;
+        }
         for (name, s) in [
             ("crystal", self.statistics),
             ("reference", self.reference_statistics),
@@ -272,12 +290,15 @@ impl Variant {
 }
 
 /// Renders `frames` timed frames of the crystal, the flat baseline, the reference and the
-/// reference fragments, interleaved round by round, and reports the medians.
+/// reference fragments, interleaved round by round, and reports the medians. With `gem`
+/// (properties with `optics = gem`, for example [`CrystalParams::with_optics_of`] a gem
+/// preset), a fifth variant draws those in the same rounds.
 pub fn run(
     device: &Arc<Device>,
     params: &CrystalParams,
     options: &RenderOptions,
     frames: u32,
+    gem: Option<&CrystalParams>,
 ) -> Result<BenchReport, Error> {
     let order = [
         Shading::Crystal,
@@ -289,9 +310,16 @@ pub fn run(
     for shading in order {
         variants.push(Variant::new(device, options, shading, shading.name())?);
     }
+    let mut gem_variant = match gem {
+        Some(_) => Some(Variant::new(device, options, Shading::Crystal, "gem")?),
+        None => None,
+    };
     for i in 0..(WARMUP_FRAMES + frames) {
         for v in &mut variants {
             v.frame(params, options, i >= WARMUP_FRAMES)?;
+        }
+        if let (Some(v), Some(gem)) = (&mut gem_variant, gem) {
+            v.frame(gem, options, i >= WARMUP_FRAMES)?;
         }
     }
     let statistics = variants[0].statistics(params, options)?;
@@ -316,6 +344,8 @@ pub fn run(
         reference_fragments: timing(fragments),
         statistics,
         reference_statistics,
+        gem: gem_variant.as_ref().map(timing),
+        gem_ratio: gem_variant.as_ref().map(|g| paired(g, crystal)),
         ratio: paired(crystal, flat),
         reference_speedup: paired(reference, crystal),
         fragment_speedup: paired(fragments, crystal),

@@ -266,6 +266,10 @@ enum Command {
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
+        /// Also time a gem: the same crystal with this preset's optics (for example diamond:
+        /// 4 bounces, dispersion on), in the same rounds. Slow on a software rasteriser.
+        #[arg(long, value_name = "PRESET")]
+        gem: Option<String>,
         /// Sweep tessellation (1 to the device limit), resolution (4 sizes up to 1920x1080) and
         /// camera distance; write a CSV and a PNG plot.
         #[arg(long)]
@@ -898,12 +902,39 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Bench {
-            look, frames, json, ..
+            look,
+            frames,
+            json,
+            gem,
+            ..
         } => {
             let params = params_of(&look.style)?;
+            let gem = match gem {
+                Some(name) => {
+                    let preset = vkcrystal::core::presets::resolve(&name)
+                        .map_err(|e| match e.origin.strip_prefix("--preset") {
+                            Some(rest) => vkcrystal::ParamError {
+                                origin: format!("--gem{rest}"),
+                                ..e
+                            },
+                            None => e,
+                        })?
+                        .params;
+                    if preset.optics != vkcrystal::core::params::Optics::Gem {
+                        return Err(Error::Input(format!(
+                            "--gem {name}: that preset's optics is \"report\"; name a gem \
+                             preset (diamond, quartz, ruby, glass)"
+                        )));
+                    }
+                    let gem = params.with_optics_of(&preset);
+                    vkcrystal::host::headless::check_environment(&gem)?;
+                    Some(gem)
+                }
+                None => None,
+            };
             let report = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
-                vkcrystal::tools::bench::run(&ctx.device, &params, &options, frames)
+                vkcrystal::tools::bench::run(&ctx.device, &params, &options, frames, gem.as_ref())
             })?;
             if json {
                 println!("{}", report.to_json());
