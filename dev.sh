@@ -16,8 +16,8 @@ cd "$(dirname "$0")"
 # .cargo/config.toml says); crates that depend on vkcrystal use the committed SPIR-V.
 FEATURES=(--features shader-compiler)
 # The tests also build the fault points (inert unless VKCRYSTAL_FAIL_AT is set): one build
-# serves the fault-injection sweep and every other test.
-TEST_FEATURES=(--features shader-compiler,fault-injection)
+# serves the fault-injection sweep and every other test, the C API's (capi/) included.
+TEST_FEATURES=(--workspace --features vkcrystal/shader-compiler,vkcrystal/fault-injection)
 
 PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev glslang-dev
   spirv-tools)
@@ -26,8 +26,9 @@ PACKAGES=(libvulkan1 mesa-vulkan-drivers vulkan-validationlayers libshaderc-dev 
 PACKAGES+=(libwebp-dev pkg-config)
 # The viewer (and its tests, under Xvfb) also needs X11's client libraries.
 VIEWER_PACKAGES=(xvfb libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0)
-# The batch tests run four shards at once under GNU parallel.
-TEST_PACKAGES=(parallel)
+# The batch tests run four shards at once under GNU parallel; the C API's tests compile a C
+# host (C11) and the header as C++17 against Vulkan's headers.
+TEST_PACKAGES=(parallel gcc g++ libvulkan-dev)
 # The export tests check every .glb with the Khronos glTF validator (npm package, run by
 # Node.js), installed into target/npm.
 GLTF_VALIDATOR=gltf-validator@2.0.0-dev.3.10

@@ -1,0 +1,174 @@
+//! The C library from C: `examples/host.c` compiled as C11 with `-Wall -Wextra -Werror
+//! -pedantic` against `libvkcrystal_capi.a`, the header also as C++17, then run on the device
+//! (validation on: any message fails the call); its image must be the Rust crate's headless
+//! render of the same properties.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const CRATE: &str = env!("CARGO_MANIFEST_DIR");
+
+/// target/debug (or release): where cargo put this test and the C libraries.
+fn profile_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent().unwrap().parent().unwrap().to_path_buf()
+}
+
+/// What a program linking a Rust static library needs from the system (as `rustc --print
+/// native-static-libs` lists them on Linux).
+const SYSTEM_LIBS: [&str; 6] = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl"];
+
+fn run(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{cmd:?} failed:\n{stderr}");
+    stderr
+}
+
+fn compile_host(dir: &Path) -> PathBuf {
+    // Built with this test (as the rlib it needs, in the same rustc run), kept in deps/.
+    let lib = profile_dir().join("deps/libvkcrystal_capi.a");
+    assert!(lib.is_file(), "{} was not built", lib.display());
+    let host = dir.join("host");
+    let include = format!("-I{CRATE}/include");
+    run(Command::new("cc")
+        .args([
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            &include,
+        ])
+        .arg(Path::new(CRATE).join("examples/host.c"))
+        .arg(&lib)
+        .args(SYSTEM_LIBS)
+        .arg("-o")
+        .arg(&host));
+    host
+}
+
+#[test]
+fn the_header_compiles_as_c11_and_cpp17() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-header");
+    std::fs::create_dir_all(&dir).unwrap();
+    let include = format!("-I{CRATE}/include");
+    let source = "#include \"vkcrystal.h\"\nint main(void) { return vkc_version() == VKC_VERSION ? 0 : 1; }\n";
+    for (name, compiler, std) in [
+        ("c11.c", "cc", "-std=c11"),
+        ("cpp17.cpp", "c++", "-std=c++17"),
+    ] {
+        let file = dir.join(name);
+        std::fs::write(&file, source).unwrap();
+        let mut cmd = Command::new(compiler);
+        cmd.args([std, "-Wall", "-Wextra", "-Werror", &include, "-c"]);
+        if compiler == "cc" {
+            cmd.arg("-pedantic");
+        }
+        run(cmd.arg(&file).arg("-o").arg(dir.join(format!("{name}.o"))));
+    }
+}
+
+#[test]
+fn a_c_host_renders_what_the_rust_crate_renders() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-host");
+    std::fs::create_dir_all(&dir).unwrap();
+    let host = compile_host(&dir);
+    let out = dir.join("amethyst.rgba");
+    let _ = std::fs::remove_file(&out);
+    let stderr = run(Command::new(&host).arg(&out).args([
+        "amethyst",
+        "96",
+        "64",
+        "displacement=0.3",
+        "base_color=#8040ff",
+    ]));
+    assert!(
+        !stderr.contains("[vulkan"),
+        "validation messages:\n{stderr}"
+    );
+    let bytes = std::fs::read(&out).unwrap();
+    let (w, h) = (
+        u32::from_le_bytes(bytes[0..4].try_into().unwrap()),
+        u32::from_le_bytes(bytes[4..8].try_into().unwrap()),
+    );
+    assert_eq!((w, h), (96, 64));
+    let from_c = image::RgbaImage::from_raw(w, h, bytes[8..].to_vec()).unwrap();
+
+    let mut params = vkcrystal::core::presets::builtin("amethyst")
+        .unwrap()
+        .params;
+    params.apply_assignment("displacement=0.3").unwrap();
+    params.apply_assignment("base_color=#8040ff").unwrap();
+    let options = vkcrystal::host::headless::RenderOptions {
+        width: 96,
+        height: 64,
+        ..Default::default()
+    };
+    let from_rust = vkcrystal::host::headless::render(&params, &options, false).unwrap();
+    let rgb = |i: &image::RgbaImage| image::DynamicImage::ImageRgba8(i.clone()).to_rgb8();
+    let reference = nv_flip::FlipImageRgb8::with_data(w, h, rgb(&from_rust).as_raw());
+    let test = nv_flip::FlipImageRgb8::with_data(w, h, rgb(&from_c).as_raw());
+    let map = nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let mean = nv_flip::FlipPool::from_image(&map).mean();
+    eprintln!("C host against the Rust crate: mean FLIP {mean:.5}");
+    assert!(mean <= 0.001, "mean FLIP {mean}");
+}
+
+/// `capi/install.sh` into a prefix, then the README's link line: `cc host.c $(pkg-config
+/// --cflags --libs vkcrystal)` builds a host that runs (against the shared library).
+#[test]
+fn pkg_config_gives_the_flags_after_install() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-install");
+    let _ = std::fs::remove_dir_all(&dir);
+    let prefix = dir.join("prefix");
+    run(Command::new(Path::new(CRATE).join("install.sh"))
+        .arg(&prefix)
+        .arg(profile_dir().join("deps")));
+    let pc = prefix.join("lib/pkgconfig");
+    let flags = Command::new("pkg-config")
+        .args(["--cflags", "--libs", "vkcrystal"])
+        .env("PKG_CONFIG_PATH", &pc)
+        .output()
+        .expect("run pkg-config");
+    let flags = String::from_utf8(flags.stdout).unwrap();
+    assert!(
+        flags.contains("-lvkcrystal_capi") && flags.contains("-lvulkan"),
+        "{flags}"
+    );
+    let host = dir.join("host");
+    run(Command::new("cc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .arg(Path::new(CRATE).join("examples/host.c"))
+        .args(flags.split_whitespace())
+        .arg("-o")
+        .arg(&host));
+    let out = dir.join("seed.rgba");
+    run(Command::new(&host)
+        .env("LD_LIBRARY_PATH", prefix.join("lib"))
+        .arg(&out)
+        .args(["seed", "16", "16"]));
+    assert_eq!(std::fs::metadata(&out).unwrap().len(), 8 + 16 * 16 * 4);
+}
+
+#[test]
+fn errors_name_the_culprit_through_the_c_host() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-errors");
+    std::fs::create_dir_all(&dir).unwrap();
+    let host = compile_host(&dir);
+    for (args, needle) in [
+        (vec!["nope", "32", "32"], "no built-in preset 'nope'"),
+        (vec!["seed", "32", "32", "displacement=-1"], "displacement"),
+        (vec!["seed", "0", "32"], "image size 0x32"),
+    ] {
+        let out = Command::new(&host)
+            .arg(dir.join("x.rgba"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
