@@ -90,9 +90,40 @@ typedef int32_t VkcResult;
 #endif // __cplusplus
 
 /**
+ * The camera of a `VkcFrame`.
+ */
+enum VkcCamera
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The orbit camera of the properties (camera_distance, camera_yaw, camera_pitch, fov);
+   * the aspect ratio is the area's.
+   */
+  VKC_CAMERA_ORBIT = 0,
+  /**
+   * The host's `view`, `projection` and `model` matrices.
+   */
+  VKC_CAMERA_HOST = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum VkcCamera VkcCamera;
+#else
+typedef uint32_t VkcCamera;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A crystal's properties (every property of `vkcrystal --set`), opaque.
  */
 typedef struct VkcProperties VkcProperties;
+
+/**
+ * A crystal renderer on the host's device, opaque.
+ */
+typedef struct VkcRenderer VkcRenderer;
 
 /**
  * How `vkc_render_rgba8` renders. Fill with `vkc_headless_options_default`, then change
@@ -128,6 +159,130 @@ typedef struct VkcHeadlessOptions {
    */
   uint32_t validation;
 } VkcHeadlessOptions;
+
+/**
+ * What `vkc_renderer_create` makes a renderer for. Fill with
+ * `vkc_renderer_create_info_default`, then set the handles and formats.
+ */
+typedef struct VkcRendererCreateInfo {
+  /**
+   * sizeof(VkcRendererCreateInfo) as the caller was compiled.
+   */
+  uint32_t struct_size;
+  /**
+   * The host's instance (apiVersion 1.3 or later).
+   */
+  VkInstance instance;
+  /**
+   * The physical device of `device`.
+   */
+  VkPhysicalDevice physical_device;
+  /**
+   * The host's device (Vulkan 1.3; `dynamicRendering` enabled unless a render pass is
+   * given).
+   */
+  VkDevice device;
+  /**
+   * The host's loader entry point: every Vulkan function vkcrystal calls comes from it.
+   */
+  PFN_vkGetInstanceProcAddr get_instance_proc_addr;
+  /**
+   * The features the device was created with (`VkDeviceCreateInfo::pEnabledFeatures`, or
+   * the `features` of its `VkPhysicalDeviceFeatures2`); NULL: none of the optional ones
+   * (the mesh path, no wireframe).
+   */
+  const VkPhysicalDeviceFeatures *enabled_features;
+  /**
+   * VK_TRUE if `VK_EXT_debug_utils` is enabled on the instance: vkcrystal then names its
+   * objects and labels what it records.
+   */
+  VkBool32 debug_utils;
+  /**
+   * A pipeline cache of the host's (VK_NULL_HANDLE: none).
+   */
+  VkPipelineCache pipeline_cache;
+  /**
+   * VK_NULL_HANDLE: dynamic rendering; else the render pass whose `subpass` the crystal is
+   * drawn in (it must be live during `vkc_renderer_create` and each `vkc_renderer_prepare`).
+   */
+  VkRenderPass render_pass;
+  /**
+   * The subpass of `render_pass`.
+   */
+  uint32_t subpass;
+  /**
+   * The colour attachment's format (`_SRGB`, UNORM or float).
+   */
+  VkFormat color_format;
+  /**
+   * The depth attachment's format (VK_FORMAT_UNDEFINED: none).
+   */
+  VkFormat depth_format;
+  /**
+   * The stencil attachment's format (VK_FORMAT_UNDEFINED: none; the depth format again for
+   * a combined one). The crystal neither tests nor writes stencil.
+   */
+  VkFormat stencil_format;
+  /**
+   * Samples of the attachments.
+   */
+  VkSampleCountFlags samples;
+  /**
+   * The depth test: VK_COMPARE_OP_LESS_OR_EQUAL for depth cleared to 1,
+   * VK_COMPARE_OP_GREATER_OR_EQUAL for reverse-Z (cleared to 0).
+   */
+  VkCompareOp depth_compare;
+  /**
+   * VK_TRUE: the crystal writes depth.
+   */
+  VkBool32 depth_write;
+  /**
+   * 0: the default quality; 1: the reference (the original's approach, slower).
+   */
+  uint32_t quality;
+} VkcRendererCreateInfo;
+
+/**
+ * One frame: what `vkc_renderer_prepare` and `vkc_cmd_draw` take. Fill with
+ * `vkc_frame_default`, then set the properties and the area.
+ */
+typedef struct VkcFrame {
+  /**
+   * sizeof(VkcFrame) as the caller was compiled.
+   */
+  uint32_t struct_size;
+  /**
+   * The crystal's properties.
+   */
+  const struct VkcProperties *properties;
+  /**
+   * Where in the attachments to draw (viewport and scissor), in pixels.
+   */
+  VkRect2D area;
+  /**
+   * VKC_CAMERA_ORBIT or VKC_CAMERA_HOST (as uint32_t).
+   */
+  uint32_t camera;
+  /**
+   * World to view, column-major (with VKC_CAMERA_HOST).
+   */
+  float view[16];
+  /**
+   * View to Vulkan clip space (y down the image, depth 0..1, or 1..0 for reverse-Z),
+   * column-major (with VKC_CAMERA_HOST).
+   */
+  float projection[16];
+  /**
+   * Object to world, column-major: a rotation, a uniform scale (the radius of the
+   * undisplaced sphere) and a translation (with VKC_CAMERA_HOST).
+   */
+  float model[16];
+  /**
+   * VK_TRUE: the sky gradient first, over the whole area; VK_FALSE: what the host drew
+   * stays behind the crystal.
+   */
+  VkBool32 background;
+} VkcFrame;
 
 #ifdef __cplusplus
 extern "C" {
@@ -225,6 +380,82 @@ VkcResult vkc_render_rgba8(const struct VkcProperties *properties,
                            const struct VkcHeadlessOptions *options,
                            uint8_t *pixels,
                            uintptr_t pixels_size);
+
+/**
+ * Fills `info` with the defaults (dynamic rendering into R8G8B8A8_SRGB, one sample, no depth,
+ * LESS_OR_EQUAL with writes, the default quality) and its struct_size.
+ *
+ * # Safety
+ * `info` is NULL or points to a writable VkcRendererCreateInfo.
+ */
+VkcResult vkc_renderer_create_info_default(struct VkcRendererCreateInfo *info);
+
+/**
+ * Makes a renderer on the host's device: pipeline layouts, shader modules and a small vertex
+ * buffer (its own gpu-allocator on the device); the crystal's pipelines follow in
+ * `vkc_renderer_prepare`. Nothing of the host's is destroyed, submitted to or waited on.
+ *
+ * # Safety
+ * `info` points to a VkcRendererCreateInfo of at least `info->struct_size` bytes whose
+ * handles are live and related as its fields say (a device of the physical device, of the
+ * instance, made with Vulkan 1.3), `get_instance_proc_addr` is the loader's for that instance,
+ * and they outlive the renderer; `out` points to writable storage for a pointer.
+ */
+VkcResult vkc_renderer_create(const struct VkcRendererCreateInfo *info, struct VkcRenderer **out);
+
+/**
+ * Destroys the renderer's objects (NULL is allowed). Nothing it recorded may still be
+ * pending on the GPU: wait for the host's work first.
+ *
+ * # Safety
+ * `renderer` is NULL or from `vkc_renderer_create`, not yet destroyed, and no command buffer
+ * it recorded into is pending execution.
+ */
+void vkc_renderer_destroy(struct VkcRenderer *renderer);
+
+/**
+ * Fills `frame` with the defaults (no properties, an empty area, the orbit camera, identity
+ * matrices, the sky behind) and its struct_size.
+ *
+ * # Safety
+ * `frame` is NULL or points to a writable VkcFrame.
+ */
+VkcResult vkc_frame_default(struct VkcFrame *frame);
+
+/**
+ * Makes what `frame` needs (pipelines, the mesh path's sphere, a gem's environment) the first
+ * time it is needed. Call it outside recording; it records, submits and waits for nothing.
+ *
+ * # Safety
+ * `renderer` is NULL or live; `frame` is NULL or a VkcFrame (see `vkc_frame_default`) whose
+ * properties are NULL or live; a render pass the renderer was made for is live.
+ */
+VkcResult vkc_renderer_prepare(struct VkcRenderer *renderer, const struct VkcFrame *frame);
+
+/**
+ * Records the frame into the host's command buffer (after `vkc_renderer_prepare` with the
+ * same kind of frame): the sky if asked, then the crystal, with labels where debug utils are
+ * on.
+ *
+ * # Safety
+ * `renderer` is NULL or live; `command_buffer` is a command buffer of the renderer's device
+ * in the recording state, inside a dynamic rendering scope (or the render pass subpass) whose
+ * attachments match the renderer's create info, with `frame->area` inside its render area;
+ * the renderer outlives its execution; `frame` is as for `vkc_renderer_prepare`.
+ */
+VkcResult vkc_cmd_draw(const struct VkcRenderer *renderer,
+                       VkCommandBuffer command_buffer,
+                       const struct VkcFrame *frame);
+
+/**
+ * Frees the mesh path's spheres of every level but the one `frame` draws at (NULL frame:
+ * all of them), and environments no longer in use.
+ *
+ * # Safety
+ * `renderer` is NULL or live; nothing it recorded at another level, or with another
+ * environment, is pending execution; `frame` is NULL or as for `vkc_renderer_prepare`.
+ */
+VkcResult vkc_renderer_release_unused(struct VkcRenderer *renderer, const struct VkcFrame *frame);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -26,6 +26,9 @@
 use std::cell::RefCell;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+mod embed;
+pub use embed::*;
+
 use vkcrystal::core::params::CrystalParams;
 use vkcrystal::host::headless::RenderOptions;
 

@@ -1,0 +1,435 @@
+//! The embedding: a renderer on the host's instance, physical device and device (called
+//! through the host's `vkGetInstanceProcAddr`), drawing into the host's command buffer inside
+//! its dynamic rendering scope or render pass subpass. As the Rust crate's
+//! `CrystalRenderer::new` / `prepare` / `cmd_draw`.
+
+use crate::{guard, invalid, read_options, Failure, VkcProperties, VkcResult};
+use vkcrystal::ash::vk;
+use vkcrystal::glam::Mat4;
+use vkcrystal::{Camera, CrystalRenderer, Frame, Transform};
+
+/// Vulkan's `PFN_vkGetInstanceProcAddr` (nullable, as in C; the header uses Vulkan's own
+/// typedef).
+#[allow(non_camel_case_types)]
+pub type PFN_vkGetInstanceProcAddr = Option<vk::PFN_vkGetInstanceProcAddr>;
+
+/// What `vkc_renderer_create` makes a renderer for. Fill with
+/// `vkc_renderer_create_info_default`, then set the handles and formats.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkcRendererCreateInfo {
+    /// sizeof(VkcRendererCreateInfo) as the caller was compiled.
+    pub struct_size: u32,
+    /// The host's instance (apiVersion 1.3 or later).
+    pub instance: vk::Instance,
+    /// The physical device of `device`.
+    pub physical_device: vk::PhysicalDevice,
+    /// The host's device (Vulkan 1.3; `dynamicRendering` enabled unless a render pass is
+    /// given).
+    pub device: vk::Device,
+    /// The host's loader entry point: every Vulkan function vkcrystal calls comes from it.
+    pub get_instance_proc_addr: PFN_vkGetInstanceProcAddr,
+    /// The features the device was created with (`VkDeviceCreateInfo::pEnabledFeatures`, or
+    /// the `features` of its `VkPhysicalDeviceFeatures2`); NULL: none of the optional ones
+    /// (the mesh path, no wireframe).
+    pub enabled_features: *const vk::PhysicalDeviceFeatures,
+    /// VK_TRUE if `VK_EXT_debug_utils` is enabled on the instance: vkcrystal then names its
+    /// objects and labels what it records.
+    pub debug_utils: vk::Bool32,
+    /// A pipeline cache of the host's (VK_NULL_HANDLE: none).
+    pub pipeline_cache: vk::PipelineCache,
+    /// VK_NULL_HANDLE: dynamic rendering; else the render pass whose `subpass` the crystal is
+    /// drawn in (it must be live during `vkc_renderer_create` and each `vkc_renderer_prepare`).
+    pub render_pass: vk::RenderPass,
+    /// The subpass of `render_pass`.
+    pub subpass: u32,
+    /// The colour attachment's format (`_SRGB`, UNORM or float).
+    pub color_format: vk::Format,
+    /// The depth attachment's format (VK_FORMAT_UNDEFINED: none).
+    pub depth_format: vk::Format,
+    /// The stencil attachment's format (VK_FORMAT_UNDEFINED: none; the depth format again for
+    /// a combined one). The crystal neither tests nor writes stencil.
+    pub stencil_format: vk::Format,
+    /// Samples of the attachments.
+    pub samples: vk::SampleCountFlags,
+    /// The depth test: VK_COMPARE_OP_LESS_OR_EQUAL for depth cleared to 1,
+    /// VK_COMPARE_OP_GREATER_OR_EQUAL for reverse-Z (cleared to 0).
+    pub depth_compare: vk::CompareOp,
+    /// VK_TRUE: the crystal writes depth.
+    pub depth_write: vk::Bool32,
+    /// 0: the default quality; 1: the reference (the original's approach, slower).
+    pub quality: u32,
+}
+
+impl Default for VkcRendererCreateInfo {
+    fn default() -> Self {
+        Self {
+            struct_size: std::mem::size_of::<Self>() as u32,
+            instance: vk::Instance::null(),
+            physical_device: vk::PhysicalDevice::null(),
+            device: vk::Device::null(),
+            get_instance_proc_addr: None,
+            enabled_features: std::ptr::null(),
+            debug_utils: vk::FALSE,
+            pipeline_cache: vk::PipelineCache::null(),
+            render_pass: vk::RenderPass::null(),
+            subpass: 0,
+            color_format: vk::Format::R8G8B8A8_SRGB,
+            depth_format: vk::Format::UNDEFINED,
+            stencil_format: vk::Format::UNDEFINED,
+            samples: vk::SampleCountFlags::TYPE_1,
+            depth_compare: vk::CompareOp::LESS_OR_EQUAL,
+            depth_write: vk::TRUE,
+            quality: 0,
+        }
+    }
+}
+
+/// A crystal renderer on the host's device, opaque.
+pub struct VkcRenderer {
+    renderer: CrystalRenderer,
+    // Dropped after the renderer, which calls through them.
+    _device: vkcrystal::ash::Device,
+    _instance: vkcrystal::ash::Instance,
+}
+
+/// Fills `info` with the defaults (dynamic rendering into R8G8B8A8_SRGB, one sample, no depth,
+/// LESS_OR_EQUAL with writes, the default quality) and its struct_size.
+///
+/// # Safety
+/// `info` is NULL or points to a writable VkcRendererCreateInfo.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_create_info_default(
+    info: *mut VkcRendererCreateInfo,
+) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or writable (contract above).
+        let info = unsafe { info.as_mut() }
+            .ok_or_else(|| invalid("vkc_renderer_create_info_default: info is NULL"))?;
+        *info = VkcRendererCreateInfo::default();
+        Ok(())
+    })
+}
+
+/// Makes a renderer on the host's device: pipeline layouts, shader modules and a small vertex
+/// buffer (its own gpu-allocator on the device); the crystal's pipelines follow in
+/// `vkc_renderer_prepare`. Nothing of the host's is destroyed, submitted to or waited on.
+///
+/// # Safety
+/// `info` points to a VkcRendererCreateInfo of at least `info->struct_size` bytes whose
+/// handles are live and related as its fields say (a device of the physical device, of the
+/// instance, made with Vulkan 1.3), `get_instance_proc_addr` is the loader's for that instance,
+/// and they outlive the renderer; `out` points to writable storage for a pointer.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_create(
+    info: *const VkcRendererCreateInfo,
+    out: *mut *mut VkcRenderer,
+) -> VkcResult {
+    guard(|| {
+        if out.is_null() {
+            return Err(invalid("vkc_renderer_create: out is NULL"));
+        }
+        // SAFETY: the contract above.
+        let info = unsafe { read_options(info, "vkc_renderer_create") }?;
+        if info.instance == vk::Instance::null()
+            || info.physical_device == vk::PhysicalDevice::null()
+            || info.device == vk::Device::null()
+        {
+            return Err(invalid(
+                "vkc_renderer_create: instance, physical_device and device must all be set",
+            ));
+        }
+        let Some(get_instance_proc_addr) = info.get_instance_proc_addr else {
+            return Err(invalid(
+                "vkc_renderer_create: get_instance_proc_addr is NULL (pass the loader's \
+                 vkGetInstanceProcAddr)",
+            ));
+        };
+        let quality = match info.quality {
+            0 => vkcrystal::Quality::Default,
+            1 => vkcrystal::Quality::Reference,
+            q => {
+                return Err(Failure(
+                    VkcResult::VKC_ERROR_BAD_INPUT,
+                    format!("vkc_renderer_create: quality {q}: 0 (default) or 1 (reference)"),
+                ))
+            }
+        };
+        let features = if info.enabled_features.is_null() {
+            vkcrystal::vk::DeviceFeatures::default()
+        } else {
+            // SAFETY: not null; points to the host's feature struct (contract above).
+            vkcrystal::vk::DeviceFeatures::from_vk(unsafe { &*info.enabled_features })
+        };
+        let static_fn = vkcrystal::ash::StaticFn {
+            get_instance_proc_addr,
+        };
+        // SAFETY: the instance is live and the entry point is its loader's (contract above).
+        let instance = unsafe { vkcrystal::ash::Instance::load(&static_fn, info.instance) };
+        // SAFETY: the device is a live device of that instance (contract above).
+        let device = unsafe { vkcrystal::ash::Device::load(instance.fp_v1_0(), info.device) };
+        let mode = if info.render_pass == vk::RenderPass::null() {
+            vkcrystal::RenderMode::DynamicRendering
+        } else {
+            vkcrystal::RenderMode::RenderPass {
+                render_pass: info.render_pass,
+                subpass: info.subpass,
+            }
+        };
+        let options = vkcrystal::RendererOptions {
+            mode,
+            format: vkcrystal::TargetFormat {
+                color: info.color_format,
+                depth: info.depth_format,
+                stencil: info.stencil_format,
+                samples: info.samples,
+            },
+            encoding: None,
+            depth_compare: info.depth_compare,
+            depth_write: info.depth_write == vk::TRUE,
+            quality,
+        };
+        let host = vkcrystal::HostDevice {
+            instance: &instance,
+            physical: info.physical_device,
+            device: &device,
+            features,
+            debug_utils: info.debug_utils == vk::TRUE,
+            pipeline_cache: info.pipeline_cache,
+        };
+        // SAFETY: the host's objects are live, related and outlive the renderer (contract
+        // above); vkcrystal's own allocator is used.
+        let renderer =
+            unsafe { CrystalRenderer::new(&host, vkcrystal::AllocatorChoice::Own, &options) }?;
+        let boxed = Box::into_raw(Box::new(VkcRenderer {
+            renderer,
+            _device: device,
+            _instance: instance,
+        }));
+        // SAFETY: checked not null; writable by the contract.
+        unsafe { *out = boxed };
+        Ok(())
+    })
+}
+
+/// Destroys the renderer's objects (NULL is allowed). Nothing it recorded may still be
+/// pending on the GPU: wait for the host's work first.
+///
+/// # Safety
+/// `renderer` is NULL or from `vkc_renderer_create`, not yet destroyed, and no command buffer
+/// it recorded into is pending execution.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_destroy(renderer: *mut VkcRenderer) {
+    if !renderer.is_null() {
+        // SAFETY: made by Box::into_raw in vkc_renderer_create, not freed yet (contract).
+        drop(unsafe { Box::from_raw(renderer) });
+    }
+}
+
+/// The camera of a `VkcFrame`.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+pub enum VkcCamera {
+    /// The orbit camera of the properties (camera_distance, camera_yaw, camera_pitch, fov);
+    /// the aspect ratio is the area's.
+    VKC_CAMERA_ORBIT = 0,
+    /// The host's `view`, `projection` and `model` matrices.
+    VKC_CAMERA_HOST = 1,
+}
+
+/// One frame: what `vkc_renderer_prepare` and `vkc_cmd_draw` take. Fill with
+/// `vkc_frame_default`, then set the properties and the area.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkcFrame {
+    /// sizeof(VkcFrame) as the caller was compiled.
+    pub struct_size: u32,
+    /// The crystal's properties.
+    pub properties: *const VkcProperties,
+    /// Where in the attachments to draw (viewport and scissor), in pixels.
+    pub area: vk::Rect2D,
+    /// VKC_CAMERA_ORBIT or VKC_CAMERA_HOST (as uint32_t).
+    pub camera: u32,
+    /// World to view, column-major (with VKC_CAMERA_HOST).
+    pub view: [f32; 16],
+    /// View to Vulkan clip space (y down the image, depth 0..1, or 1..0 for reverse-Z),
+    /// column-major (with VKC_CAMERA_HOST).
+    pub projection: [f32; 16],
+    /// Object to world, column-major: a rotation, a uniform scale (the radius of the
+    /// undisplaced sphere) and a translation (with VKC_CAMERA_HOST).
+    pub model: [f32; 16],
+    /// VK_TRUE: the sky gradient first, over the whole area; VK_FALSE: what the host drew
+    /// stays behind the crystal.
+    pub background: vk::Bool32,
+}
+
+impl Default for VkcFrame {
+    fn default() -> Self {
+        let identity = Mat4::IDENTITY.to_cols_array();
+        Self {
+            struct_size: std::mem::size_of::<Self>() as u32,
+            properties: std::ptr::null(),
+            area: vk::Rect2D::default(),
+            camera: VkcCamera::VKC_CAMERA_ORBIT as u32,
+            view: identity,
+            projection: identity,
+            model: identity,
+            background: vk::TRUE,
+        }
+    }
+}
+
+/// Fills `frame` with the defaults (no properties, an empty area, the orbit camera, identity
+/// matrices, the sky behind) and its struct_size.
+///
+/// # Safety
+/// `frame` is NULL or points to a writable VkcFrame.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_frame_default(frame: *mut VkcFrame) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or writable (contract above).
+        let frame =
+            unsafe { frame.as_mut() }.ok_or_else(|| invalid("vkc_frame_default: frame is NULL"))?;
+        *frame = VkcFrame::default();
+        Ok(())
+    })
+}
+
+/// The Rust frame of a C one, checked.
+///
+/// # Safety
+/// `frame` is NULL or points to a VkcFrame of at least its struct_size bytes whose
+/// `properties` is NULL or live for `'a`.
+unsafe fn frame_of<'a>(frame: *const VkcFrame, function: &str) -> Result<Frame<'a>, Failure> {
+    // SAFETY: the contract above.
+    let f = unsafe { read_options(frame, function) }?;
+    // SAFETY: null or live for 'a (contract above).
+    let properties = unsafe { f.properties.as_ref() }
+        .ok_or_else(|| invalid(format!("{function}: frame->properties is NULL")))?;
+    let camera = match f.camera {
+        0 => Camera::Orbit,
+        1 => {
+            let model = Mat4::from_cols_array(&f.model);
+            let (scale, rotation, translation) = model.to_scale_rotation_translation();
+            let uniform = (scale.x - scale.y).abs() <= 1e-4 * scale.x.abs()
+                && (scale.x - scale.z).abs() <= 1e-4 * scale.x.abs();
+            if !(uniform && scale.x > 0.0 && model.is_finite()) {
+                return Err(Failure(
+                    VkcResult::VKC_ERROR_BAD_INPUT,
+                    format!(
+                        "{function}: frame->model must be a rotation, a positive uniform scale \
+                         and a translation (its scale is {scale})"
+                    ),
+                ));
+            }
+            Camera::Host {
+                view: Mat4::from_cols_array(&f.view),
+                projection: Mat4::from_cols_array(&f.projection),
+                model: Transform {
+                    translation,
+                    rotation,
+                    scale: scale.x,
+                },
+            }
+        }
+        c => {
+            return Err(Failure(
+                VkcResult::VKC_ERROR_BAD_INPUT,
+                format!(
+                    "{function}: frame->camera {c}: VKC_CAMERA_ORBIT (0) or VKC_CAMERA_HOST (1)"
+                ),
+            ))
+        }
+    };
+    Ok(Frame {
+        camera,
+        background: f.background == vk::TRUE,
+        area: f.area,
+        ..Frame::new(&properties.params, f.area.extent)
+    })
+}
+
+/// Makes what `frame` needs (pipelines, the mesh path's sphere, a gem's environment) the first
+/// time it is needed. Call it outside recording; it records, submits and waits for nothing.
+///
+/// # Safety
+/// `renderer` is NULL or live; `frame` is NULL or a VkcFrame (see `vkc_frame_default`) whose
+/// properties are NULL or live; a render pass the renderer was made for is live.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_prepare(
+    renderer: *mut VkcRenderer,
+    frame: *const VkcFrame,
+) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or live, not used elsewhere during the call (contract above).
+        let renderer = unsafe { renderer.as_mut() }
+            .ok_or_else(|| invalid("vkc_renderer_prepare: renderer is NULL"))?;
+        // SAFETY: the contract above.
+        let frame = unsafe { frame_of(frame, "vkc_renderer_prepare") }?;
+        vkcrystal::host::headless::check_environment(frame.params)?;
+        renderer.renderer.prepare(&frame)?;
+        Ok(())
+    })
+}
+
+/// Records the frame into the host's command buffer (after `vkc_renderer_prepare` with the
+/// same kind of frame): the sky if asked, then the crystal, with labels where debug utils are
+/// on.
+///
+/// # Safety
+/// `renderer` is NULL or live; `command_buffer` is a command buffer of the renderer's device
+/// in the recording state, inside a dynamic rendering scope (or the render pass subpass) whose
+/// attachments match the renderer's create info, with `frame->area` inside its render area;
+/// the renderer outlives its execution; `frame` is as for `vkc_renderer_prepare`.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_cmd_draw(
+    renderer: *const VkcRenderer,
+    command_buffer: vk::CommandBuffer,
+    frame: *const VkcFrame,
+) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or live (contract above).
+        let renderer = unsafe { renderer.as_ref() }
+            .ok_or_else(|| invalid("vkc_cmd_draw: renderer is NULL"))?;
+        if command_buffer == vk::CommandBuffer::null() {
+            return Err(invalid("vkc_cmd_draw: command_buffer is VK_NULL_HANDLE"));
+        }
+        // SAFETY: the contract above.
+        let frame = unsafe { frame_of(frame, "vkc_cmd_draw") }?;
+        // SAFETY: forwarded from the contract above.
+        unsafe { renderer.renderer.cmd_draw(command_buffer, &frame) }?;
+        Ok(())
+    })
+}
+
+/// Frees the mesh path's spheres of every level but the one `frame` draws at (NULL frame:
+/// all of them), and environments no longer in use.
+///
+/// # Safety
+/// `renderer` is NULL or live; nothing it recorded at another level, or with another
+/// environment, is pending execution; `frame` is NULL or as for `vkc_renderer_prepare`.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_release_unused(
+    renderer: *mut VkcRenderer,
+    frame: *const VkcFrame,
+) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or live (contract above).
+        let renderer = unsafe { renderer.as_mut() }
+            .ok_or_else(|| invalid("vkc_renderer_release_unused: renderer is NULL"))?;
+        let keep = if frame.is_null() {
+            None
+        } else {
+            // SAFETY: the contract above.
+            let frame = unsafe { frame_of(frame, "vkc_renderer_release_unused") }?;
+            Some(frame.params.tessellation)
+        };
+        // SAFETY: nothing recorded with what goes is pending (contract above).
+        unsafe {
+            renderer.renderer.release_unused_meshes(keep);
+            renderer.renderer.release_unused_environments();
+        }
+        Ok(())
+    })
+}
