@@ -48,6 +48,106 @@ fn compile_host(dir: &Path) -> PathBuf {
     host
 }
 
+/// Reads what a host wrote: (width, height) then RGBA8 rows.
+fn read_rgba(path: &Path) -> image::RgbaImage {
+    let bytes = std::fs::read(path).unwrap();
+    let (w, h) = (
+        u32::from_le_bytes(bytes[0..4].try_into().unwrap()),
+        u32::from_le_bytes(bytes[4..8].try_into().unwrap()),
+    );
+    image::RgbaImage::from_raw(w, h, bytes[8..].to_vec()).unwrap()
+}
+
+/// Mean FLIP (LDR) of `test` against `reference`.
+fn mean_flip(reference: &image::RgbaImage, test: &image::RgbaImage) -> f32 {
+    let rgb = |i: &image::RgbaImage| image::DynamicImage::ImageRgba8(i.clone()).to_rgb8();
+    let (w, h) = reference.dimensions();
+    let reference = nv_flip::FlipImageRgb8::with_data(w, h, rgb(reference).as_raw());
+    let test = nv_flip::FlipImageRgb8::with_data(w, h, rgb(test).as_raw());
+    let map = nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    nv_flip::FlipPool::from_image(&map).mean()
+}
+
+/// The embedding from C (`examples/embed_host.c`, C11 -Werror -pedantic, linked with the
+/// static library and the Vulkan loader): its own instance with validation and
+/// synchronization validation, device, images and clear colour; a crystal drawn with dynamic
+/// rendering and one in its own VkRenderPass. Each is the headless render of its properties
+/// (mean FLIP at most 0.001), the host's strip keeps its colour, and no validation message
+/// came (leaks at vkDestroyDevice included).
+#[test]
+fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-embed");
+    std::fs::create_dir_all(&dir).unwrap();
+    let lib = profile_dir().join("deps/libvkcrystal_capi.a");
+    let host = dir.join("embed_host");
+    let include = format!("-I{CRATE}/include");
+    run(Command::new("cc")
+        .args([
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            &include,
+        ])
+        .arg(Path::new(CRATE).join("examples/embed_host.c"))
+        .arg(&lib)
+        .arg("-lvulkan")
+        .args(SYSTEM_LIBS)
+        .arg("-o")
+        .arg(&host));
+    let size = 96;
+    let out = dir.join("frame.rgba");
+    let _ = std::fs::remove_file(&out);
+    let stderr = run(Command::new(&host)
+        .arg(&out)
+        .arg(size.to_string())
+        .args(["amethyst", "emerald"]));
+    assert!(
+        !stderr.contains("[vulkan"),
+        "validation messages:\n{stderr}"
+    );
+    let frame = read_rgba(&out);
+    assert_eq!(frame.dimensions(), (2 * size + 16, size));
+    for (i, preset) in ["amethyst", "emerald"].into_iter().enumerate() {
+        let params = vkcrystal::core::presets::builtin(preset).unwrap().params;
+        let options = vkcrystal::host::headless::RenderOptions {
+            width: size,
+            height: size,
+            samples: 1,
+            ..Default::default()
+        };
+        let headless = vkcrystal::host::headless::render(&params, &options, false).unwrap();
+        let part = image::imageops::crop_imm(&frame, i as u32 * size, 0, size, size).to_image();
+        let mean = mean_flip(&headless, &part);
+        eprintln!(
+            "{preset} ({}): mean FLIP against the headless render {mean:.5}",
+            ["dynamic rendering", "render pass"][i]
+        );
+        if mean > 0.001 {
+            part.save(dir.join(format!("{preset}-host.png"))).unwrap();
+            headless
+                .save(dir.join(format!("{preset}-headless.png")))
+                .unwrap();
+            panic!("{preset}: mean FLIP {mean} (images in {})", dir.display());
+        }
+    }
+    let linear = [0.05f32, 0.3, 0.1];
+    let expected: Vec<u8> = linear
+        .iter()
+        .map(|&c| (vkcrystal::core::color::linear_to_srgb(c) * 255.0).round() as u8)
+        .collect();
+    for y in 0..size {
+        for x in 2 * size..2 * size + 16 {
+            let p = frame.get_pixel(x, y).0;
+            assert!(
+                (0..3).all(|c| p[c].abs_diff(expected[c]) <= 1),
+                "the host's strip at ({x}, {y}) is {p:?}, not its clear colour {expected:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn the_header_compiles_as_c11_and_cpp17() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-header");
