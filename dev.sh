@@ -3,6 +3,7 @@
 #   ./dev.sh render [ARGS...]   install what is missing, build, render (default: crystal.png)
 #   ./dev.sh view [ARGS...]     install what is missing, build, open the viewer
 #   ./dev.sh test               install what is missing, run the whole test suite on lavapipe
+#                               (the crate and the C API in capi/)
 #                               (the viewer's tests start their own Xvfb; the export tests
 #                               use the Khronos glTF validator, installed with npm)
 #   ./dev.sh spirv              recompile shaders/ and refresh the committed shaders/spirv/
