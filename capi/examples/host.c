@@ -33,6 +33,21 @@ static int check_errors(VkcProperties *properties) {
         fprintf(stderr, "host: NULL options gave %d\n", (int)r);
         return 1;
     }
+    /* Reading a property back: too small a buffer is refused with the length it needs. */
+    char value[64];
+    size_t length = 0;
+    r = vkc_properties_get(properties, "displacement", value, 2, &length);
+    if (r != VKC_ERROR_INVALID_ARGUMENT || length < 2) {
+        fprintf(stderr, "host: a 2-byte buffer gave %d, length %zu\n", (int)r, length);
+        return 1;
+    }
+    if ((r = vkc_properties_set(properties, "displacement", "0.25")) != VKC_SUCCESS ||
+        (r = vkc_properties_get(properties, "displacement", value, sizeof value, &length)) !=
+            VKC_SUCCESS ||
+        strtod(value, NULL) != 0.25 || length != strlen(value)) {
+        fprintf(stderr, "host: displacement read back as '%s' (%d)\n", value, (int)r);
+        return 1;
+    }
     return 0;
 }
 
