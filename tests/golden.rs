@@ -1,4 +1,6 @@
-//! Golden images of every built-in preset at 256x256, compared with FLIP.
+//! Golden images of every built-in preset, compared with FLIP: the report's model at 256x256,
+//! the gems at 128x128 (a gem frame costs a hundred times the report's on lavapipe; its
+//! model is held to the CPU reference by tests/gem.rs, this guards its look).
 //!
 //! Regenerate the references with `VKCRYSTAL_BLESS=1 cargo test --test golden`, then look at
 //! every image in tests/golden/ before committing them.
@@ -13,10 +15,16 @@ const MAX_MEAN_FLIP: f32 = 0.01;
 
 #[test]
 fn every_preset_matches_its_golden_image() {
-    let options = common::small(256);
     let jobs: Vec<_> = BUILTIN
         .iter()
-        .map(|(name, _)| (builtin(name).unwrap().params, options))
+        .map(|(name, _)| {
+            let params = builtin(name).unwrap().params;
+            let size = match params.optics {
+                vkcrystal::core::params::Optics::Gem => 128,
+                _ => 256,
+            };
+            (params, common::small(size))
+        })
         .collect();
     let images = common::render_all(&jobs);
     let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden");

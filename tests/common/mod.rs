@@ -59,12 +59,25 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
     out
 }
 
-/// Renders several (params, options) pairs of one size with one renderer.
+/// Renders several (params, options) pairs on one device, with one renderer for each run of
+/// jobs of the same options.
 pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
     with_context(|ctx| {
-        let mut renderer = HeadlessRenderer::new(&ctx.device, &jobs[0].1).expect("create renderer");
+        let mut current: Option<(String, HeadlessRenderer)> = None;
         jobs.iter()
-            .map(|(p, o)| renderer.render(p, o).expect("render"))
+            .map(|(p, o)| {
+                let key = format!("{o:?}");
+                if current
+                    .as_ref()
+                    .is_none_or(|(made_for, _)| *made_for != key)
+                {
+                    current = None;
+                    let renderer = HeadlessRenderer::new(&ctx.device, o).expect("create renderer");
+                    current = Some((key, renderer));
+                }
+                let (_, renderer) = current.as_mut().unwrap();
+                renderer.render(p, o).expect("render")
+            })
             .collect()
     })
 }
