@@ -4,7 +4,10 @@
  * then a strip of its clear colour. The frame is read back and written as (width, height,
  * RGBA8 rows) for the test to compare with vkcrystal's headless render.
  *
- *   embed_host OUT.rgba SIZE PRESET_LEFT PRESET_MIDDLE
+ *   embed_host OUT.rgba SIZE PRESET_LEFT PRESET_MIDDLE [VIEW(16) PROJECTION(16)]
+ *
+ * With the 32 numbers (column-major), the middle crystal is drawn with the host's camera
+ * (VKC_CAMERA_HOST, the model matrix the identity) instead of the orbit camera.
  *
  * The image is 2 * SIZE + STRIP wide and SIZE high, R8G8B8A8_SRGB with a D32_SFLOAT depth
  * buffer, one sample. Exit 0 with no validation message; 1 otherwise. */
@@ -131,8 +134,10 @@ static void barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspec
 }
 
 int main(int argc, char **argv) {
-    if (argc != 5) {
-        fprintf(stderr, "usage: embed_host OUT.rgba SIZE PRESET_LEFT PRESET_MIDDLE\n");
+    if (argc != 5 && argc != 5 + 32) {
+        fprintf(stderr,
+                "usage: embed_host OUT.rgba SIZE PRESET_LEFT PRESET_MIDDLE [VIEW(16) "
+                "PROJECTION(16)]\n");
         return 2;
     }
     const uint32_t size = (uint32_t)strtoul(argv[2], NULL, 10);
@@ -299,6 +304,13 @@ int main(int argc, char **argv) {
     frame_middle = frame_left;
     frame_middle.properties = middle;
     frame_middle.area.offset.x = (int32_t)size;
+    if (argc == 5 + 32) {
+        frame_middle.camera = VKC_CAMERA_HOST;
+        for (int i = 0; i < 16; ++i) {
+            frame_middle.view[i] = strtof(argv[5 + i], NULL);
+            frame_middle.projection[i] = strtof(argv[5 + 16 + i], NULL);
+        }
+    }
     VKC(vkc_renderer_prepare(dynamic, &frame_left));
     VKC(vkc_renderer_prepare(in_pass, &frame_middle));
 
@@ -445,6 +457,10 @@ int main(int argc, char **argv) {
         written = 0;
     }
     vkUnmapMemory(device, readback_memory);
+
+    /* Its work done (the fence), the host may free what vkcrystal keeps for other frames. */
+    VKC(vkc_renderer_release_unused(dynamic, &frame_left));
+    VKC(vkc_renderer_release_unused(in_pass, NULL));
 
     /* Teardown, the host's way: its work is done (the fence), then vkcrystal, then its own. */
     vkc_renderer_destroy(in_pass);

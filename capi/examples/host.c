@@ -48,6 +48,24 @@ static int check_errors(VkcProperties *properties) {
         fprintf(stderr, "host: displacement read back as '%s' (%d)\n", value, (int)r);
         return 1;
     }
+    /* Properties from a preset's TOML text, over seed's values; a bad line names its origin. */
+    VkcProperties *from_toml = NULL;
+    r = vkc_properties_from_toml("displacement = 0.35\nseed = 7\n", "inline.toml", &from_toml);
+    if (r != VKC_SUCCESS ||
+        vkc_properties_get(from_toml, "seed", value, sizeof value, &length) != VKC_SUCCESS ||
+        strcmp(value, "7") != 0) {
+        fprintf(stderr, "host: TOML properties gave %d: %s\n", (int)r, vkc_last_error());
+        vkc_properties_destroy(from_toml);
+        return 1;
+    }
+    vkc_properties_destroy(from_toml);
+    from_toml = NULL;
+    r = vkc_properties_from_toml("displacement = -2\n", "inline.toml", &from_toml);
+    if (r != VKC_ERROR_BAD_INPUT || strstr(vkc_last_error(), "inline.toml") == NULL ||
+        from_toml != NULL) {
+        fprintf(stderr, "host: a bad TOML value gave %d: %s\n", (int)r, vkc_last_error());
+        return 1;
+    }
     return 0;
 }
 

@@ -71,7 +71,8 @@ fn mean_flip(reference: &image::RgbaImage, test: &image::RgbaImage) -> f32 {
 /// The embedding from C (`examples/embed_host.c`, C11 -Werror -pedantic, linked with the
 /// static library and the Vulkan loader): its own instance with validation and
 /// synchronization validation, device, images and clear colour; a crystal drawn with dynamic
-/// rendering and one in its own VkRenderPass. Each is the headless render of its properties
+/// rendering and the orbit camera, and one in its own VkRenderPass through the host's view and
+/// projection matrices. Each is the headless render of its properties
 /// (mean FLIP at most 0.001), the host's strip keeps its colour, and no validation message
 /// came (leaks at vkDestroyDevice included).
 #[test]
@@ -99,10 +100,37 @@ fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
     let size = 96;
     let out = dir.join("frame.rgba");
     let _ = std::fs::remove_file(&out);
+    // The middle crystal through the host's camera: the orbit camera's own view and
+    // projection as column-major matrices (the model the identity), so that it is the
+    // headless render too.
+    let emerald = vkcrystal::core::presets::builtin("emerald").unwrap().params;
+    let orbit = vkcrystal::core::camera::OrbitCamera::from_params(&emerald);
+    let radius = vkcrystal::core::push::crystal_radius(&emerald);
+    let distance = orbit.position().length();
+    let near = (distance - radius).max(0.01 * distance).max(1e-3);
+    let view = vkcrystal::glam::Mat4::look_at_rh(
+        orbit.position(),
+        vkcrystal::glam::Vec3::ZERO,
+        vkcrystal::glam::Vec3::Y,
+    );
+    let projection = vkcrystal::perspective(
+        emerald.fov.to_radians(),
+        1.0,
+        near,
+        distance + radius,
+        false,
+    );
+    let matrices: Vec<String> = view
+        .to_cols_array()
+        .iter()
+        .chain(projection.to_cols_array().iter())
+        .map(|v| format!("{v:.9e}"))
+        .collect();
     let stderr = run(Command::new(&host)
         .arg(&out)
         .arg(size.to_string())
-        .args(["amethyst", "emerald"]));
+        .args(["amethyst", "emerald"])
+        .args(&matrices));
     assert!(
         !stderr.contains("[vulkan"),
         "validation messages:\n{stderr}"
@@ -122,7 +150,10 @@ fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
         let mean = mean_flip(&headless, &part);
         eprintln!(
             "{preset} ({}): mean FLIP against the headless render {mean:.5}",
-            ["dynamic rendering", "render pass"][i]
+            [
+                "dynamic rendering, orbit camera",
+                "render pass, host matrices"
+            ][i]
         );
         if mean > 0.001 {
             part.save(dir.join(format!("{preset}-host.png"))).unwrap();
