@@ -312,3 +312,93 @@ fn bad_batches_are_refused_before_rendering() {
         );
     }
 }
+
+/// Gems through the batch and the turntable: a grid over `optics` renders the report's model
+/// and the gem (with its environment) in one run, validation-clean, each gem image the one
+/// `render` makes alone, different from the report's; a gem turntable encodes its frames.
+#[test]
+fn gems_render_in_batches_and_turntables() {
+    let dir = scratch("gems");
+    let pattern = format!("{}/g-{{optics}}-{{seed}}.png", dir.display());
+    let out = vkcrystal(&[
+        "--validation",
+        "batch",
+        "--preset",
+        "glass",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--grid",
+        "optics=report,gem",
+        "--grid",
+        "seed=1,2",
+        "-o",
+        &pattern,
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("validation: 0 errors, 0 warnings"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("4 rendered"), "{stderr}");
+    let read = |name: &str| image::open(dir.join(name)).unwrap().to_rgba8();
+    let single = dir.join("single.png");
+    let out = vkcrystal(&[
+        "render",
+        "--preset",
+        "glass",
+        "--set",
+        "seed=2",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "-o",
+        single.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        read("g-gem-2.png"),
+        read("single.png"),
+        "batch and render differ"
+    );
+    assert_ne!(
+        read("g-gem-2.png"),
+        read("g-report-2.png"),
+        "the gem looks like the report"
+    );
+
+    let gif = dir.join("glass.gif");
+    let out = vkcrystal(&[
+        "--validation",
+        "turntable",
+        "--preset",
+        "glass",
+        "--frames",
+        "2",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "-o",
+        gif.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("validation: 0 errors, 0 warnings"),
+        "{stderr}"
+    );
+    let frames = image::codecs::gif::GifDecoder::new(std::io::BufReader::new(
+        std::fs::File::open(&gif).unwrap(),
+    ))
+    .unwrap();
+    use image::AnimationDecoder;
+    assert_eq!(frames.into_frames().count(), 2);
+}
