@@ -222,7 +222,9 @@ pub unsafe extern "C" fn vkc_renderer_create(
 pub unsafe extern "C" fn vkc_renderer_destroy(renderer: *mut VkcRenderer) {
     if !renderer.is_null() {
         // SAFETY: made by Box::into_raw in vkc_renderer_create, not freed yet (contract).
-        drop(unsafe { Box::from_raw(renderer) });
+        let renderer = unsafe { Box::from_raw(renderer) };
+        // Nothing to report from a destroy call; a panic still never crosses into C.
+        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| drop(renderer)));
     }
 }
 

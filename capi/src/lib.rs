@@ -318,7 +318,9 @@ pub unsafe extern "C" fn vkc_properties_get(
 pub unsafe extern "C" fn vkc_properties_destroy(properties: *mut VkcProperties) {
     if !properties.is_null() {
         // SAFETY: made by Box::into_raw in make_properties and not freed yet (contract).
-        drop(unsafe { Box::from_raw(properties) });
+        let properties = unsafe { Box::from_raw(properties) };
+        // Nothing to report from a destroy call; a panic still never crosses into C.
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(properties)));
     }
 }
 

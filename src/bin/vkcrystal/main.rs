@@ -714,7 +714,10 @@ fn run(cli: Cli) -> Result<(), Error> {
                     if (a0, b0) == (a1, b1) {
                         " (steady)"
                     } else {
-                        " (GREW)"
+                        // Not by itself a leak: a later job may need what the first did not
+                        // (a gem's environment, another mesh level).
+                        " (GREW: jobs that differ from the first may keep buffers of their \
+                         own, such as a gem's environment; alike jobs must stay steady)"
                     }
                 );
             }
