@@ -25,11 +25,13 @@ fn run(cmd: &mut Command) -> String {
     stderr
 }
 
-fn compile_host(dir: &Path) -> PathBuf {
+/// Compiles `examples/{name}.c` as C11 (-Wall -Wextra -Werror -pedantic) against the static
+/// library and `libs`, into `dir`.
+fn compile_host(dir: &Path, name: &str, libs: &[&str]) -> PathBuf {
     // Built with this test (as the rlib it needs, in the same rustc run), kept in deps/.
     let lib = profile_dir().join("deps/libvkcrystal_capi.a");
     assert!(lib.is_file(), "{} was not built", lib.display());
-    let host = dir.join("host");
+    let host = dir.join(name);
     let include = format!("-I{CRATE}/include");
     run(Command::new("cc")
         .args([
@@ -40,8 +42,9 @@ fn compile_host(dir: &Path) -> PathBuf {
             "-pedantic",
             &include,
         ])
-        .arg(Path::new(CRATE).join("examples/host.c"))
+        .arg(Path::new(CRATE).join(format!("examples/{name}.c")))
         .arg(&lib)
+        .args(libs)
         .args(SYSTEM_LIBS)
         .arg("-o")
         .arg(&host));
@@ -79,24 +82,7 @@ fn mean_flip(reference: &image::RgbaImage, test: &image::RgbaImage) -> f32 {
 fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-embed");
     std::fs::create_dir_all(&dir).unwrap();
-    let lib = profile_dir().join("deps/libvkcrystal_capi.a");
-    let host = dir.join("embed_host");
-    let include = format!("-I{CRATE}/include");
-    run(Command::new("cc")
-        .args([
-            "-std=c11",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-pedantic",
-            &include,
-        ])
-        .arg(Path::new(CRATE).join("examples/embed_host.c"))
-        .arg(&lib)
-        .arg("-lvulkan")
-        .args(SYSTEM_LIBS)
-        .arg("-o")
-        .arg(&host));
+    let host = compile_host(&dir, "embed_host", &["-lvulkan"]);
     let size = 96;
     let out = dir.join("frame.rgba");
     let _ = std::fs::remove_file(&out);
@@ -204,7 +190,7 @@ fn the_header_compiles_as_c11_and_cpp17() {
 fn a_c_host_renders_what_the_rust_crate_renders() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-host");
     std::fs::create_dir_all(&dir).unwrap();
-    let host = compile_host(&dir);
+    let host = compile_host(&dir, "host", &[]);
     let out = dir.join("amethyst.rgba");
     let _ = std::fs::remove_file(&out);
     let stderr = run(Command::new(&host).arg(&out).args([
@@ -218,13 +204,8 @@ fn a_c_host_renders_what_the_rust_crate_renders() {
         !stderr.contains("[vulkan"),
         "validation messages:\n{stderr}"
     );
-    let bytes = std::fs::read(&out).unwrap();
-    let (w, h) = (
-        u32::from_le_bytes(bytes[0..4].try_into().unwrap()),
-        u32::from_le_bytes(bytes[4..8].try_into().unwrap()),
-    );
-    assert_eq!((w, h), (96, 64));
-    let from_c = image::RgbaImage::from_raw(w, h, bytes[8..].to_vec()).unwrap();
+    let from_c = read_rgba(&out);
+    assert_eq!(from_c.dimensions(), (96, 64));
 
     let mut params = vkcrystal::core::presets::builtin("amethyst")
         .unwrap()
@@ -237,11 +218,7 @@ fn a_c_host_renders_what_the_rust_crate_renders() {
         ..Default::default()
     };
     let from_rust = vkcrystal::host::headless::render(&params, &options, false).unwrap();
-    let rgb = |i: &image::RgbaImage| image::DynamicImage::ImageRgba8(i.clone()).to_rgb8();
-    let reference = nv_flip::FlipImageRgb8::with_data(w, h, rgb(&from_rust).as_raw());
-    let test = nv_flip::FlipImageRgb8::with_data(w, h, rgb(&from_c).as_raw());
-    let map = nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    let mean = nv_flip::FlipPool::from_image(&map).mean();
+    let mean = mean_flip(&from_rust, &from_c);
     eprintln!("C host against the Rust crate: mean FLIP {mean:.5}");
     assert!(mean <= 0.001, "mean FLIP {mean}");
 }
@@ -286,7 +263,7 @@ fn pkg_config_gives_the_flags_after_install() {
 fn errors_name_the_culprit_through_the_c_host() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-errors");
     std::fs::create_dir_all(&dir).unwrap();
-    let host = compile_host(&dir);
+    let host = compile_host(&dir, "host", &[]);
     for (args, needle) in [
         (vec!["nope", "32", "32"], "no built-in preset 'nope'"),
         (vec!["seed", "32", "32", "displacement=-1"], "displacement"),

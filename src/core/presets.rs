@@ -207,6 +207,12 @@ pub fn builtin(name: &str) -> Option<Preset> {
 /// A built-in preset by name or a preset file by path (anything with a `/`, a `.toml` ending,
 /// or an existing file), applied over the `seed` preset's values.
 pub fn resolve(name_or_path: &str) -> Result<Preset, ParamError> {
+    resolve_for("--preset", name_or_path)
+}
+
+/// As [`resolve`], for a preset named by the command-line option `option` (the error's
+/// origin, for example `--gem diamond`).
+pub fn resolve_for(option: &str, name_or_path: &str) -> Result<Preset, ParamError> {
     if let Some(p) = builtin(name_or_path) {
         return Ok(p);
     }
@@ -215,7 +221,7 @@ pub fn resolve(name_or_path: &str) -> Result<Preset, ParamError> {
         return load_preset_file(path, &CrystalParams::default());
     }
     Err(ParamError {
-        origin: format!("--preset {name_or_path}"),
+        origin: format!("{option} {name_or_path}"),
         message: format!(
             "no built-in preset '{name_or_path}' (built in: {}) and no such file",
             BUILTIN

@@ -914,15 +914,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let params = params_of(&look.style)?;
             let gem = match gem {
                 Some(name) => {
-                    let preset = vkcrystal::core::presets::resolve(&name)
-                        .map_err(|e| match e.origin.strip_prefix("--preset") {
-                            Some(rest) => vkcrystal::ParamError {
-                                origin: format!("--gem{rest}"),
-                                ..e
-                            },
-                            None => e,
-                        })?
-                        .params;
+                    let preset = vkcrystal::core::presets::resolve_for("--gem", &name)?.params;
                     if preset.optics != vkcrystal::core::params::Optics::Gem {
                         return Err(Error::Input(format!(
                             "--gem {name}: that preset's optics is \"report\"; name a gem \
