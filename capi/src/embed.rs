@@ -369,7 +369,8 @@ pub unsafe extern "C" fn vkc_renderer_prepare(
             .ok_or_else(|| invalid("vkc_renderer_prepare: renderer is NULL"))?;
         // SAFETY: the contract above.
         let frame = unsafe { frame_of(frame, "vkc_renderer_prepare") }?;
-        vkcrystal::host::headless::check_environment(frame.params)?;
+        // A gem's environment file is read (and checked) by prepare, once per file, not here
+        // on every frame.
         renderer.renderer.prepare(&frame)?;
         Ok(())
     })
