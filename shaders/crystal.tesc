@@ -21,9 +21,10 @@ layout(constant_id = 2) const bool ADAPTIVE = true;
 const float TARGET_EDGE_PIXELS = 12.0;
 // At least this many generated edges per cell unit along a patch edge, so that facets narrower
 // than a cell keep vertices of their own however small the crystal is on screen (measured
-// against the exact surface at 512x512, seed: 6 per cell put 3.5 % of the pixels on the wrong
-// facet, 8 per cell 2.6 %, 12 per cell 2.0 % at twice the primitives)...
-const float SEGMENTS_PER_CELL = 8.0;
+// against the exact surface at 512x512, seed: 6 per cell put 1.8 % of the fully covered pixels
+// on the wrong facet, 8 per cell 1.4 %, 9 per cell 1.0 % with 80k primitives at 1280x720,
+// 10 per cell 0.96 % with 93k)...
+const float SEGMENTS_PER_CELL = 9.0;
 // ...but never generated edges shorter than this on screen.
 const float MIN_EDGE_PIXELS = 2.0;
 

@@ -24,14 +24,14 @@ const SIZES: [u32; 2] = [512, 1024];
 fn max_wrong_facet(geometry: Geometry, size: u32, preset: &str) -> f64 {
     let emerald = preset == "emerald";
     match (geometry, size, emerald) {
-        (Geometry::Tessellated, 512, false) => 0.023,
-        (Geometry::Tessellated, 512, true) => 0.030,
-        (Geometry::Tessellated, _, false) => 0.009,
-        (Geometry::Tessellated, _, true) => 0.020,
-        (Geometry::Mesh, 512, false) => 0.012,
-        (Geometry::Mesh, 512, true) => 0.025,
-        (Geometry::Mesh, _, false) => 0.0075,
-        (Geometry::Mesh, _, true) => 0.016,
+        (Geometry::Tessellated, 512, false) => 0.012,
+        (Geometry::Tessellated, 512, true) => 0.015,
+        (Geometry::Tessellated, _, false) => 0.006,
+        (Geometry::Tessellated, _, true) => 0.012,
+        (Geometry::Mesh, 512, false) => 0.006,
+        (Geometry::Mesh, 512, true) => 0.013,
+        (Geometry::Mesh, _, false) => 0.004,
+        (Geometry::Mesh, _, true) => 0.010,
     }
 }
 

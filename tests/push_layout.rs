@@ -127,15 +127,19 @@ fn fragment_specialisation_ids_match_rust() {
         ("COLOR_MODE".to_string(), spec_id::COLOR_MODE),
         ("OUTPUT_ENCODING".to_string(), spec_id::OUTPUT_ENCODING),
     ]);
-    for (stage, spirv) in [
-        ("crystal.frag", vkcrystal::spirv::CRYSTAL_FRAG),
-        (
-            "crystal_reference.frag",
-            vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG,
-        ),
-    ] {
-        assert_eq!(spec_constants(spirv), rust, "{stage}");
-    }
+    assert_eq!(
+        spec_constants(vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG),
+        rust,
+        "crystal_reference.frag"
+    );
+    // The default stage also draws occluding ridges through the sample mask, by sample count.
+    let mut default = rust.clone();
+    default.insert("SAMPLES".to_string(), spec_id::SAMPLES);
+    assert_eq!(
+        spec_constants(vkcrystal::spirv::CRYSTAL_FRAG),
+        default,
+        "crystal.frag"
+    );
     // The gem's fragment stage colours by its optics, not by a colour mode.
     let mut gem = rust.clone();
     gem.remove("COLOR_MODE");

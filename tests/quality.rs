@@ -1,5 +1,5 @@
 //! The default quality (adaptive tessellation with snapped creases, the edge distance from the
-//! vertices' candidate planes) against the reference quality (the original's approach: uniform
+//! vertices' candidate sites) against the reference quality (the original's approach: uniform
 //! tessellation at the highest level and the exact noise in every fragment), at 1280x720:
 //! close enough that the fast path is the same crystal.
 //!
@@ -21,8 +21,9 @@ const MAX_MEAN_FLIP: f32 = 0.026;
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
 
 /// The largest mean FLIP allowed between a default render and the exact surface shaded
-/// (`common::exact::exact_shaded`), by image side (the README has the measured values).
-const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.025), (1024, 0.013)];
+/// (`common::exact::exact_shaded`), by image side (the README has the measured values: the
+/// largest, `backlit`'s, is 0.0145 and 0.0097).
+const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.015), (1024, 0.010)];
 
 #[test]
 fn default_render_matches_the_exact_surface_shaded() {

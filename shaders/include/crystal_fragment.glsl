@@ -1,9 +1,8 @@
 // The crystal's fragment stage, in two qualities from one source:
-// - EXACT_NOISE 0 (crystal.frag, the default): the edge distance is recomputed from the six
-//   bisector planes between the vertex's four candidate sites (six dot products, no branch):
-//   exact wherever the fragment's nearest site and nearest bisector are among the candidates,
-//   which holds across a triangle a few pixels wide except in rare corners where more cells
-//   meet.
+// - EXACT_NOISE 0 (crystal.frag, the default): the noise from the vertex's candidate sites
+//   (the nearest and those whose bisectors with it are nearest, voronoi_candidates): exact
+//   wherever the fragment's nearest site and its two nearest bisectors are among them, which
+//   holds across a triangle a dozen pixels wide but in rare corners where many cells meet.
 // - EXACT_NOISE 1 (crystal_reference.frag, `--quality reference`): the original's approach,
 //   the full 27 + 27 cell noise in every fragment.
 // Both find the fragment's facet (the nearest site and its nearest bisector), the facet beyond
@@ -20,7 +19,10 @@
 //   (crystal_varyings.glsl), but a triangle is still a chord of its facet and of the creases'
 //   curves between its corners. The fragment first follows its view ray from the triangle onto
 //   the exact surface (refine_onto_surface) and finds its facet there, so the creases in the
-//   picture are where the exact surface puts them, whatever the triangles' size.
+//   picture are where the exact surface puts them, whatever the triangles' size. Where the
+//   nearest crease is a ridge whose far facet faces away (an occluding contour), the fragment
+//   does not blend across it: it covers the samples on its side of the exact ridge (the sample
+//   mask), and the surface behind, drawn by its own triangles, covers the others.
 // - GEM 1 (crystal_gem.frag, `optics = "gem"`): the same facets, creases and normals, each
 //   facet lit by the gem optics (gem.glsl) instead of the report's model: opaque, what refracts
 //   through the crystal coming back from the environment.
@@ -52,140 +54,121 @@ float plane_distance(vec4 plane, vec3 x) {
 }
 
 #if !EXACT_NOISE
-// One of the four candidate sites' signed planes and the cell each leads to.
-struct Side {
-    float d;      // signed distance (positive on the candidate's side)
-    vec4 plane;   // the plane, turned so that it points away from the candidate
-    float value;  // the cell on the other side
-};
-
-void order(inout Side a, inout Side b) {
-    if (b.d < a.d) {
-        Side t = a;
-        a = b;
-        b = t;
+// The nearest of the vertex's candidate sites to x, and every candidate's squared distance.
+vec4 nearest_candidate(vec3 x, out float d2[CANDIDATE_SITES], out int nearest) {
+    vec4 site = v_sites[0];
+    nearest = 0;
+    float best = 1e30;
+    for (int i = 0; i < CANDIDATE_SITES; ++i) {
+        vec3 to = v_sites[i].xyz - x;
+        d2[i] = dot(to, to);
+        if (d2[i] < best) {
+            best = d2[i];
+            site = v_sites[i];
+            nearest = i;
+        }
     }
+    return site;
 }
 
-// The signed distances from x to the six bisector planes, each candidate's smallest distance
-// to its three bisectors (turned to point away from it) and the largest of those.
-struct CandidateDistances {
-    float d01, d02, d03, d12, d13, d23;
-    vec4 minima;
-    float best;
-};
-
-CandidateDistances candidate_distances(vec3 x) {
-    CandidateDistances c;
-    c.d01 = plane_distance(v_plane01, x);
-    c.d02 = plane_distance(v_plane02, x);
-    c.d03 = plane_distance(v_plane03, x);
-    c.d12 = plane_distance(v_plane12, x);
-    c.d13 = plane_distance(v_plane13, x);
-    c.d23 = plane_distance(v_plane23, x);
-    c.minima = vec4(min(min(c.d01, c.d02), c.d03), min(min(-c.d01, c.d12), c.d13),
-                    min(min(-c.d02, -c.d12), c.d23), min(min(-c.d03, -c.d13), -c.d23));
-    c.best = max(max(c.minima.x, c.minima.y), max(c.minima.z, c.minima.w));
-    return c;
-}
-
-// The six bisector planes between the vertex's four candidate sites: for each candidate, the
-// smallest distance to its three bisectors is >= 0 only for the nearest one, so the nearest
-// site is the candidate with the largest minimum, and its two nearest bisectors are the facet
-// and the ridge.
+// The facet, ridge and cells at x among the vertex's candidate sites, as voronoi() finds them
+// among all 27 cells: the nearest site, its nearest bisector (the facet; the cell beyond it)
+// and the second nearest (the ridge). The distance from x to the bisector of the nearest site
+// m and another q is (|q - x|^2 - |m - x|^2) / (2 |q - m|).
 Surroundings surroundings(vec3 x) {
-    CandidateDistances c6 = candidate_distances(x);
-    float d01 = c6.d01, d02 = c6.d02, d03 = c6.d03, d12 = c6.d12, d13 = c6.d13, d23 = c6.d23;
-    vec4 minima = c6.minima;
-    float best = c6.best;
-    Side a, b, c;
-    float value;
-    if (minima.x == best) {
-        a = Side(d01, v_plane01, v_values.y);
-        b = Side(d02, v_plane02, v_values.z);
-        c = Side(d03, v_plane03, v_values.w);
-        value = v_values.x;
-    } else if (minima.y == best) {
-        a = Side(-d01, -v_plane01, v_values.x);
-        b = Side(d12, v_plane12, v_values.z);
-        c = Side(d13, v_plane13, v_values.w);
-        value = v_values.y;
-    } else if (minima.z == best) {
-        a = Side(-d02, -v_plane02, v_values.x);
-        b = Side(-d12, -v_plane12, v_values.y);
-        c = Side(d23, v_plane23, v_values.w);
-        value = v_values.z;
-    } else {
-        a = Side(-d03, -v_plane03, v_values.x);
-        b = Side(-d13, -v_plane13, v_values.y);
-        c = Side(-d23, -v_plane23, v_values.z);
-        value = v_values.w;
+    float d2[CANDIDATE_SITES];
+    int nearest;
+    vec4 m = nearest_candidate(x, d2, nearest);
+    float e0 = 1e30, e1 = 1e30;
+    vec4 facet = vec4(0.0, 0.0, 1.0, 1e30), ridge = facet;
+    float across = m.w;
+    for (int i = 0; i < CANDIDATE_SITES; ++i) {
+        vec3 between = v_sites[i].xyz - m.xyz;
+        float inv = inversesqrt(max(dot(between, between), 1e-30));
+        float e = i == nearest ? 1e30 : (d2[i] - d2[nearest]) * 0.5 * inv;
+        vec4 plane = vec4(between * inv, 0.0);
+        plane.w = e + dot(x, plane.xyz);
+        if (e < e1) {
+            if (e < e0) {
+                ridge = facet;
+                e1 = e0;
+                facet = plane;
+                e0 = e;
+                across = v_sites[i].w;
+            } else {
+                ridge = plane;
+                e1 = e;
+            }
+        }
     }
-    // The nearest two of the three, in order.
-    order(a, b);
-    order(b, c);
-    order(a, b);
-    return Surroundings(a.plane, b.plane, value, a.value);
-}
-#endif
-
-#if !EXACT_NOISE
-// The plane of the three at the smallest distance.
-vec4 nearest_plane(vec4 a, float da, vec4 b, float db, vec4 c, float dc) {
-    return da <= db && da <= dc ? a : (db <= dc ? b : c);
+    return Surroundings(facet, ridge, m.w, across);
 }
 
-// The facet plane alone at x (what surroundings() finds first, at a third of its cost): the
-// candidate whose smallest distance to its three bisectors is largest, and that bisector.
+// The facet plane alone at x (what surroundings() finds first, for less).
 vec4 candidate_facet(vec3 x) {
-    CandidateDistances c6 = candidate_distances(x);
-    float d01 = c6.d01, d02 = c6.d02, d03 = c6.d03, d12 = c6.d12, d13 = c6.d13, d23 = c6.d23;
-    vec4 minima = c6.minima;
-    float best = c6.best;
-    vec4 p0 = nearest_plane(v_plane01, d01, v_plane02, d02, v_plane03, d03);
-    vec4 p1 = nearest_plane(-v_plane01, -d01, v_plane12, d12, v_plane13, d13);
-    vec4 p2 = nearest_plane(-v_plane02, -d02, -v_plane12, -d12, v_plane23, d23);
-    vec4 p3 = nearest_plane(-v_plane03, -d03, -v_plane13, -d13, -v_plane23, -d23);
-    return minima.x == best ? p0 : (minima.y == best ? p1 : (minima.z == best ? p2 : p3));
+    float d2[CANDIDATE_SITES];
+    int nearest;
+    vec4 m = nearest_candidate(x, d2, nearest);
+    float e0 = 1e30;
+    vec3 normal = vec3(0.0, 0.0, 1.0);
+    float inv0 = 1.0;
+    for (int i = 0; i < CANDIDATE_SITES; ++i) {
+        vec3 between = v_sites[i].xyz - m.xyz;
+        float inv = inversesqrt(max(dot(between, between), 1e-30));
+        float e = i == nearest ? 1e30 : (d2[i] - d2[nearest]) * 0.5 * inv;
+        if (e < e0) {
+            e0 = e;
+            normal = between;
+            inv0 = inv;
+        }
+    }
+    normal *= inv0;
+    return vec4(normal, e0 + dot(x, normal));
 }
 
-// Newton steps from the triangle onto the exact surface along the view ray: the chord lies
-// within a fraction of a pixel of the surface, and one step reaches it to a small fraction of
-// that (measured: a second step changes no pixel's facet).
-const int REFINE_STEPS = 1;
+// One Newton step along the view ray q = C + t d towards the surface of the facet `plane`:
+// g(t) = |q| - 1 - D e(k q / |q|) with e = w - dot(k q / |q|, n); the new t.
+float newton_step(vec3 C, vec3 d, float t, vec4 plane) {
+    float D = pc.displacement;
+    float k = pc.cell_density;
+    vec3 q = C + t * d;
+    float rho = length(q);
+    vec3 n = plane.xyz;
+    float qn = dot(q, n);
+    float qd = dot(q, d);
+    float g = rho - 1.0 - D * (plane.w - k * qn / rho);
+    float slope = qd / rho + D * k * (dot(d, n) / rho - qn * qd / (rho * rho * rho));
+    return abs(slope) > 1e-4 ? t - g / slope : t;
+}
 
 // Where the view ray through p (a point of the triangle, object space) meets the exact
-// surface: Newton's method on g(t) = |q| - 1 - D e(k q / |q|), q = C + t d, with e the edge
-// distance of the facet the current point lies on. A step is limited to `reach` object units,
-// and the hit is kept only where its facet faces the camera as the triangle does: where the
-// ray passes beside the surface (beyond a ridge at a contour) the triangle's point stays.
-vec3 refine_onto_surface(vec3 p, float reach) {
+// surface, and the fragment's surroundings there: one Newton step from p on the surface of the
+// facet p lies on, at most `reach` object units, then the facet at the point reached. The hit
+// is kept only where that facet faces the camera as the triangle does: where the ray passes
+// beside the surface (beyond a ridge at a contour) the triangle's point and its facet stay.
+// Measured against the exact surface (seed, 512x512, tessellated): judging the facing by the
+// facet found at the hit rather than by the one stepped on took the wrong-facet share from
+// 1.62 to 1.40 %; further steps where the facet changed cost 25 to 30 % of the frame and
+// gained little (one more made it worse: the point then alternates across ridges).
+vec3 refine_onto_surface(vec3 p, float reach, out Surroundings s) {
     vec3 C = pc.camera_pos;
     vec3 d = p - C;
     float t0 = length(d);
     d /= t0;
-    float t = t0;
-    float D = pc.displacement;
     float k = pc.cell_density;
-    vec3 n = vec3(0.0);
-    for (int i = 0; i < REFINE_STEPS; ++i) {
-        vec3 q = C + t * d;
-        float rho = length(q);
-        vec4 plane = candidate_facet(q * (k / rho));
-        n = plane.xyz;
-        float qn = dot(q, n);
-        float qd = dot(q, d);
-        float g = rho - 1.0 - D * (plane.w - k * qn / rho);
-        float slope = qd / rho + D * k * (dot(d, n) / rho - qn * qd / (rho * rho * rho));
-        if (abs(slope) > 1e-4) {
-            t = clamp(t - g / slope, t0 - reach, t0 + reach);
-        }
-    }
+    vec4 plane = candidate_facet(p * (k / length(p)));
+    float t = clamp(newton_step(C, d, t0, plane), t0 - reach, t0 + reach);
     vec3 q = C + t * d;
+    s = surroundings(q * (k / length(q)));
     vec3 u = normalize(q);
-    vec3 outward = u + (D * k / length(q)) * (n - dot(n, u) * u);
+    vec3 n = s.facet.xyz;
+    vec3 outward = u + (pc.displacement * k / length(q)) * (n - dot(n, u) * u);
     bool faces = (dot(outward, d) < 0.0) == gl_FrontFacing;
-    return faces && abs(t - t0) < reach ? q : p;
+    if (faces && abs(t - t0) < reach) {
+        return q;
+    }
+    s = surroundings(p * (k / length(p)));
+    return p;
 }
 #endif
 
@@ -287,8 +270,35 @@ vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value, vec3 surface) {
     return vec4(shade_crystal(m, l, N, V), clamp(1.0 - edge * transparency, 0.0, 1.0));
 }
 
+#if !EXACT_NOISE && !GEM
+// Whether the facet `plane` (its edge distance e) faces away from the viewer at sphere point u:
+// the gradient of |p| - 1 - D e(k p / |p|) there, against V.
+bool facet_faces_away(vec4 plane, float e, vec3 u, vec3 V) {
+    float lift = pc.displacement * pc.cell_density / (1.0 + pc.displacement * e);
+    vec3 outward = u + lift * (plane.xyz - dot(plane.xyz, u) * u);
+    return dot(outward, V) < 0.0;
+}
+
+// The samples of the fragment's pixel (Vulkan's standard 4-sample locations) on the near side
+// of a crease `to_crease` pixels away with screen gradient `gradient`, among those the
+// triangle covers.
+int contour_mask(float to_crease, vec2 gradient) {
+    const vec2 offsets[4] = vec2[4](vec2(-0.125, -0.375), vec2(0.375, -0.125),
+                                    vec2(-0.375, 0.125), vec2(0.125, 0.375));
+    vec2 unit = gradient * inversesqrt(max(dot(gradient, gradient), 1e-30));
+    int mask = 0;
+    for (int i = 0; i < 4; ++i) {
+        mask |= to_crease + dot(unit, offsets[i]) > 0.0 ? 1 << i : 0;
+    }
+    return mask & gl_SampleMaskIn[0];
+}
+#endif
+
 // The fragment's colour in linear light (premultiplied by nothing; alpha separate).
 vec4 crystal_color() {
+#if !EXACT_NOISE && !GEM
+    gl_SampleMask[0] = gl_SampleMaskIn[0];  // what the triangle covers, but at a contour
+#endif
     vec3 sphere_point = normalize(v_position);
     vec3 x = sphere_point * pc.cell_density;
 
@@ -309,16 +319,14 @@ vec4 crystal_color() {
 #if !EXACT_NOISE
     // The fragment's point on the exact surface: at most a few pixels from the triangle.
     float pixel = length(dFdxFine(v_position)) + length(dFdyFine(v_position));
-    q = refine_onto_surface(v_position, 4.0 * pixel);
+    Surroundings s;
+    q = refine_onto_surface(v_position, 4.0 * pixel, s);
     sphere_point = normalize(q);
     x = sphere_point * pc.cell_density;
-#endif
-#if EXACT_NOISE
+#else
     Voronoi noise = voronoi(x, pc.seed);
     Surroundings s = Surroundings(noise.facet + vec4(0.0, 0.0, 0.0, read_candidates()),
                                   noise.ridge, noise.value, noise.across_value);
-#else
-    Surroundings s = surroundings(x);
 #endif
     vec3 dx, dy;
     noise_derivatives(q, ray_dx, ray_dy, s.facet, dx, dy);
@@ -336,6 +344,18 @@ vec4 crystal_color() {
 
     vec3 surface = sphere_point * (1.0 + pc.displacement * e);
     vec3 V = normalize(pc.camera_pos - surface);
+#if !EXACT_NOISE && !GEM
+    if (SAMPLES == 4u && gl_FrontFacing && ridge_nearer && coverage < 1.0
+        && facet_faces_away(s.ridge, e_ridge, sphere_point, V)) {
+        // An occluding contour: the facet beyond the ridge faces away, so what the pixel shows
+        // beyond it is another part of the surface, drawn by its own triangles (the back
+        // faces, seen through the front ones, blend across their creases as before). This facet
+        // covers only the samples on its side of the exact ridge (whatever the triangle's
+        // chord covers), and those behind fill the rest.
+        gl_SampleMask[0] = contour_mask(to_ridge, vec2(dot(ridge_step, dx), dot(ridge_step, dy)));
+        coverage = 1.0;
+    }
+#endif
     vec4 color =
         shade_facet(facet_normal(s.facet, e, sphere_point, dx, dy, V), V, e, s.value, surface);
     if (coverage < 1.0) {

@@ -15,26 +15,20 @@
 // fragment's facet is found at: the direction of the rasterised point itself (an interpolated
 // sphere point would lag behind it wherever the vertices' heights differ).
 layout(location = 0) VARYING vec3 v_position;
-// The six bisector planes between the vertex's four candidate sites (voronoi_candidates) in
-// noise coordinates (sphere point x cell density): xyz the unit normal from the pair's first
-// site towards its second, w the offset, so w - dot(x, xyz) is the signed distance.
-layout(location = 1) flat VARYING vec4 v_plane01;
-layout(location = 2) flat VARYING vec4 v_plane02;
-layout(location = 3) flat VARYING vec4 v_plane03;
-layout(location = 4) flat VARYING vec4 v_plane12;
-layout(location = 5) flat VARYING vec4 v_plane13;
-layout(location = 6) flat VARYING vec4 v_plane23;
-layout(location = 7) flat VARYING vec4 v_values;      // the four candidates' cell values
+#include "voronoi.glsl"  // CANDIDATE_SITES
+// The vertex's candidate sites (voronoi_candidates) in noise coordinates (sphere point x cell
+// density), the nearest first; w is the site's cell value.
+layout(location = 1) flat VARYING vec4 v_sites[CANDIDATE_SITES];
 // Colours in linear light, decoded once per vertex instead of in every fragment. v_albedo is
 // the finished albedo in the blend colour mode (base and main colour mixed), the main colour in
 // the noise mode and the base colour in the cells mode; v_base_color is read in the noise mode
 // only.
-layout(location = 8) flat VARYING vec3 v_albedo;
-layout(location = 9) flat VARYING vec3 v_base_color;
-layout(location = 10) flat VARYING vec3 v_specular_color;
-layout(location = 11) flat VARYING vec3 v_light_color;
-layout(location = 12) flat VARYING vec3 v_ambient_color;
-layout(location = 13) flat VARYING vec3 v_light_dir;
+layout(location = 1 + CANDIDATE_SITES + 0) flat VARYING vec3 v_albedo;
+layout(location = 1 + CANDIDATE_SITES + 1) flat VARYING vec3 v_base_color;
+layout(location = 1 + CANDIDATE_SITES + 2) flat VARYING vec3 v_specular_color;
+layout(location = 1 + CANDIDATE_SITES + 3) flat VARYING vec3 v_light_color;
+layout(location = 1 + CANDIDATE_SITES + 4) flat VARYING vec3 v_ambient_color;
+layout(location = 1 + CANDIDATE_SITES + 5) flat VARYING vec3 v_light_dir;
 
 #include "spec_constants.glsl"
 #ifndef CRYSTAL_VERTEX_STAGE
@@ -46,10 +40,13 @@ layout(location = 13) flat VARYING vec3 v_light_dir;
 float sum_abs(vec3 v) { return abs(v.x) + abs(v.y) + abs(v.z); }
 float sum_abs(vec4 v) { return abs(v.x) + abs(v.y) + abs(v.z) + abs(v.w); }
 float read_candidates() {
-    float planes = sum_abs(v_plane01) + sum_abs(v_plane02) + sum_abs(v_plane03)
-        + sum_abs(v_plane12) + sum_abs(v_plane13) + sum_abs(v_plane23);
-    float values = COLOR_MODE == COLOR_MODE_CELLS ? sum_abs(v_values) : 0.0;
-    return min(planes + values, 0.0);
+    float sites = 0.0;
+    float values = 0.0;
+    for (int i = 0; i < CANDIDATE_SITES; ++i) {
+        sites += sum_abs(v_sites[i].xyz);
+        values += abs(v_sites[i].w);
+    }
+    return min(sites + (COLOR_MODE == COLOR_MODE_CELLS ? values : 0.0), 0.0);
 }
 #endif
 
@@ -75,22 +72,17 @@ const float ICOSAHEDRON_EDGE_ARC = 1.1071487;
 // `spacing` is the length of the generated edges around the point, in radians of the unit
 // sphere: the point snaps onto a crease within SNAP_EDGES of them (none in the reference).
 vec3 emit_crystal_vertex(vec3 sphere_point, float spacing, CrystalConstants c) {
-    vec4 planes[6];
-    vec4 values;
+    vec4 sites[CANDIDATE_SITES];
     vec3 snapped;
     float snap_radius = ADAPTIVE ? SNAP_EDGES * spacing * pc.cell_density : 0.0;
     Voronoi noise = voronoi_candidates(sphere_point * pc.cell_density, pc.seed, snap_radius,
-                                       planes, values, snapped);
+                                       sites, snapped);
     sphere_point = normalize(snapped);
     vec3 object = sphere_point * (1.0 + pc.displacement * noise.edge);
     v_position = object;
-    v_plane01 = planes[0];
-    v_plane02 = planes[1];
-    v_plane03 = planes[2];
-    v_plane12 = planes[3];
-    v_plane13 = planes[4];
-    v_plane23 = planes[5];
-    v_values = values;
+    for (int i = 0; i < CANDIDATE_SITES; ++i) {
+        v_sites[i] = sites[i];
+    }
     v_albedo = c.albedo;
     v_base_color = c.base_color;
     v_specular_color = c.specular_color;

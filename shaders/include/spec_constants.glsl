@@ -23,4 +23,9 @@ layout(constant_id = 1) const uint COLOR_MODE = COLOR_MODE_BLEND;
 #define OUTPUT_SRGB 1u
 layout(constant_id = 3) const uint OUTPUT_ENCODING = OUTPUT_LINEAR;
 
+// The colour attachment's samples per pixel, where the device puts them at Vulkan's standard
+// locations (else 1): with 4, the default stage draws an occluding ridge through the sample
+// mask (crystal_fragment.glsl).
+layout(constant_id = 5) const uint SAMPLES = 1u;
+
 #endif

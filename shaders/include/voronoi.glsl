@@ -7,6 +7,12 @@
 #include "hash.glsl"
 #include "creases.glsl"
 
+// How many sites a vertex hands its fragments (voronoi_candidates): the nearest and those whose
+// bisectors with it are nearest. Measured against the exact surface (seed, 512x512,
+// tessellated, wrong-facet share): 4 sites 1.80 %, 6 sites 1.40 %, 8 sites 1.35 % (the full
+// noise in every fragment about 1.3 %), the 1280x720 frame 12 % and 15 % dearer than with 4.
+#define CANDIDATE_SITES 6
+
 struct Voronoi {
     float f1;     // distance to the nearest feature point
     float value;  // the nearest cell's random value in [0, 1)
@@ -120,19 +126,16 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
     return result;
 }
 
-// The full noise at a vertex, plus what the fragments near it need to recompute the edge
-// distance exactly at a fraction of the cost: four candidate sites (the nearest and the three
-// whose bisector planes with it are nearest) as the six bisector planes between them, and the
-// four cells' random values. planes[i] (pairs 01, 02, 03, 12, 13, 23) has xyz the unit normal
-// from the pair's first site towards its second and w the offset, so w - dot(x, xyz) is the
-// signed distance to the bisector, positive on the first site's side. They are built relative
-// to the nearest cell's corner for precision and then moved to x's coordinates.
+// The full noise at a vertex, plus what the fragments near it need to recompute it at a
+// fraction of the cost: CANDIDATE_SITES sites (the nearest, then the others in the order of
+// their bisectors' distance from x), in x's coordinates, each with its cell's random value in
+// w. The result's facet and ridge are the nearest two bisectors as voronoi() gives them.
 // x lies on the sphere of radius k = |x|. With snap_radius > 0 the point also moves onto the
 // nearest crease junction of its facet within snap_radius, else onto its nearest crease within
 // it (creases.glsl): `snapped` is where it goes (on the same sphere) and the result's edge the
 // edge distance there; the candidates stay those of x.
-Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius, out vec4 planes[6],
-                           out vec4 values, out vec3 snapped) {
+Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius,
+                           out vec4 sites[CANDIDATE_SITES], out vec3 snapped) {
     vec3 base = floor(x);
     ivec3 cell = ivec3(base);
     vec3 local = x - base;
@@ -150,54 +153,41 @@ Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius, out vec4 planes
         }
     }
     vec3 m = points[best];
-    float d[3] = float[3](1e30, 1e30, 1e30);
-    int k[3] = int[3](best, best, best);
+    // The other candidates: the sites whose bisectors with the nearest are nearest, in order
+    // (an insertion that keeps every index constant, so the arrays stay in registers).
+    float d[CANDIDATE_SITES - 1];
+    int k[CANDIDATE_SITES - 1];
+    for (int i = 0; i < CANDIDATE_SITES - 1; ++i) {
+        d[i] = 1e30;
+        k[i] = best;
+    }
     for (int n = 0; n < 27; ++n) {
         // The distance from x (the origin here) to the bisector of m and q is
         // dot((m + q) / 2, normalize(q - m)) = (|q|^2 - |m|^2) / (2 |q - m|).
         vec3 between = points[n] - m;
         float e = n == best ? 1e30
                             : (dist2[n] - best_d2) * 0.5 * inversesqrt(dot(between, between));
-        if (e < d[2]) {
-            if (e < d[1]) {
-                d[2] = d[1];
-                k[2] = k[1];
-                if (e < d[0]) {
-                    d[1] = d[0];
-                    k[1] = k[0];
-                    d[0] = e;
-                    k[0] = n;
-                } else {
-                    d[1] = e;
-                    k[1] = n;
-                }
-            } else {
-                d[2] = e;
-                k[2] = n;
+        int kn = n;
+        for (int i = 0; i < CANDIDATE_SITES - 1; ++i) {
+            if (e < d[i]) {
+                float te = d[i];
+                int tk = k[i];
+                d[i] = e;
+                k[i] = kn;
+                e = te;
+                kn = tk;
             }
         }
     }
-    ivec3 best_offset = ivec3(best % 3, (best / 3) % 3, best / 9) - 1;
-    vec3 corner = vec3(cell + best_offset);
-    // From coordinates relative to floor(x) to coordinates relative to the nearest cell.
-    vec3 shift = local - vec3(best_offset);
-    vec3 sites[4];
-    int index[4] = int[4](best, k[0], k[1], k[2]);
-    for (int i = 0; i < 4; ++i) {
-        sites[i] = points[index[i]] + shift;
-        ivec3 o = ivec3(index[i] % 3, (index[i] / 3) % 3, index[i] / 9) - 1;
-        values[i] = cell_value(cell + o, seed);
-    }
-    int p = 0;
-    for (int i = 0; i < 3; ++i) {
-        for (int j = i + 1; j < 4; ++j) {
-            vec3 n = normalize(sites[j] - sites[i]);
-            planes[p++] = vec4(n, dot(0.5 * (sites[i] + sites[j]), n) + dot(corner, n));
-        }
+    // Sites in x's own coordinates (points are relative to x), with their cells' values.
+    sites[0] = vec4(x + m, cell_value(cell + (ivec3(best % 3, (best / 3) % 3, best / 9) - 1), seed));
+    for (int i = 0; i < CANDIDATE_SITES - 1; ++i) {
+        ivec3 o = ivec3(k[i] % 3, (k[i] / 3) % 3, k[i] / 9) - 1;
+        sites[i + 1] = vec4(x + points[k[i]], cell_value(cell + o, seed));
     }
     Voronoi result;
     result.f1 = sqrt(best_d2);
-    result.value = values[0];
+    result.value = sites[0].w;
     result.edge = max(d[0], 0.0);
     snapped = x;
     if (snap_radius > 0.0) {
@@ -244,9 +234,11 @@ Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius, out vec4 planes
             }
         }
     }
-    result.facet = planes[0];  // what the fragment stages rebuild the facets from
-    result.ridge = planes[1];
-    result.across_value = values[1];
+    vec3 n0 = normalize(points[k[0]] - m);
+    vec3 n1 = normalize(points[k[1]] - m);
+    result.facet = vec4(n0, d[0] + dot(x, n0));
+    result.ridge = vec4(n1, d[1] + dot(x, n1));
+    result.across_value = sites[1].w;
     return result;
 }
 

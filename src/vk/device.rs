@@ -33,6 +33,8 @@ pub struct DeviceInfo {
     pub viewport_bounds: [f32; 2],
     /// Sample counts usable for both colour and depth attachments.
     pub sample_counts: vk::SampleCountFlags,
+    /// `standardSampleLocations`: samples sit where the Vulkan specification places them.
+    pub standard_sample_locations: bool,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period: f32,
     /// Valid bits of the graphics queue's timestamps (0: none).
@@ -656,6 +658,7 @@ fn describe(
         viewport_bounds: limits.viewport_bounds_range,
         sample_counts: limits.framebuffer_color_sample_counts
             & limits.framebuffer_depth_sample_counts,
+        standard_sample_locations: limits.standard_sample_locations == vk::TRUE,
         timestamp_period: limits.timestamp_period,
         timestamp_valid_bits: queue_family.map_or(0, |f| families[f as usize].timestamp_valid_bits),
         tessellation: features.tessellation,

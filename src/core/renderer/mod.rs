@@ -139,6 +139,10 @@ pub mod spec_id {
     /// The gem's fragment stage: 1 where the channels part (dispersion), 0 where one path
     /// carries all three.
     pub const GEM_DISPERSION: u32 = 4;
+    /// The default fragment stage: the colour attachment's samples per pixel where the device
+    /// places them at the standard locations (an occluding ridge then sets the sample mask),
+    /// else 1.
+    pub const SAMPLES: u32 = 5;
 }
 
 /// The shader modules, kept to make pipelines when a frame first needs them.

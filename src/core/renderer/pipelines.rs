@@ -101,8 +101,13 @@ impl CrystalRenderer {
             Geometry::Tessellated => (vk::PrimitiveTopology::PATCH_LIST, 3),
             Geometry::Mesh => (vk::PrimitiveTopology::TRIANGLE_LIST, 0),
         };
-        let mut constants = [0u32; 5];
+        let mut constants = [0u32; 6];
         constants[spec_id::GEM_DISPERSION as usize] = u32::from(key.dispersion);
+        constants[spec_id::SAMPLES as usize] = if self.device.info().standard_sample_locations {
+            self.options.format.samples.as_raw()
+        } else {
+            1
+        };
         constants[spec_id::VIEW as usize] = key.view as u32;
         constants[spec_id::COLOR_MODE as usize] = key.color_mode;
         constants[spec_id::ADAPTIVE as usize] = u32::from(self.shading != Shading::Reference);
