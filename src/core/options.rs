@@ -343,7 +343,7 @@ impl Geometry {
 #[cfg_attr(not(feature = "bench"), allow(dead_code))]
 pub(crate) enum Shading {
     /// The default: screen-space adaptive tessellation, the edge distance in each fragment from
-    /// the vertex's candidate bisector planes.
+    /// the vertex's candidate sites.
     #[default]
     Crystal,
     /// The original's approach: every patch at the `tessellation` level (a fixed mesh) and the
@@ -371,7 +371,7 @@ impl Shading {
 /// How exactly the crystal is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Quality {
-    /// Adaptive tessellation, the edge distance from the vertices' candidate planes.
+    /// Adaptive tessellation, the edge distance from the vertices' candidate sites.
     #[default]
     Default,
     /// The original's approach: uniform tessellation at the `tessellation` level and the full
