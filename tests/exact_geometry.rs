@@ -24,14 +24,14 @@ const SIZES: [u32; 2] = [512, 1024];
 fn max_wrong_facet(geometry: Geometry, size: u32, preset: &str) -> f64 {
     let emerald = preset == "emerald";
     match (geometry, size, emerald) {
-        (Geometry::Tessellated, 512, false) => 0.012,
-        (Geometry::Tessellated, 512, true) => 0.015,
+        (Geometry::Tessellated, 512, false) => 0.0105,
+        (Geometry::Tessellated, 512, true) => 0.013,
         (Geometry::Tessellated, _, false) => 0.006,
-        (Geometry::Tessellated, _, true) => 0.012,
+        (Geometry::Tessellated, _, true) => 0.010,
         (Geometry::Mesh, 512, false) => 0.006,
-        (Geometry::Mesh, 512, true) => 0.013,
+        (Geometry::Mesh, 512, true) => 0.0115,
         (Geometry::Mesh, _, false) => 0.004,
-        (Geometry::Mesh, _, true) => 0.010,
+        (Geometry::Mesh, _, true) => 0.0085,
     }
 }
 

@@ -63,8 +63,11 @@ layout(constant_id = 2) const bool ADAPTIVE = true;
 // least half an edge, so that every edge crossing a crease has an end that moves onto it, and
 // at least the circumradius of a triangle (0.58 edges), so that every triangle holding a
 // junction has a corner that moves onto it. Above those: generated edges on the sphere are up
-// to 1.2 times the nominal spacing away from the patch corners.
-const float SNAP_EDGES = 0.8;
+// to 1.2 times the nominal spacing away from the patch corners. Measured against the exact
+// surface (512x512, tessellated, wrong-facet share, seed / emerald): 0.8 edges 1.03 / 1.30 %,
+// 0.9 0.96 / 1.28 %, 1.0 0.97 / 1.20 %, 1.2 1.02 / 1.24 %. Mirrored by
+// `core::creases::SNAP_EDGES`.
+const float SNAP_EDGES = 1.0;
 // The arc of an icosahedron edge on the unit sphere, acos(1 / sqrt(5)).
 const float ICOSAHEDRON_EDGE_ARC = 1.1071487;
 

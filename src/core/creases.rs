@@ -100,6 +100,11 @@ fn keep_nearest(a: &mut Bound, b: &mut Bound, g: Vec3, c: f32, u: Vec3) {
     }
 }
 
+/// How far the shaders let a vertex move onto a crease, in generated edges (`SNAP_EDGES` in
+/// `shaders/include/crystal_varyings.glsl`; a test checks the two agree): the radius [`snap`]
+/// takes is this times the edge length times the cell density.
+pub const SNAP_EDGES: f32 = 1.0;
+
 /// Where a vertex at noise position `x` (on the sphere of radius `|x|`) goes with a snap
 /// radius of `radius` noise units, and the edge distance there. `radius <= 0` leaves it.
 pub fn snap(x: [f32; 3], seed: u32, radius: f32) -> ([f32; 3], f32) {
@@ -257,13 +262,28 @@ mod tests {
     }
 
     #[test]
+    fn the_snap_radius_is_the_shaders() {
+        let glsl = include_str!("../../shaders/include/crystal_varyings.glsl");
+        let line = glsl
+            .lines()
+            .find(|l| l.starts_with("const float SNAP_EDGES = "))
+            .expect("SNAP_EDGES in crystal_varyings.glsl");
+        let value: f32 = line["const float SNAP_EDGES = ".len()..]
+            .trim_end_matches(';')
+            .parse()
+            .unwrap();
+        assert_eq!(value, SNAP_EDGES);
+    }
+
+    #[test]
     fn every_grid_edge_across_a_crease_has_an_end_on_it() {
-        // The guarantee the snap radius is chosen for: with a radius of 0.8 edge lengths,
-        // an edge whose ends lie on two facets gets at least one end moved onto a crease.
+        // The guarantee the snap radius is chosen for: with the shaders' radius in edge
+        // lengths, an edge whose ends lie on two facets gets at least one end moved onto a
+        // crease.
         let (k, seed) = (3.5f32, 3u32);
         let grid = crate::core::geometry::icosphere(24);
         let spacing = crate::core::geometry::ICOSAHEDRON_EDGE_ARC / 24.0;
-        let radius = 0.8 * spacing * k;
+        let radius = SNAP_EDGES * spacing * k;
         let snapped: Vec<(Vec3, bool)> = grid
             .positions
             .iter()
