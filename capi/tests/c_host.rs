@@ -83,7 +83,11 @@ fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-embed");
     std::fs::create_dir_all(&dir).unwrap();
     let host = compile_host(&dir, "embed_host", &["-lvulkan"]);
-    let size = 96;
+    // Large enough that emerald's facets are not all smaller than a pixel: the host's
+    // matrices give the same camera as the orbit camera only to float rounding, which flips a
+    // few sub-pixel decisions (mean FLIP of the matrix half measured 0.0013 at 96², 0.0007 at
+    // 128², 0.0004 at 160²).
+    let size = 160;
     let out = dir.join("frame.rgba");
     let _ = std::fs::remove_file(&out);
     // The middle crystal through the host's camera: the orbit camera's own view and
