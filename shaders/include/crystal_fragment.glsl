@@ -53,6 +53,12 @@ float plane_distance(vec4 plane, vec3 x) {
     return plane.w - dot(x, plane.xyz);
 }
 
+// Out of the surface of the facet whose bisector normal is n, at sphere point u where the
+// surface's radius is r: the gradient of |p| - 1 - D e(k p / |p|), not normalised.
+vec3 surface_gradient(vec3 n, vec3 u, float r) {
+    return u + (pc.displacement * pc.cell_density / r) * (n - dot(n, u) * u);
+}
+
 #if !EXACT_NOISE
 // The nearest of the vertex's candidate sites to x, and every candidate's squared distance.
 vec4 nearest_candidate(vec3 x, out float d2[CANDIDATE_SITES], out int nearest) {
@@ -160,9 +166,7 @@ vec3 refine_onto_surface(vec3 p, float reach, out Surroundings s) {
     float t = clamp(newton_step(C, d, t0, plane), t0 - reach, t0 + reach);
     vec3 q = C + t * d;
     s = surroundings(q * (k / length(q)));
-    vec3 u = normalize(q);
-    vec3 n = s.facet.xyz;
-    vec3 outward = u + (pc.displacement * k / length(q)) * (n - dot(n, u) * u);
+    vec3 outward = surface_gradient(s.facet.xyz, normalize(q), length(q));
     bool faces = (dot(outward, d) < 0.0) == gl_FrontFacing;
     if (faces && abs(t - t0) < reach) {
         return q;
@@ -187,7 +191,7 @@ void noise_derivatives(vec3 q, vec3 ray_dx, vec3 ray_dy, vec4 plane, out vec3 dx
     float rho = length(q);
     vec3 u = q / rho;
     vec3 n = plane.xyz;
-    vec3 g = u + (pc.displacement * pc.cell_density / rho) * (n - dot(n, u) * u);
+    vec3 g = surface_gradient(n, u, rho);
     float gd = dot(g, d);
     // Grazing: the tangent plane holds the ray; keep the step finite (and its sign).
     gd = abs(gd) < 1e-4 ? (gd < 0.0 ? -1e-4 : 1e-4) : gd;
@@ -222,8 +226,7 @@ vec3 facet_normal(vec4 plane, float e, vec3 u, vec3 dx, vec3 dy, vec3 V) {
     vec3 N = len2 > 1e-30 ? n * inversesqrt(len2) : V;
     // Out of the surface: along the gradient of |p| - 1 - D e(k p / |p|) at p = h u (the
     // triangle's facing is no guide where snapping folded a sliver over).
-    vec3 outward = u + (lift / h) * (plane.xyz - dot(plane.xyz, u) * u);
-    return dot(N, outward) < 0.0 ? -N : N;
+    return dot(N, surface_gradient(plane.xyz, u, h)) < 0.0 ? -N : N;
 }
 
 // One facet's colour in linear light (alpha separate), seen along V with normal N, where its
@@ -274,9 +277,7 @@ vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value, vec3 surface) {
 // Whether the facet `plane` (its edge distance e) faces away from the viewer at sphere point u:
 // the gradient of |p| - 1 - D e(k p / |p|) there, against V.
 bool facet_faces_away(vec4 plane, float e, vec3 u, vec3 V) {
-    float lift = pc.displacement * pc.cell_density / (1.0 + pc.displacement * e);
-    vec3 outward = u + lift * (plane.xyz - dot(plane.xyz, u) * u);
-    return dot(outward, V) < 0.0;
+    return dot(surface_gradient(plane.xyz, u, 1.0 + pc.displacement * e), V) < 0.0;
 }
 
 // The samples of the fragment's pixel (Vulkan's standard 4-sample locations) on the near side

@@ -15,7 +15,13 @@
 // fragment's facet is found at: the direction of the rasterised point itself (an interpolated
 // sphere point would lag behind it wherever the vertices' heights differ).
 layout(location = 0) VARYING vec3 v_position;
-#include "voronoi.glsl"  // CANDIDATE_SITES
+// How many sites a vertex hands its fragments (voronoi_candidates): the nearest and those whose
+// bisectors with it are nearest. Measured against the exact surface (seed, 512x512,
+// tessellated, wrong-facet share, 8 segments per cell): 4 sites 1.80 %, 6 sites 1.40 %, 8
+// sites 1.35 % (the full noise in every fragment about 1.3 %), the 1280x720 frame about 12 %
+// (6) and 15 % (8) dearer than with 4; with the final levels and snap radius, 6 sites 0.97 %
+// and 7 sites 0.94 % (emerald 1.20 and 1.16 %) for about 3 % of the frame.
+#define CANDIDATE_SITES 7
 // The vertex's candidate sites (voronoi_candidates) in noise coordinates (sphere point x cell
 // density), the nearest first; w is the site's cell value.
 layout(location = 1) flat VARYING vec4 v_sites[CANDIDATE_SITES];

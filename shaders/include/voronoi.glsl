@@ -7,13 +7,6 @@
 #include "hash.glsl"
 #include "creases.glsl"
 
-// How many sites a vertex hands its fragments (voronoi_candidates): the nearest and those whose
-// bisectors with it are nearest. Measured against the exact surface (seed, 512x512,
-// tessellated, wrong-facet share, 8 segments per cell): 4 sites 1.80 %, 6 sites 1.40 %, 8
-// sites 1.35 % (the full noise in every fragment about 1.3 %), the 1280x720 frame about 12 %
-// (6) and 15 % (8) dearer than with 4; with the final levels and snap radius, 6 sites 0.97 %
-// and 7 sites 0.94 % (emerald 1.20 and 1.16 %) for about 3 % of the frame.
-#define CANDIDATE_SITES 7
 
 struct Voronoi {
     float f1;     // distance to the nearest feature point
@@ -131,11 +124,12 @@ Voronoi voronoi_nearest(vec3 x, uint seed) {
 // The full noise at a vertex, plus what the fragments near it need to recompute it at a
 // fraction of the cost: CANDIDATE_SITES sites (the nearest, then the others in the order of
 // their bisectors' distance from x), in x's coordinates, each with its cell's random value in
-// w. The result's facet and ridge are the nearest two bisectors as voronoi() gives them.
+// w. The result's facet and ridge are left 0 (voronoi() only, as the struct says).
 // x lies on the sphere of radius k = |x|. With snap_radius > 0 the point also moves onto the
 // nearest crease junction of its facet within snap_radius, else onto its nearest crease within
 // it (creases.glsl): `snapped` is where it goes (on the same sphere) and the result's edge the
 // edge distance there; the candidates stay those of x.
+#ifdef CANDIDATE_SITES  // crystal_varyings.glsl: the stages that hand candidates on
 Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius,
                            out vec4 sites[CANDIDATE_SITES], out vec3 snapped) {
     vec3 base = floor(x);
@@ -236,12 +230,11 @@ Voronoi voronoi_candidates(vec3 x, uint seed, float snap_radius,
             }
         }
     }
-    vec3 n0 = normalize(points[k[0]] - m);
-    vec3 n1 = normalize(points[k[1]] - m);
-    result.facet = vec4(n0, d[0] + dot(x, n0));
-    result.ridge = vec4(n1, d[1] + dot(x, n1));
+    result.facet = vec4(0.0);  // the fragments rebuild them from the sites
+    result.ridge = vec4(0.0);
     result.across_value = sites[1].w;
     return result;
 }
+#endif
 
 #endif
