@@ -165,14 +165,15 @@ vec3 refine_onto_surface(vec3 p, float reach, out Surroundings s) {
     vec4 plane = candidate_facet(p * (k / length(p)));
     float t = clamp(newton_step(C, d, t0, plane), t0 - reach, t0 + reach);
     vec3 q = C + t * d;
-    s = surroundings(q * (k / length(q)));
-    vec3 outward = surface_gradient(s.facet.xyz, normalize(q), length(q));
+    // The facet at the hit alone decides (candidate_facet finds the facet surroundings()
+    // would), and the surroundings are found once, at the point kept: on lavapipe both sides
+    // of a branch run, so two surroundings() would cost both.
+    vec3 outward = surface_gradient(candidate_facet(q * (k / length(q))).xyz, normalize(q),
+                                    length(q));
     bool faces = (dot(outward, d) < 0.0) == gl_FrontFacing;
-    if (faces && abs(t - t0) < reach) {
-        return q;
-    }
-    s = surroundings(p * (k / length(p)));
-    return p;
+    vec3 kept = faces && abs(t - t0) < reach ? q : p;
+    s = surroundings(kept * (k / length(kept)));
+    return kept;
 }
 #endif
 
