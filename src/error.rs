@@ -45,6 +45,10 @@ pub enum Error {
     /// at teardown (what was left, by name).
     #[error("GPU memory leaked (a bug in vkcrystal; please report it): {0}")]
     Leak(String),
+    /// A RenderDoc capture could not be made (feature `capture`).
+    #[cfg(feature = "capture")]
+    #[error(transparent)]
+    Capture(crate::vk::CaptureError),
     /// The work was interrupted ([`crate::host::interrupt`]); nothing was written.
     #[error("interrupted; nothing was written")]
     Interrupted,
@@ -98,6 +102,14 @@ impl Error {
             Error::Vulkan(e) if e.is_device_lost() => Some(
                 "the device was lost (driver reset or crash); try again, a lower tessellation \
                  level or a smaller image",
+            ),
+            #[cfg(feature = "capture")]
+            Error::Capture(crate::vk::CaptureError::NotInstalled(_)) => {
+                Some(crate::host::capture::INSTALL_ADVICE)
+            }
+            #[cfg(feature = "capture")]
+            Error::Capture(crate::vk::CaptureError::TooOld(_)) => Some(
+                "install RenderDoc 1.22 or later (Debian 12 and Ubuntu 24.04 ship 1.24)",
             ),
             _ => None,
         }

@@ -3,6 +3,8 @@
 //! swapchain, property panel; feature `viewer`). Both start from `target`, the attachments
 //! and rendering scope they share.
 
+#[cfg(feature = "capture")]
+pub mod capture;
 #[cfg(feature = "headless")]
 pub mod headless;
 pub mod interrupt;

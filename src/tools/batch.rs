@@ -442,7 +442,22 @@ pub fn run(
     spec: &ImageSpec,
     jobs: &[Job],
     encoders: usize,
+    written: impl FnMut(&Job, usize, usize),
+) -> Result<BatchReport, Error> {
+    run_with(device, options, spec, jobs, encoders, written, |_, _| Ok(()))
+}
+
+/// As [`run`], calling `around_render(job, true)` before each job's frame is recorded and
+/// `around_render(job, false)` once it has completed (before its file is encoded):
+/// `batch --capture-job` captures one job's frame there.
+pub fn run_with(
+    device: &Arc<Device>,
+    options: &RenderOptions,
+    spec: &ImageSpec,
+    jobs: &[Job],
+    encoders: usize,
     mut written: impl FnMut(&Job, usize, usize),
+    mut around_render: impl FnMut(&Job, bool) -> Result<(), Error>,
 ) -> Result<BatchReport, Error> {
     let options = RenderOptions {
         precision: spec.precision(),
@@ -509,7 +524,13 @@ pub fn run(
                 render_error = Some(e);
                 break;
             }
+            if let Err(e) = around_render(job, true) {
+                render_error = Some(e);
+                break;
+            }
             let rendered = renderer.render(&job.params, &options);
+            let after = around_render(job, false);
+            let rendered = rendered.and_then(|image| after.map(|()| image));
             let live = device.gpu_memory().live();
             if i == 0 {
                 report.memory_after_first = live;

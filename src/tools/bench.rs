@@ -194,6 +194,9 @@ pub(crate) fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub(crate) struct Variant {
+    /// The label of its frames' region ("bench: crystal", ...), so that a capture tells the
+    /// variants apart.
+    label: String,
     renderer: HeadlessRenderer,
     queries: Option<QueryPool>,
     pub(crate) wall: Vec<f64>,
@@ -209,6 +212,7 @@ impl Variant {
     ) -> Result<Self, Error> {
         let timestamps = device.info().timestamp_valid_bits > 0;
         Ok(Variant {
+            label: format!("bench: {name}"),
             renderer: HeadlessRenderer::with_shading(device, options, shading)?,
             queries: if timestamps {
                 Some(QueryPool::timestamps(
@@ -265,7 +269,11 @@ impl Variant {
     ) -> Result<(), Error> {
         let queries = self.queries.as_ref();
         let start = Instant::now();
+        let label = &self.label;
         self.renderer.render_with(params, options, |rec, begin| {
+            if begin {
+                rec.begin_label(label);
+            }
             if let Some(q) = queries {
                 if begin {
                     rec.reset_queries(q);
@@ -273,6 +281,9 @@ impl Variant {
                 } else {
                     rec.write_timestamp(q, 1, vk::PipelineStageFlags2::BOTTOM_OF_PIPE);
                 }
+            }
+            if !begin {
+                rec.end_label();
             }
         })?;
         let wall = start.elapsed().as_secs_f64() * 1e3;
@@ -300,6 +311,21 @@ pub fn run(
     frames: u32,
     gem: Option<&CrystalParams>,
 ) -> Result<BenchReport, Error> {
+    run_with(device, params, options, frames, gem, |_, _| Ok(()))
+}
+
+/// As [`run`], calling `around_round(round, true)` before each round (one frame of every
+/// variant, in the order above; the first timed round is [`WARMUP_FRAMES`]) and
+/// `around_round(round, false)` once its frames have completed: `bench --capture` captures
+/// the last warm-up round there.
+pub fn run_with(
+    device: &Arc<Device>,
+    params: &CrystalParams,
+    options: &RenderOptions,
+    frames: u32,
+    gem: Option<&CrystalParams>,
+    mut around_round: impl FnMut(u32, bool) -> Result<(), Error>,
+) -> Result<BenchReport, Error> {
     let order = [
         Shading::Crystal,
         Shading::Flat,
@@ -315,12 +341,20 @@ pub fn run(
         None => None,
     };
     for i in 0..(WARMUP_FRAMES + frames) {
-        for v in &mut variants {
-            v.frame(params, options, i >= WARMUP_FRAMES)?;
-        }
-        if let (Some(v), Some(gem)) = (&mut gem_variant, gem) {
-            v.frame(gem, options, i >= WARMUP_FRAMES)?;
-        }
+        around_round(i, true)?;
+        let round = (|| {
+            for v in &mut variants {
+                v.frame(params, options, i >= WARMUP_FRAMES)?;
+            }
+            if let (Some(v), Some(gem)) = (&mut gem_variant, gem) {
+                v.frame(gem, options, i >= WARMUP_FRAMES)?;
+            }
+            Ok::<_, Error>(())
+        })();
+        // The hook hears of the round's end even when it failed (a capture is closed).
+        let after = around_round(i, false);
+        round?;
+        after?;
     }
     let statistics = variants[0].statistics(params, options)?;
     let reference_statistics = variants[2].statistics(params, options)?;

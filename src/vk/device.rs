@@ -17,6 +17,12 @@ pub struct DeviceInfo {
     pub device_type: vk::PhysicalDeviceType,
     /// Vulkan API version the device supports.
     pub api_version: u32,
+    /// The device reports Vulkan 1.2 and was taken because it offers what vkcrystal uses of
+    /// 1.3 through extensions (`VK_KHR_dynamic_rendering`, `VK_KHR_synchronization2`,
+    /// `VK_EXT_extended_dynamic_state`), enabled as such. Only while RenderDoc's capture layer
+    /// is loaded ([`crate::vk::RenderDoc`]): it reports 1.2 for devices without
+    /// `bufferDeviceAddressCaptureReplay`, lavapipe among them.
+    pub vulkan13_through_extensions: bool,
     /// Driver name and info, e.g. "llvmpipe" / "Mesa 22.3.6".
     pub driver: String,
     /// `maxImageDimension2D`.
@@ -135,6 +141,7 @@ fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
 
 struct Candidate {
     physical: vk::PhysicalDevice,
+    through_extensions: bool,
     queue_family: u32,
     rank: u32,
     name: String,
@@ -174,15 +181,44 @@ impl Device {
                 .device_name_as_c_str()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            if props.api_version < vk::API_VERSION_1_3 {
-                rejected.push(format!("{name}: Vulkan 1.3 is required"));
+            let through_extensions = props.api_version < vk::API_VERSION_1_3
+                && props.api_version >= vk::API_VERSION_1_2
+                && renderdoc_loaded()
+                && has_extensions_for_1_3(raw_instance, physical);
+            if props.api_version < vk::API_VERSION_1_3 && !through_extensions {
+                rejected.push(format!(
+                    "{name}: Vulkan 1.3 is required (it reports {}.{}.{})",
+                    vk::api_version_major(props.api_version),
+                    vk::api_version_minor(props.api_version),
+                    vk::api_version_patch(props.api_version)
+                ));
                 continue;
             }
-            let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
-            // SAFETY: the chain holds only structs this API version knows.
-            unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
-            if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
+            let (dynamic_rendering, synchronization2) = if through_extensions {
+                let mut dr = vk::PhysicalDeviceDynamicRenderingFeatures::default();
+                let mut s2 = vk::PhysicalDeviceSynchronization2Features::default();
+                let mut eds = vk::PhysicalDeviceExtendedDynamicStateFeaturesEXT::default();
+                let mut f2 = vk::PhysicalDeviceFeatures2::default()
+                    .push_next(&mut dr)
+                    .push_next(&mut s2)
+                    .push_next(&mut eds);
+                // SAFETY: the chain holds the structs of extensions the device offers.
+                unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
+                (
+                    dr.dynamic_rendering == vk::TRUE,
+                    s2.synchronization2 == vk::TRUE && eds.extended_dynamic_state == vk::TRUE,
+                )
+            } else {
+                let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+                let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+                // SAFETY: the chain holds only structs this API version knows.
+                unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
+                (
+                    f13.dynamic_rendering == vk::TRUE,
+                    f13.synchronization2 == vk::TRUE,
+                )
+            };
+            if !dynamic_rendering || !synchronization2 {
                 rejected.push(format!(
                     "{name}: dynamicRendering and synchronization2 needed"
                 ));
@@ -206,6 +242,7 @@ impl Device {
             }
             candidates.push(Candidate {
                 physical,
+                through_extensions,
                 queue_family: queue_family as u32,
                 rank: type_rank(props.device_type),
                 name,
@@ -216,13 +253,20 @@ impl Device {
             return Err(VkError::NoDevice(rejected.join("; ")));
         };
         log::info!("using Vulkan device {}", chosen.name);
-        Self::create(instance, chosen.physical, chosen.queue_family, cache_file)
+        Self::create(
+            instance,
+            chosen.physical,
+            chosen.queue_family,
+            chosen.through_extensions,
+            cache_file,
+        )
     }
 
     fn create(
         instance: Arc<Instance>,
         physical: vk::PhysicalDevice,
         queue_family: u32,
+        through_extensions: bool,
         cache_file: Option<std::path::PathBuf>,
     ) -> VkResult<Arc<Self>> {
         let raw_instance = &instance.raw;
@@ -230,9 +274,11 @@ impl Device {
         let supported = unsafe { raw_instance.get_physical_device_features(physical) };
         let features = DeviceFeatures::enable_usable(&supported, Default::default());
         let mut f13_supported = vk::PhysicalDeviceVulkan13Features::default();
-        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13_supported);
-        // SAFETY: the chain holds only a core 1.3 struct; the device supports 1.3.
-        unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
+        if !through_extensions {
+            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13_supported);
+            // SAFETY: the chain holds only a core 1.3 struct; the device supports 1.3.
+            unsafe { raw_instance.get_physical_device_features2(physical, &mut f2) };
+        }
         // maintenance4 where offered (it relaxes some interface rules; nothing here needs more:
         // fragment stages leaving some of the displacing stage's outputs unread is valid
         // either way, and `tests/embed.rs` renders on a device without it).
@@ -241,11 +287,17 @@ impl Device {
             .dynamic_rendering(true)
             .synchronization2(true)
             .maintenance4(maintenance4);
+        // The same features on a 1.2 device, through their extensions.
+        let mut dynamic_rendering =
+            vk::PhysicalDeviceDynamicRenderingFeatures::default().dynamic_rendering(true);
+        let mut synchronization2 =
+            vk::PhysicalDeviceSynchronization2Features::default().synchronization2(true);
+        let mut dynamic_state = vk::PhysicalDeviceExtendedDynamicStateFeaturesEXT::default()
+            .extended_dynamic_state(true);
         let priorities = [1.0f32];
         let queue_infos = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let extensions = [ash::khr::swapchain::NAME.as_ptr()];
         let available = call("vkEnumerateDeviceExtensionProperties", "", || {
             // SAFETY: enumeration on a physical device of this instance.
             unsafe { raw_instance.enumerate_device_extension_properties(physical) }
@@ -255,12 +307,24 @@ impl Device {
             && available
                 .iter()
                 .any(|e| e.extension_name_as_c_str() == Ok(ash::khr::swapchain::NAME));
-        let ext_slice: &[*const std::ffi::c_char] = if has_swapchain { &extensions } else { &[] };
+        let mut extensions = Vec::new();
+        if has_swapchain {
+            extensions.push(ash::khr::swapchain::NAME.as_ptr());
+        }
+        if through_extensions {
+            extensions.extend(EXTENSIONS_FOR_1_3.iter().map(|e| e.as_ptr()));
+        }
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_features(&features)
-            .enabled_extension_names(ext_slice)
-            .push_next(&mut f13);
+            .enabled_extension_names(&extensions);
+        let info = if through_extensions {
+            info.push_next(&mut dynamic_rendering)
+                .push_next(&mut synchronization2)
+                .push_next(&mut dynamic_state)
+        } else {
+            info.push_next(&mut f13)
+        };
         let raw = call("vkCreateDevice", "vkcrystal device", || {
             // SAFETY: all pointers in `info` refer to locals alive for the call; the features
             // were checked as supported.
@@ -291,7 +355,8 @@ impl Device {
         };
         // SAFETY: `raw` and the queue family are ours, created above.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
-        let info = describe(&instance.raw, physical, Some(queue_family), features);
+        let mut info = describe(&instance.raw, physical, Some(queue_family), features);
+        info.vulkan13_through_extensions = through_extensions;
         let debug_utils =
             debug_utils.then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
         let device = Arc::new(Self {
@@ -609,6 +674,40 @@ impl Drop for Device {
 
 /// What vkcrystal knows of `physical` with `features` enabled; timestamps are read only on
 /// vkcrystal's own queue (`queue_family`).
+/// The extensions that give a Vulkan 1.2 device what vkcrystal uses of 1.3 (see
+/// [`DeviceInfo::vulkan13_through_extensions`]). The commands keep their core names: the
+/// capture layer that reports 1.2 answers them.
+const EXTENSIONS_FOR_1_3: [&std::ffi::CStr; 3] = [
+    ash::khr::dynamic_rendering::NAME,
+    ash::khr::synchronization2::NAME,
+    ash::ext::extended_dynamic_state::NAME,
+];
+
+fn has_extensions_for_1_3(instance: &ash::Instance, physical: vk::PhysicalDevice) -> bool {
+    // SAFETY: enumeration on a physical device of this instance.
+    let Ok(available) = (unsafe { instance.enumerate_device_extension_properties(physical) })
+    else {
+        return false;
+    };
+    EXTENSIONS_FOR_1_3.iter().all(|wanted| {
+        available
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(*wanted))
+    })
+}
+
+/// Whether RenderDoc's library was loaded by [`crate::vk::RenderDoc::load`].
+fn renderdoc_loaded() -> bool {
+    #[cfg(feature = "capture")]
+    {
+        super::capture::loaded()
+    }
+    #[cfg(not(feature = "capture"))]
+    {
+        false
+    }
+}
+
 fn describe(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
@@ -624,7 +723,7 @@ fn describe(
     };
     let mut driver_props = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver_props);
-    // SAFETY: the chain holds a core 1.2 struct; the device supports 1.3.
+    // SAFETY: the chain holds a core 1.2 struct; the device supports 1.2 at least.
     unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
     let driver = format!(
         "{} ({})",
@@ -645,6 +744,7 @@ fn describe(
             .unwrap_or_default(),
         device_type: props.device_type,
         api_version: props.api_version,
+        vulkan13_through_extensions: false,
         driver,
         max_image_dimension_2d: limits.max_image_dimension2_d,
         max_tessellation_level: if features.tessellation {

@@ -7,7 +7,8 @@
 //! `descriptor` (the environment's descriptor set layout and sets),
 //! `commands` (command pools, the recorder), `sync` (fences, semaphores), `query`
 //! (timestamps, pipeline statistics), `swapchain` (window
-//! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `debug`
+//! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `capture`
+//! (RenderDoc's in-application API, feature `capture`), `debug`
 //! (validation messages through `log` and counters).
 //!
 //! One owner per object family, each destroying what it created in `Drop`: `Instance`
@@ -32,6 +33,8 @@
 )]
 
 mod cache;
+#[cfg(feature = "capture")]
+mod capture;
 mod commands;
 mod debug;
 mod descriptor;
@@ -52,6 +55,8 @@ mod sync;
 // keep.
 pub use ash::vk;
 pub use cache::default_cache_path;
+#[cfg(feature = "capture")]
+pub use capture::{CaptureError, RenderDoc};
 pub use debug::{MessageCounts, EXPECTED_MESSAGES};
 pub use device::{Device, DeviceFeatures, DeviceInfo, DEFAULT_WAIT_TIMEOUT};
 pub use instance::{Instance, InstanceOptions};

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
+use vkcrystal::host::capture::FrameCapture;
 use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::host::output::{self, ImageSpec, Pixels};
 use vkcrystal::{CrystalParams, Error, Geometry, Named, Quality, View};
@@ -132,6 +133,11 @@ enum Command {
         /// Print where the time goes: instance, device, pipelines, first draw, readback, PNG.
         #[arg(long)]
         timings: bool,
+        /// Also write a RenderDoc capture of the frame that makes the image (every tile of a
+        /// supersampled render) to FILE.rdc, atomically. Needs RenderDoc's library
+        /// (Debian: librenderdoc).
+        #[arg(long, value_name = "FILE.rdc")]
+        capture: Option<PathBuf>,
     },
     /// Open a window with the crystal, an orbit camera and a live property panel.
     View {
@@ -159,6 +165,13 @@ enum Command {
         /// Documentation: screenshots include the panel.
         #[arg(long, hide = true)]
         screenshot_with_panel: bool,
+        /// Load RenderDoc (Debian: librenderdoc) so that c, or the panel's Capture frame
+        /// button, writes a RenderDoc capture of the next frame (vkcrystal-<time>.rdc).
+        #[arg(long)]
+        renderdoc: bool,
+        /// Testing: request a RenderDoc capture of this frame (1 = the first), as c would.
+        #[arg(long, value_name = "N", hide = true, requires = "renderdoc")]
+        capture_frame: Option<u64>,
     },
     /// Render many crystals: the jobs of a file and/or a grid of values, one device and
     /// renderer for all, encoding overlapped with rendering. Restartable (complete outputs are
@@ -195,6 +208,10 @@ enum Command {
         /// List this shard's jobs (index, output, settings) and render nothing.
         #[arg(long)]
         dry_run: bool,
+        /// Write a RenderDoc capture of job N's frame (N as `{index}` counts) beside its image,
+        /// with the extension .rdc. Needs RenderDoc's library (Debian: librenderdoc).
+        #[arg(long, value_name = "N")]
+        capture_job: Option<usize>,
     },
     /// Render a turntable: the camera's yaw through 360° in N frames (a seamless loop), as an
     /// animated GIF, PNG or WebP, or numbered PNGs in a folder.
@@ -277,6 +294,11 @@ enum Command {
         /// Where --sweep writes `bench-sweep.csv` and `bench-sweep.png`.
         #[arg(long, default_value = "docs")]
         sweep_dir: PathBuf,
+        /// Write a RenderDoc capture of the last warm-up round (one frame of every variant, in
+        /// the order timed) to FILE.rdc. Needs RenderDoc's library (Debian: librenderdoc);
+        /// its layer stays loaded, so the timings are RenderDoc's, not the device's.
+        #[arg(long, value_name = "FILE.rdc", conflicts_with = "sweep")]
+        capture: Option<PathBuf>,
     },
 }
 
@@ -503,6 +525,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             format,
             supersample,
             timings,
+            capture,
         } => {
             let start = Instant::now();
             // Input, the output's format and its folder are checked before any Vulkan object
@@ -510,6 +533,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             let params = params_of(&look.style)?;
             let spec = format.spec(&output)?;
             let target = output::check_output_path(&output)?;
+            // RenderDoc is loaded before the instance, so that its layer sees everything.
+            let capture = capture.as_deref().map(FrameCapture::new).transpose()?;
             let (ctx, [t_instance, t_device]) = Context::timed(cli.validation, pipeline_cache())?;
             let messages = ctx.messages();
             let memory = ctx.device.gpu_memory();
@@ -524,7 +549,19 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let mut renderer = HeadlessRenderer::new(&ctx.device, &options)?;
                 steps.push(("pipelines and target", t.elapsed()));
                 let t = Instant::now();
-                renderer.draw(&params, &options)?;
+                if let Some(capture) = &capture {
+                    capture.start(&format!("vkcrystal render {}", output.display()));
+                }
+                let drawn = renderer.draw(&params, &options);
+                let captured = capture.as_ref().map(|c| c.finish()).transpose();
+                drawn?;
+                if let Some(written) = captured? {
+                    eprintln!(
+                        "vkcrystal: capture {} ({} bytes)",
+                        written.path.display(),
+                        written.bytes
+                    );
+                }
                 steps.push(("first draw (submit to idle)", t.elapsed()));
                 let t = Instant::now();
                 let image = match spec.precision() {
@@ -581,6 +618,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             hide_panel,
             resize_storm,
             screenshot_with_panel,
+            renderdoc,
+            capture_frame,
         } => {
             let params = params_of(&style)?;
             if let Some(path) = &screenshot {
@@ -610,6 +649,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 hide_panel,
                 screenshot_with_panel,
                 quality: style.quality,
+                renderdoc,
+                capture_frame,
             })?;
             if cli.validation {
                 eprintln!("vkcrystal: validation: {} messages", summary.messages);
@@ -639,6 +680,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             format,
             encoders,
             dry_run,
+            capture_job,
         } => {
             use vkcrystal::tools::batch;
             // Everything is checked before any Vulkan work.
@@ -683,11 +725,38 @@ fn run(cli: Cli) -> Result<(), Error> {
             let encoders = encoders
                 .map(|n| n as usize)
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
+            let capture = match capture_job {
+                None => None,
+                Some(n) => {
+                    let Some(job) = mine.iter().find(|j| j.index == n) else {
+                        return Err(Error::Input(format!(
+                            "--capture-job {n}: no such job in {shard_text}{total} jobs                              (see --dry-run)"
+                        )));
+                    };
+                    if batch::is_complete(&job.output) {
+                        return Err(Error::Input(format!(
+                            "--capture-job {n}: {} is complete already, so the job would be                              skipped; delete it to capture the job",
+                            job.output.display()
+                        )));
+                    }
+                    // The job's folder is made now (the batch would make it anyway), and
+                    // RenderDoc loaded before the instance, so that its layer sees everything.
+                    if let Some(dir) = job.output.parent().filter(|d| !d.as_os_str().is_empty())
+                    {
+                        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+                            path: dir.display().to_string(),
+                            source,
+                        })?;
+                    }
+                    let capture = FrameCapture::new(&job.output.with_extension("rdc"))?;
+                    Some((n, capture))
+                }
+            };
             let report = with_context(cli.validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = format.transparent_background;
                 let mut progress = Progress::new("batch", "written", mine.len() as u64);
-                batch::run(
+                batch::run_with(
                     &ctx.device,
                     &options,
                     &spec,
@@ -696,6 +765,22 @@ fn run(cli: Cli) -> Result<(), Error> {
                     |job, done, of| {
                         println!("{}", job.output.display());
                         progress.set(done as u64, of as u64);
+                    },
+                    |job, starting| match &capture {
+                        Some((n, capture)) if *n == job.index => {
+                            if starting {
+                                capture.start(&format!("vkcrystal batch job {n}"));
+                            } else {
+                                let written = capture.finish()?;
+                                eprintln!(
+                                    "vkcrystal: capture {} ({} bytes)",
+                                    written.path.display(),
+                                    written.bytes
+                                );
+                            }
+                            Ok(())
+                        }
+                        _ => Ok(()),
                     },
                 )
             })?;
@@ -909,6 +994,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             frames,
             json,
             gem,
+            capture,
             ..
         } => {
             let params = params_of(&look.style)?;
@@ -927,9 +1013,35 @@ fn run(cli: Cli) -> Result<(), Error> {
                 }
                 None => None,
             };
+            // Loaded before the instance, so that RenderDoc's layer sees everything.
+            let capture = capture.as_deref().map(FrameCapture::new).transpose()?;
             let report = with_context(cli.validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
-                vkcrystal::tools::bench::run(&ctx.device, &params, &options, frames, gem.as_ref())
+                // The last warm-up round: the timed rounds stay free of the capture's own work.
+                let captured = vkcrystal::tools::bench::WARMUP_FRAMES - 1;
+                vkcrystal::tools::bench::run_with(
+                    &ctx.device,
+                    &params,
+                    &options,
+                    frames,
+                    gem.as_ref(),
+                    |round, starting| match &capture {
+                        Some(capture) if round == captured => {
+                            if starting {
+                                capture.start("vkcrystal bench, last warm-up round");
+                            } else {
+                                let written = capture.finish()?;
+                                eprintln!(
+                                    "vkcrystal: capture {} ({} bytes)",
+                                    written.path.display(),
+                                    written.bytes
+                                );
+                            }
+                            Ok(())
+                        }
+                        _ => Ok(()),
+                    },
+                )
             })?;
             if json {
                 println!("{}", report.to_json());

@@ -256,7 +256,7 @@ impl CrystalRenderer {
     ) -> Result<Self, Error> {
         let info = device.info();
         let format = options.format;
-        if info.api_version < vk::API_VERSION_1_3 {
+        if info.api_version < vk::API_VERSION_1_3 && !info.vulkan13_through_extensions {
             return Err(Error::Unsupported(format!(
                 "{} supports Vulkan {}; vkcrystal needs 1.3 (dynamic cull mode{})",
                 info.name,

@@ -19,6 +19,9 @@ impl Viewer {
             self.dirty = false;
             return Ok(());
         }
+        if self.capture_frame == Some(self.frames + 1) {
+            self.request_capture();
+        }
         let mut egui_output = self.run_panel();
         self.dirty = false;
         self.egui_repaint_at = egui_output
@@ -116,6 +119,20 @@ impl Viewer {
             None => None,
         };
 
+        // A RenderDoc capture brackets the frame's recording, submission and present.
+        let frame_capture = match self.capture_next.take() {
+            Some(path) => match crate::host::capture::FrameCapture::new(&path) {
+                Ok(c) => {
+                    c.start("vkcrystal view");
+                    Some(c)
+                }
+                Err(e) => {
+                    self.message = Some((true, format!("capture: {e}")));
+                    None
+                }
+            },
+            None => None,
+        };
         let targets = self.targets.as_ref().expect("targets");
         let slot = &mut self.slots[slot_index];
         let recorded = {
@@ -229,7 +246,17 @@ impl Viewer {
             };
             slot.capture = Some((buffer, extent, swapchain.format(), keep, path));
         }
-        let stale = swapchain.present(index)?;
+        let presented = swapchain.present(index);
+        if let Some(c) = frame_capture {
+            self.message = Some(match c.finish() {
+                Ok(w) => (
+                    false,
+                    format!("captured {} ({} bytes)", w.path.display(), w.bytes),
+                ),
+                Err(e) => (true, format!("capture: {e}")),
+            });
+        }
+        let stale = presented?;
         if stale || suboptimal {
             self.recreate = true;
         }

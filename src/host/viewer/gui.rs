@@ -14,6 +14,8 @@ impl Viewer {
         let mut reset = false;
         let mut save = false;
         let mut screenshot = false;
+        let mut capture = false;
+        let can_capture = self.renderdoc.is_some();
         let mut refused = None;
         let visible = self.panel_visible;
         let max_tess = self.max_tessellation();
@@ -47,6 +49,13 @@ impl Viewer {
                         ui.horizontal(|ui| {
                             reset = ui.button("Reset to preset").clicked();
                             screenshot = ui.button("Screenshot").clicked();
+                            capture = ui
+                                .add_enabled(can_capture, egui::Button::new("Capture frame"))
+                                .on_hover_text("a RenderDoc capture of the next frame (c)")
+                                .on_disabled_hover_text(
+                                    "start the viewer with --renderdoc to capture frames",
+                                )
+                                .clicked();
                         });
                         ui.horizontal(|ui| {
                             ui.text_edit_singleline(&mut save_path);
@@ -85,7 +94,8 @@ impl Viewer {
                         ui.separator();
                         ui.label(
                             "drag: orbit · shift/right drag: light · scroll: zoom\n\
-                         r: reset camera · h/F1: panel · p/F12: screenshot · Esc: quit",
+                         r: reset camera · h/F1: panel · p/F12: screenshot\n\
+                         c: RenderDoc capture (--renderdoc) · Esc: quit",
                         );
                     });
                 });
@@ -120,6 +130,9 @@ impl Viewer {
         }
         if screenshot {
             self.screenshot_next = Some(timestamped_name());
+        }
+        if capture {
+            self.request_capture();
         }
         self.panel_px = (panel_points * output.pixels_per_point).round().max(0.0) as u32;
         output

@@ -20,6 +20,18 @@ impl Viewer {
         }
     }
 
+    /// A RenderDoc capture of the next frame, where RenderDoc was loaded.
+    pub(super) fn request_capture(&mut self) {
+        if self.renderdoc.is_some() {
+            self.capture_next = Some(timestamped_name().with_extension("rdc"));
+        } else {
+            self.message = Some((
+                true,
+                "start the viewer with --renderdoc to capture frames".into(),
+            ));
+        }
+    }
+
     pub(super) fn window_event(&mut self, event: &WindowEvent) -> Result<(), Error> {
         let egui_response = self.egui_state.on_window_event(&self.window, event);
         let egui_wants_pointer = self.panel_visible && self.egui_ctx.egui_wants_pointer_input();
@@ -44,6 +56,7 @@ impl Viewer {
                         "h" => self.panel_visible = !self.panel_visible,
                         "r" => self.reset_camera(),
                         "p" => self.screenshot_next = Some(timestamped_name()),
+                        "c" => self.request_capture(),
                         _ => {}
                     },
                     _ => {}

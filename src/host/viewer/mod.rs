@@ -71,6 +71,11 @@ pub struct ViewerOptions {
     pub screenshot_with_panel: bool,
     /// Shading quality.
     pub quality: crate::core::options::Quality,
+    /// Load RenderDoc before the instance, so that `c` and the panel's Capture button write
+    /// a RenderDoc capture of the next frame (`vkcrystal-<time>.rdc`).
+    pub renderdoc: bool,
+    /// Testing: request a capture of this frame (1 = the first), as `c` would.
+    pub capture_frame: Option<u64>,
 }
 
 /// What a viewer run leaves to report.
@@ -182,6 +187,12 @@ struct Viewer {
     exit_requested: bool,
     exit_now: bool,
     screenshot_next: Option<PathBuf>,
+    /// RenderDoc, where the viewer was asked to load it.
+    renderdoc: Option<crate::vk::RenderDoc>,
+    /// Where the next frame's RenderDoc capture goes.
+    capture_next: Option<PathBuf>,
+    /// Testing: the frame to capture without a key.
+    capture_frame: Option<u64>,
     storm_left: u32,
     storm_step: u32,
     requested_size: (u32, u32),
@@ -226,6 +237,12 @@ impl Viewer {
                 .display_handle()
                 .map_err(|e| Error::Unsupported(format!("no display handle: {e}")))?
                 .as_raw()
+        };
+        // RenderDoc's layer is enabled by loading its library before the instance is made.
+        let renderdoc = if o.renderdoc {
+            Some(crate::vk::RenderDoc::load()?)
+        } else {
+            None
         };
         let instance = Instance::new(InstanceOptions {
             extra_validation: Vec::new(),
@@ -358,6 +375,9 @@ impl Viewer {
             exit_requested: false,
             exit_now: false,
             screenshot_next: None,
+            renderdoc,
+            capture_next: None,
+            capture_frame: o.capture_frame,
             storm_left: o.resize_storm,
             storm_step: 0,
             requested_size: o.size,
