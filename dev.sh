@@ -30,6 +30,10 @@ VIEWER_PACKAGES=(xvfb libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbc
 # The batch tests run four shards at once under GNU parallel; the C API's tests compile a C
 # host (C11) and the header as C++17 against Vulkan's headers.
 TEST_PACKAGES=(parallel gcc g++ libvulkan-dev)
+# The capture tests write RenderDoc captures (librenderdoc: the library and its Vulkan layer)
+# and read them back with RenderDoc's Python module (python3-renderdoc, for Debian's python3).
+# The UI (renderdoc) is not needed: it pulls in Qt.
+TEST_PACKAGES+=(librenderdoc python3-renderdoc)
 # The export tests check every .glb with the Khronos glTF validator (npm package, run by
 # Node.js), installed into target/npm.
 GLTF_VALIDATOR=gltf-validator@2.0.0-dev.3.10

@@ -162,16 +162,21 @@ fn run() -> HostResult<()> {
             .layer_count(1)
             .color_attachments(&colors)
             .depth_attachment(&depth_attachment);
-        // SAFETY: the attachments are in the layouts the barriers above put them in.
-        unsafe { host.device.cmd_begin_rendering(cmd, &rendering) };
-        floor.draw(&host, cmd, area, projection * view, -1.0);
-        for frame in &frames {
-            // SAFETY: `cmd` records inside dynamic rendering with the renderer's formats; the
-            // renderer outlives the submission (run_once waits for it).
-            unsafe { renderer.cmd_draw(cmd, frame) }.map_err(|e| e.to_string())?;
-        }
-        // SAFETY: ends the rendering begun above.
-        unsafe { host.device.cmd_end_rendering(cmd) };
+        // The host's rendering scope (it resolves at its end) holds its floor and vkcrystal's
+        // regions: a capture shows both.
+        host.labelled(cmd, c"host rendering and resolve", || {
+            // SAFETY: the attachments are in the layouts the barriers above put them in.
+            unsafe { host.device.cmd_begin_rendering(cmd, &rendering) };
+            floor.draw(&host, cmd, area, projection * view, -1.0);
+            for frame in &frames {
+                // SAFETY: `cmd` records inside dynamic rendering with the renderer's formats;
+                // the renderer outlives the submission (run_once waits for it).
+                unsafe { renderer.cmd_draw(cmd, frame) }.map_err(|e| e.to_string())?;
+            }
+            // SAFETY: ends the rendering begun above.
+            unsafe { host.device.cmd_end_rendering(cmd) };
+            Ok::<_, String>(())
+        })?;
         host.barrier(
             cmd,
             &resolved,

@@ -148,19 +148,23 @@ fn run() -> HostResult<()> {
                 extent,
             })
             .clear_values(&clears);
-        // SAFETY: the framebuffer belongs to the render pass.
-        unsafe {
-            host.device
-                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE)
-        };
-        for (frame, (view, projection)) in frames.iter().zip(&cameras) {
-            floor.draw(&host, cmd, frame.area, *projection * *view, -1.0);
-            // SAFETY: inside the subpass the renderer was made for; it outlives the
-            // submission (run_once waits for it).
-            unsafe { renderer.cmd_draw(cmd, frame) }.map_err(|e| e.to_string())?;
-        }
-        // SAFETY: ends the render pass begun above; the colour is then TRANSFER_SRC_OPTIMAL.
-        unsafe { host.device.cmd_end_render_pass(cmd) };
+        host.labelled(cmd, c"host render pass", || {
+            // SAFETY: the framebuffer belongs to the render pass.
+            unsafe {
+                host.device
+                    .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE)
+            };
+            for (frame, (view, projection)) in frames.iter().zip(&cameras) {
+                floor.draw(&host, cmd, frame.area, *projection * *view, -1.0);
+                // SAFETY: inside the subpass the renderer was made for; it outlives the
+                // submission (run_once waits for it).
+                unsafe { renderer.cmd_draw(cmd, frame) }.map_err(|e| e.to_string())?;
+            }
+            // SAFETY: ends the render pass begun above; the colour is then
+            // TRANSFER_SRC_OPTIMAL.
+            unsafe { host.device.cmd_end_render_pass(cmd) };
+            Ok::<_, String>(())
+        })?;
         host.copy_to(cmd, &color, &readback);
         Ok(())
     })?;

@@ -469,17 +469,20 @@ impl State {
                         stencil: 0,
                     },
                 });
-            d.cmd_begin_rendering(
-                cmd,
-                &vk::RenderingInfo::default()
-                    .render_area(frame.area)
-                    .layer_count(1)
-                    .color_attachments(&colors)
-                    .depth_attachment(&depth),
-            );
-            // The sky gradient covers the whole image, so the colour needs no clear.
-            renderer.cmd_draw(cmd, &frame).map_err(|e| e.to_string())?;
-            d.cmd_end_rendering(cmd);
+            self.host.labelled(cmd, c"host rendering", || {
+                d.cmd_begin_rendering(
+                    cmd,
+                    &vk::RenderingInfo::default()
+                        .render_area(frame.area)
+                        .layer_count(1)
+                        .color_attachments(&colors)
+                        .depth_attachment(&depth),
+                );
+                // The sky gradient covers the whole image, so the colour needs no clear.
+                let drawn = renderer.cmd_draw(cmd, &frame).map_err(|e| e.to_string());
+                d.cmd_end_rendering(cmd);
+                drawn
+            })?;
             let to_present = vk::ImageMemoryBarrier2::default()
                 .image(image)
                 .subresource_range(color_range())

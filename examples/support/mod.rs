@@ -472,20 +472,22 @@ impl Host {
             .dst_stage_mask(vk::PipelineStageFlags2::HOST)
             .dst_access_mask(vk::AccessFlags2::HOST_READ);
         let barriers = [to_host];
-        // SAFETY: the image is in TRANSFER_SRC_OPTIMAL; the buffer is large enough.
-        unsafe {
-            self.device.cmd_copy_image_to_buffer(
-                cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                buffer.raw,
-                &[region],
-            );
-            self.device.cmd_pipeline_barrier2(
-                cmd,
-                &vk::DependencyInfo::default().memory_barriers(&barriers),
-            );
-        }
+        self.labelled(cmd, c"host readback", || {
+            // SAFETY: the image is in TRANSFER_SRC_OPTIMAL; the buffer is large enough.
+            unsafe {
+                self.device.cmd_copy_image_to_buffer(
+                    cmd,
+                    image.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buffer.raw,
+                    &[region],
+                );
+                self.device.cmd_pipeline_barrier2(
+                    cmd,
+                    &vk::DependencyInfo::default().memory_barriers(&barriers),
+                );
+            }
+        });
     }
 }
 
