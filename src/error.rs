@@ -108,9 +108,9 @@ impl Error {
                 Some(crate::host::capture::INSTALL_ADVICE)
             }
             #[cfg(feature = "capture")]
-            Error::Capture(crate::vk::CaptureError::TooOld(_)) => Some(
-                "install RenderDoc 1.22 or later (Debian 12 and Ubuntu 24.04 ship 1.24)",
-            ),
+            Error::Capture(crate::vk::CaptureError::TooOld(_)) => {
+                Some("install RenderDoc 1.22 or later (Debian 12 and Ubuntu 24.04 ship 1.24)")
+            }
             _ => None,
         }
     }

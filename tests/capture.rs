@@ -27,7 +27,10 @@ fn inspect(capture: &Path) -> Value {
     );
     let found: Value = serde_json::from_slice(&out.stdout).expect("inspect.py prints JSON");
     assert_eq!(found["version"], "1.24", "{found}");
-    assert_eq!(found["frames"], 1, "a capture holds exactly one frame: {found}");
+    assert_eq!(
+        found["frames"], 1,
+        "a capture holds exactly one frame: {found}"
+    );
     assert_eq!(
         found["replay"], "Succeeded",
         "RenderDoc replays the capture on this device: {}",
@@ -164,7 +167,11 @@ fn a_supersampled_capture_holds_every_tile() {
         rdc.to_str().unwrap(),
     ]);
     let found = inspect(&rdc);
-    let two: Vec<&str> = HEADLESS_FRAME.iter().chain(HEADLESS_FRAME).copied().collect();
+    let two: Vec<&str> = HEADLESS_FRAME
+        .iter()
+        .chain(HEADLESS_FRAME)
+        .copied()
+        .collect();
     assert_eq!(outline(&found["actions"]), two, "{found}");
     assert_eq!(found["calls"]["vkQueueSubmit"], 2);
 }
@@ -308,7 +315,10 @@ fn without_renderdoc_or_with_a_bad_name_nothing_is_done() {
     ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("crystal.trace") && stderr.contains(".rdc"), "{stderr}");
+    assert!(
+        stderr.contains("crystal.trace") && stderr.contains(".rdc"),
+        "{stderr}"
+    );
     assert!(
         std::fs::read_dir(&dir).expect("read").next().is_none(),
         "nothing was written"

@@ -444,7 +444,15 @@ pub fn run(
     encoders: usize,
     written: impl FnMut(&Job, usize, usize),
 ) -> Result<BatchReport, Error> {
-    run_with(device, options, spec, jobs, encoders, written, |_, _| Ok(()))
+    run_with(
+        device,
+        options,
+        spec,
+        jobs,
+        encoders,
+        written,
+        |_, _| Ok(()),
+    )
 }
 
 /// As [`run`], calling `around_render(job, true)` before each job's frame is recorded and

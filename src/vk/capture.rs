@@ -162,7 +162,9 @@ impl RenderDoc {
     /// Whether a capture is going on.
     pub fn is_frame_capturing(&self) -> bool {
         // SAFETY: no arguments.
-        self.api().IsFrameCapturing.is_some_and(|f| unsafe { f() } == 1)
+        self.api()
+            .IsFrameCapturing
+            .is_some_and(|f| unsafe { f() } == 1)
     }
 
     /// Ends the capture that [`RenderDoc::start_frame_capture`] began and returns the file
@@ -199,7 +201,15 @@ impl RenderDoc {
         let f = self.api().GetCapture?;
         let mut length = 0u32;
         // SAFETY: a null file name asks for the length only (with the NUL).
-        if unsafe { f(index, std::ptr::null_mut(), &mut length, std::ptr::null_mut()) } != 1 {
+        if unsafe {
+            f(
+                index,
+                std::ptr::null_mut(),
+                &mut length,
+                std::ptr::null_mut(),
+            )
+        } != 1
+        {
             return None;
         }
         let mut buffer = vec![0u8; length.max(1) as usize];

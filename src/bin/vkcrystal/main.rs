@@ -741,8 +741,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     }
                     // The job's folder is made now (the batch would make it anyway), and
                     // RenderDoc loaded before the instance, so that its layer sees everything.
-                    if let Some(dir) = job.output.parent().filter(|d| !d.as_os_str().is_empty())
-                    {
+                    if let Some(dir) = job.output.parent().filter(|d| !d.as_os_str().is_empty()) {
                         std::fs::create_dir_all(dir).map_err(|source| Error::Io {
                             path: dir.display().to_string(),
                             source,
