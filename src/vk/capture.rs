@@ -67,8 +67,8 @@ pub struct RenderDoc {
 unsafe impl Send for RenderDoc {}
 
 impl RenderDoc {
-    /// Loads RenderDoc's library ([`LIBRARY`], or the path in [`LIBRARY_VARIABLE`]; or finds
-    /// it already loaded) and its API. Call it before any [`crate::vk::Instance`] exists, so
+    /// Loads RenderDoc's library (`librenderdoc.so`, or the path in `VKCRYSTAL_RENDERDOC`; or
+    /// finds it already loaded) and its API. Call it before any [`crate::vk::Instance`] exists, so
     /// that the loader enables RenderDoc's layer.
     pub fn load() -> Result<Self, CaptureError> {
         // SAFETY: loading RenderDoc runs its start-up code, which hooks nothing but sets the
