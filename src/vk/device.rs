@@ -20,7 +20,7 @@ pub struct DeviceInfo {
     /// The device reports Vulkan 1.2 and was taken because it offers what vkcrystal uses of
     /// 1.3 through extensions (`VK_KHR_dynamic_rendering`, `VK_KHR_synchronization2`,
     /// `VK_EXT_extended_dynamic_state`), enabled as such. Only while RenderDoc's capture layer
-    /// is loaded ([`crate::vk::RenderDoc`]): it reports 1.2 for devices without
+    /// is loaded (`vkcrystal::vk::RenderDoc`, feature `capture`): it reports 1.2 for devices without
     /// `bufferDeviceAddressCaptureReplay`, lavapipe among them.
     pub vulkan13_through_extensions: bool,
     /// Driver name and info, e.g. "llvmpipe" / "Mesa 22.3.6".
