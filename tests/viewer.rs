@@ -400,3 +400,65 @@ fn an_idle_window_rests() {
         share * 100.0
     );
 }
+
+/// A drag through the mouse's own handlers: while it lasts the frames are previews (a lower
+/// render scale, chosen from the measured frame time), and once it is over the full picture
+/// follows, equal to `render` of the view the drag left (its exit screenshot). The figures it
+/// prints (frames/s during the drag, the time from the release to the full picture) are the
+/// README's; no time is asserted here.
+#[test]
+fn a_drag_previews_then_refines_to_the_full_picture() {
+    let x = XServer::start();
+    let shot = scratch("drag-shot.png");
+    let _ = std::fs::remove_file(&shot);
+    let size = (640u32, 360u32);
+    let size_arg = format!("{}x{}", size.0, size.1);
+    let mut args: Vec<&str> = vec![
+        "--size",
+        &size_arg,
+        "--hide-panel",
+        "--scripted-drag",
+        "1.5",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ];
+    args.extend(LOOK);
+    let viewer = Viewer::start(&x, &args);
+    let (code, log) = viewer.finish(Duration::from_secs(180));
+    assert_clean(code, &log);
+    let line = log
+        .lines()
+        .find(|l| l.contains("scripted drag:"))
+        .unwrap_or_else(|| panic!("no drag report:\n{log}"));
+    eprintln!("{line}");
+    let number_after = |key: &str| -> f64 {
+        let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key}: {line}")) + key.len()..];
+        rest.split_whitespace()
+            .next()
+            .unwrap()
+            .trim_end_matches([';', ','])
+            .parse()
+            .unwrap_or_else(|e| panic!("{key} in {line}: {e}"))
+    };
+    let previews = number_after("frames/s); ");
+    assert!(
+        previews >= 5.0,
+        "a full frame at {size_arg} takes longer than the target on lavapipe, so the drag \
+         previews: {line}"
+    );
+    let scale = number_after("median render scale ");
+    assert!((0.2..1.0).contains(&scale), "{line}");
+    let (yaw, pitch) = (number_after("camera yaw "), number_after("pitch "));
+    assert!(yaw.abs() > 1.0, "the drag turned the camera: {line}");
+    let mut look: Vec<String> = LOOK.iter().map(|s| s.to_string()).collect();
+    look.extend([
+        "--set".into(),
+        format!("camera_yaw={yaw}"),
+        "--set".into(),
+        format!("camera_pitch={pitch}"),
+    ]);
+    let look: Vec<&str> = look.iter().map(|s| s.as_str()).collect();
+    let reference = render(&look, size, &scratch("drag-render.png"));
+    let shot = image::open(&shot).expect("the screenshot").to_rgba8();
+    assert_similar("viewer-after-drag", &reference, &shot, 0.001);
+}

@@ -507,6 +507,59 @@ impl<'a> Recorder<'a> {
         unsafe { self.device.raw.cmd_end_query(self.cmd, pool.raw, index) };
     }
 
+    /// Blits `src`'s rectangle `from` (at the origin) into `dst`'s rectangle `to`, scaled with
+    /// a linear filter. `src` is in TRANSFER_SRC_OPTIMAL, `dst` in TRANSFER_DST_OPTIMAL.
+    pub fn blit_to_raw(&mut self, src: &Image, from: vk::Extent2D, dst: vk::Image, to: vk::Rect2D) {
+        let layers = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let corner = |x: i32, y: i32| vk::Offset3D { x, y, z: 0 };
+        let far = |x: i32, y: i32| vk::Offset3D { x, y, z: 1 };
+        let region = vk::ImageBlit {
+            src_subresource: layers,
+            src_offsets: [corner(0, 0), far(from.width as i32, from.height as i32)],
+            dst_subresource: layers,
+            dst_offsets: [
+                corner(to.offset.x, to.offset.y),
+                far(
+                    to.offset.x + to.extent.width as i32,
+                    to.offset.y + to.extent.height as i32,
+                ),
+            ],
+        };
+        // SAFETY: both images are this device's, in the layouts the caller put them in; the
+        // rectangles lie within them.
+        unsafe {
+            self.device.raw.cmd_blit_image(
+                self.cmd,
+                src.raw(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                dst,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[region],
+                vk::Filter::LINEAR,
+            )
+        };
+    }
+
+    /// Clears all of the colour image `image` (in TRANSFER_DST_OPTIMAL) to `color`.
+    pub fn clear_raw_color(&mut self, image: vk::Image, color: [f32; 4]) {
+        let range = Image::range(vk::ImageAspectFlags::COLOR);
+        // SAFETY: the image is this device's, in TRANSFER_DST_OPTIMAL.
+        unsafe {
+            self.device.raw.cmd_clear_color_image(
+                self.cmd,
+                image,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &vk::ClearColorValue { float32: color },
+                &[range],
+            )
+        };
+    }
+
     /// Opens a debug label region (shown by validation messages and capture tools).
     pub fn begin_label(&mut self, name: &str) {
         let Some(du) = self.device.debug_utils() else {

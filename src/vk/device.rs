@@ -602,6 +602,17 @@ impl Device {
         self.hung.load(Ordering::SeqCst)
     }
 
+    /// Whether `format` has all of `features` with optimal tiling.
+    pub fn format_has(&self, format: vk::Format, features: vk::FormatFeatureFlags) -> bool {
+        // SAFETY: a query on this device's physical device.
+        let props = unsafe {
+            self.instance
+                .raw
+                .get_physical_device_format_properties(self.physical, format)
+        };
+        props.optimal_tiling_features.contains(features)
+    }
+
     /// Whether `format` can be a colour attachment with blending, resolved and copied.
     pub fn supports_color_format(&self, format: vk::Format) -> bool {
         // SAFETY: a query on this device's physical device.

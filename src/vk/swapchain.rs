@@ -117,6 +117,7 @@ pub struct Swapchain {
     format: vk::Format,
     extent: vk::Extent2D,
     present_mode: vk::PresentModeKHR,
+    usage: vk::ImageUsageFlags,
 }
 
 impl Swapchain {
@@ -187,8 +188,10 @@ impl Swapchain {
         if caps.max_image_count > 0 {
             count = count.min(caps.max_image_count);
         }
+        // Copies out (screenshots) and blits in (the viewer's scaled previews) where offered.
         let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
-            | (caps.supported_usage_flags & vk::ImageUsageFlags::TRANSFER_SRC);
+            | (caps.supported_usage_flags
+                & (vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST));
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(surface.raw)
             .min_image_count(count)
@@ -221,6 +224,7 @@ impl Swapchain {
             format: chosen.format,
             extent,
             present_mode: mode,
+            usage,
         };
         swapchain.images = call("vkGetSwapchainImagesKHR", "swapchain", || {
             // SAFETY: `raw` is a live swapchain.
@@ -334,6 +338,17 @@ impl Swapchain {
     /// The present mode in use.
     pub fn present_mode(&self) -> vk::PresentModeKHR {
         self.present_mode
+    }
+
+    /// Whether the images can be blitted into (scaled, with a linear filter) from an image of
+    /// their own format: the viewer's previews.
+    pub fn can_blit_into(&self) -> bool {
+        let features = vk::FormatFeatureFlags::BLIT_SRC
+            | vk::FormatFeatureFlags::BLIT_DST
+            | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR
+            | vk::FormatFeatureFlags::COLOR_ATTACHMENT;
+        self.usage.contains(vk::ImageUsageFlags::TRANSFER_DST)
+            && self.device.format_has(self.format, features)
     }
 
     /// Whether the images can be copied from (screenshots).

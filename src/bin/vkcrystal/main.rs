@@ -172,6 +172,11 @@ enum Command {
         /// Testing: request a RenderDoc capture of this frame (1 = the first), as c would.
         #[arg(long, value_name = "N", hide = true, requires = "renderdoc")]
         capture_frame: Option<u64>,
+        /// Measurement: after the first frame, drag the camera for SECONDS through the mouse's
+        /// own handlers, release, report frames/s during the drag and the time to the
+        /// full-quality frame, and exit (writing --screenshot of that frame).
+        #[arg(long, value_name = "SECONDS", hide = true)]
+        scripted_drag: Option<f64>,
     },
     /// Render many crystals: the jobs of a file and/or a grid of values, one device and
     /// renderer for all, encoding overlapped with rendering. Restartable (complete outputs are
@@ -620,6 +625,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             screenshot_with_panel,
             renderdoc,
             capture_frame,
+            scripted_drag,
         } => {
             let params = params_of(&style)?;
             if let Some(path) = &screenshot {
@@ -651,6 +657,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                 quality: style.quality,
                 renderdoc,
                 capture_frame,
+                scripted_drag: scripted_drag
+                    .filter(|s| s.is_finite() && *s > 0.0)
+                    .map(std::time::Duration::from_secs_f64),
             })?;
             if cli.validation {
                 eprintln!("vkcrystal: validation: {} messages", summary.messages);

@@ -63,6 +63,7 @@ impl ApplicationHandler for App {
         }
         viewer.poll_reload();
         viewer.step_resize_storm();
+        viewer.step_script();
         if viewer.exit_now {
             self.finish(event_loop);
             return;

@@ -1,6 +1,8 @@
 //! One frame: acquire, record the crystal and the panel, submit, present, recreate when
 //! stale.
 
+use super::input::ScriptPhase;
+use super::scale::{FrameQuality, PREVIEW_TESSELLATION};
 use super::{Viewer, FRAMES_IN_FLIGHT};
 use crate::core::options::Geometry;
 use crate::core::renderer::Frame;
@@ -42,12 +44,36 @@ impl Viewer {
         // Pipelines and meshes are made before an image is acquired, so that a frame given up
         // leaves no acquired image and no signalled semaphore behind.
         let extent = self.swapchain.as_ref().expect("swapchain").extent();
-        let params = self.params.clone();
+        let mut params = self.params.clone();
         let area = self.view_area(extent);
+        // While the user interacts a frame may be a preview (scale.rs): smaller, with fewer
+        // triangles, blitted over the view. A screenshot is always the full picture.
+        let mut quality = self.render_scale.begin_frame(Instant::now());
+        if self.screenshot_next.is_some() {
+            self.render_scale.override_full();
+            quality = FrameQuality::Full;
+        }
+        let preview = match quality {
+            FrameQuality::Preview(scale) => {
+                // The mesh path would build a mesh per level: it keeps its own.
+                if self.geometry == Geometry::Tessellated {
+                    params.tessellation = params.tessellation.min(PREVIEW_TESSELLATION);
+                }
+                let has_image = self.targets.as_ref().is_some_and(|t| t.preview.is_some());
+                has_image.then(|| vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent: vk::Extent2D {
+                        width: ((area.extent.width as f32 * scale).round() as u32).max(1),
+                        height: ((area.extent.height as f32 * scale).round() as u32).max(1),
+                    },
+                })
+            }
+            FrameQuality::Full => None,
+        };
         let frame = Frame {
             view: self.view,
             geometry: Some(self.geometry),
-            area,
+            area: preview.unwrap_or(area),
             ..Frame::new(&params, extent)
         };
         match self.renderer.prepare(&frame) {
@@ -142,27 +168,98 @@ impl Viewer {
                 S::COLOR_ATTACHMENT_OUTPUT,
                 A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
             );
-            rec.raw_image_barrier(
-                image,
-                vk::ImageAspectFlags::COLOR,
-                L::UNDEFINED,
-                L::COLOR_ATTACHMENT_OPTIMAL,
-                (S::COLOR_ATTACHMENT_OUTPUT, A::NONE),
-                color_stage,
-            );
             let [r, g, b] = self.params.background_bottom.to_linear();
-            rec.begin_label("crystal");
-            crate::host::target::begin_crystal_rendering(
-                &mut rec,
-                extent,
-                targets.msaa.as_ref(),
-                view_handle,
-                &targets.depth,
-                [r, g, b, 1.0],
-            );
-            let recorded = self.renderer.record(&mut rec, &frame);
-            rec.end_rendering();
-            rec.end_label();
+            let recorded = match (preview, targets.preview.as_ref()) {
+                (Some(rect), Some(preview_image)) => {
+                    // The previous frame's blit read the preview image.
+                    rec.image_barrier(
+                        preview_image,
+                        L::UNDEFINED,
+                        L::COLOR_ATTACHMENT_OPTIMAL,
+                        S::BLIT | S::COLOR_ATTACHMENT_OUTPUT,
+                        A::NONE,
+                        S::COLOR_ATTACHMENT_OUTPUT,
+                        A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
+                    );
+                    rec.begin_label("crystal preview");
+                    crate::host::target::begin_crystal_rendering(
+                        &mut rec,
+                        rect.extent,
+                        targets.msaa.as_ref(),
+                        preview_image.view(),
+                        &targets.depth,
+                        [r, g, b, 1.0],
+                    );
+                    let recorded = self.renderer.record(&mut rec, &frame);
+                    rec.end_rendering();
+                    rec.end_label();
+                    rec.begin_label("preview upscale");
+                    rec.image_barrier(
+                        preview_image,
+                        L::COLOR_ATTACHMENT_OPTIMAL,
+                        L::TRANSFER_SRC_OPTIMAL,
+                        S::COLOR_ATTACHMENT_OUTPUT,
+                        A::COLOR_ATTACHMENT_WRITE,
+                        S::BLIT,
+                        A::TRANSFER_READ,
+                    );
+                    rec.raw_image_barrier(
+                        image,
+                        vk::ImageAspectFlags::COLOR,
+                        L::UNDEFINED,
+                        L::TRANSFER_DST_OPTIMAL,
+                        (S::COLOR_ATTACHMENT_OUTPUT, A::NONE),
+                        (S::CLEAR | S::BLIT, A::TRANSFER_WRITE),
+                    );
+                    // Beside the view (the panel's side) the window gets the background's
+                    // colour, as the full frame's clear gives it.
+                    if area.extent != extent {
+                        rec.clear_raw_color(image, [r, g, b, 1.0]);
+                        rec.raw_image_barrier(
+                            image,
+                            vk::ImageAspectFlags::COLOR,
+                            L::TRANSFER_DST_OPTIMAL,
+                            L::TRANSFER_DST_OPTIMAL,
+                            (S::CLEAR, A::TRANSFER_WRITE),
+                            (S::BLIT, A::TRANSFER_WRITE),
+                        );
+                    }
+                    rec.blit_to_raw(preview_image, rect.extent, image, area);
+                    rec.raw_image_barrier(
+                        image,
+                        vk::ImageAspectFlags::COLOR,
+                        L::TRANSFER_DST_OPTIMAL,
+                        L::COLOR_ATTACHMENT_OPTIMAL,
+                        (S::BLIT, A::TRANSFER_WRITE),
+                        color_stage,
+                    );
+                    rec.end_label();
+                    recorded
+                }
+                _ => {
+                    rec.raw_image_barrier(
+                        image,
+                        vk::ImageAspectFlags::COLOR,
+                        L::UNDEFINED,
+                        L::COLOR_ATTACHMENT_OPTIMAL,
+                        (S::COLOR_ATTACHMENT_OUTPUT, A::NONE),
+                        color_stage,
+                    );
+                    rec.begin_label("crystal");
+                    crate::host::target::begin_crystal_rendering(
+                        &mut rec,
+                        extent,
+                        targets.msaa.as_ref(),
+                        view_handle,
+                        &targets.depth,
+                        [r, g, b, 1.0],
+                    );
+                    let recorded = self.renderer.record(&mut rec, &frame);
+                    rec.end_rendering();
+                    rec.end_label();
+                    recorded
+                }
+            };
 
             let copy = |rec: &mut crate::vk::Recorder<'_>, buffer: &Buffer| {
                 rec.begin_label("screenshot readback");
@@ -279,6 +376,7 @@ impl Viewer {
         if self.exit_after.is_some_and(|n| self.frames >= n) {
             self.request_exit();
         }
+        self.finish_script(now, quality);
         if self.exit_requested && self.screenshot_next.is_none() {
             // The exit screenshot (if any) was submitted this frame: wait and save it.
             self.wait_frames()?;
@@ -288,5 +386,41 @@ impl Viewer {
             self.exit_now = true;
         }
         Ok(())
+    }
+
+    /// After the scripted drag's release, the first full-quality frame ends it: its report,
+    /// then the exit (with the exit screenshot, if any).
+    fn finish_script(&mut self, now: Instant, quality: FrameQuality) {
+        let Some(script) = self.script.as_mut() else {
+            return;
+        };
+        if let ScriptPhase::Dragging { .. } = script.phase {
+            script.scales.push(match quality {
+                FrameQuality::Full => 1.0,
+                FrameQuality::Preview(s) => s,
+            });
+        }
+        let ScriptPhase::Released { at } = script.phase else {
+            return;
+        };
+        if script.done || quality != FrameQuality::Full {
+            return;
+        }
+        script.done = true;
+        let (frames, seconds) = script.drag;
+        let mut scales = script.scales.clone();
+        scales.sort_by(f32::total_cmp);
+        let median = scales.get(scales.len() / 2).copied().unwrap_or(1.0);
+        let previews = scales.iter().filter(|&&s| s < 1.0).count();
+        eprintln!(
+            "vkcrystal view: scripted drag: {frames} frames in {seconds:.2} s ({:.1} frames/s); \
+             {previews} previews, median render scale {median:.3}; full quality {:.0} ms \
+             after the release; camera yaw {} pitch {}",
+            frames as f64 / seconds.max(1e-9),
+            now.duration_since(at).as_secs_f64() * 1e3,
+            self.params.camera_yaw,
+            self.params.camera_pitch,
+        );
+        self.request_exit();
     }
 }

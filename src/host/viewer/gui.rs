@@ -20,7 +20,7 @@ impl Viewer {
         let visible = self.panel_visible;
         let max_tess = self.max_tessellation();
         let tess_supported = self.device.info().tessellation;
-        let fps_line = self.fps_line();
+        let fps_line = format!("{}\n{}", self.fps_line(), self.render_scale.describe());
         let message = self.message.clone();
         let mut save_path = self.save_path.clone();
         let preset_name = self.preset.clone();
@@ -102,6 +102,13 @@ impl Viewer {
             panel_points = shown.response.rect.width();
         });
         self.save_path = save_path;
+        // A widget held under the pointer (a slider being dragged) is an interaction; each
+        // new value it gives is an input.
+        let using_pointer = visible && self.egui_ctx.egui_is_using_pointer();
+        self.panel_held = using_pointer;
+        if using_pointer && params != self.params {
+            self.render_scale.input(std::time::Instant::now());
+        }
         self.params = params;
         self.view = view;
         self.geometry = geometry;

@@ -3,6 +3,7 @@
 
 use super::{timestamped_name, Viewer};
 use crate::error::Error;
+use std::time::{Duration, Instant};
 use winit::dpi::PhysicalSize;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::keyboard::{Key, NamedKey};
@@ -63,26 +64,9 @@ impl Viewer {
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
-                let pressed = *state == ElementState::Pressed;
-                match button {
-                    MouseButton::Left => self.left_down = pressed && !egui_wants_pointer,
-                    MouseButton::Right => self.right_down = pressed && !egui_wants_pointer,
-                    _ => {}
-                }
-                self.drag = (self.left_down || self.right_down).then_some(self.cursor);
+                self.mouse_button(*button, *state == ElementState::Pressed, egui_wants_pointer);
             }
-            WindowEvent::CursorMoved { position, .. } => {
-                self.cursor = (position.x, position.y);
-                if let Some((x0, y0)) = self.drag {
-                    let (dx, dy) = (position.x - x0, position.y - y0);
-                    self.drag = Some(self.cursor);
-                    if self.right_down || self.shift {
-                        self.rotate_light(dx as f32, dy as f32);
-                    } else {
-                        self.orbit(dx as f32, dy as f32);
-                    }
-                }
-            }
+            WindowEvent::CursorMoved { position, .. } => self.cursor_moved(position.x, position.y),
             WindowEvent::MouseWheel { delta, .. } if !egui_wants_pointer => {
                 let steps = match delta {
                     MouseScrollDelta::LineDelta(_, y) => *y as f64,
@@ -93,10 +77,83 @@ impl Viewer {
                 let _ = self
                     .params
                     .apply("camera_distance", &crate::core::params::Value::Number(d));
+                self.render_scale.input(Instant::now());
             }
             _ => {}
         }
         Ok(())
+    }
+
+    /// A mouse button went down or up (on the 3D view unless egui wants the pointer).
+    pub(super) fn mouse_button(&mut self, button: MouseButton, pressed: bool, over_panel: bool) {
+        match button {
+            MouseButton::Left => self.left_down = pressed && !over_panel,
+            MouseButton::Right => self.right_down = pressed && !over_panel,
+            _ => {}
+        }
+        self.drag = (self.left_down || self.right_down).then_some(self.cursor);
+        self.render_scale
+            .set_held(self.left_down || self.right_down);
+    }
+
+    /// The pointer moved to (x, y): a drag orbits the camera (or turns the light).
+    pub(super) fn cursor_moved(&mut self, x: f64, y: f64) {
+        self.cursor = (x, y);
+        if let Some((x0, y0)) = self.drag {
+            let (dx, dy) = (x - x0, y - y0);
+            self.drag = Some(self.cursor);
+            if self.right_down || self.shift {
+                self.rotate_light(dx as f32, dy as f32);
+            } else {
+                self.orbit(dx as f32, dy as f32);
+            }
+            self.render_scale.input(Instant::now());
+        }
+    }
+
+    /// Drives the scripted drag (see [`super::ViewerOptions::scripted_drag`]): one step per
+    /// frame through the mouse's own handlers.
+    pub(super) fn step_script(&mut self) {
+        let Some(script) = self.script.as_mut() else {
+            return;
+        };
+        if self.frames == 0 || script.done {
+            return;
+        }
+        let now = Instant::now();
+        match script.phase {
+            ScriptPhase::Waiting => {
+                script.phase = ScriptPhase::Dragging {
+                    since: now,
+                    frames_at_start: self.frames,
+                };
+                let (w, h) = self.size;
+                self.cursor_moved(w as f64 / 2.0, h as f64 / 2.0);
+                self.mouse_button(MouseButton::Left, true, false);
+            }
+            ScriptPhase::Dragging {
+                since,
+                frames_at_start,
+            } => {
+                if now.duration_since(since) >= script.length {
+                    let frames = self.frames - frames_at_start;
+                    let seconds = now.duration_since(since).as_secs_f64();
+                    script.drag = (frames, seconds);
+                    script.phase = ScriptPhase::Released { at: now };
+                    self.mouse_button(MouseButton::Left, false, false);
+                    return;
+                }
+                // One motion step a frame, back and forth across the window.
+                let (x, y) = self.cursor;
+                let step = if (now.duration_since(since).as_secs_f64() * 0.5).fract() < 0.5 {
+                    6.0
+                } else {
+                    -6.0
+                };
+                self.cursor_moved(x + step, y + step * 0.25);
+            }
+            ScriptPhase::Released { .. } => {}
+        }
     }
 
     pub(super) fn on_resize(&mut self, width: u32, height: u32) {
@@ -137,7 +194,9 @@ impl Viewer {
     /// a scripted run with `--exit-after-frames`, which draws continuously), else when egui
     /// asked for one, or never (None): at rest.
     pub(super) fn next_frame_at(&self, now: std::time::Instant) -> Option<std::time::Instant> {
+        let script_busy = self.script.as_ref().is_some_and(|s| !s.done);
         let busy = self.dirty
+            || script_busy
             || self.frames == 0
             || self.recreate
             || self.exit_after.is_some()
@@ -148,7 +207,11 @@ impl Viewer {
         if busy {
             Some(now)
         } else {
-            self.egui_repaint_at
+            // After a preview, the full-quality frame once the interaction has settled.
+            match (self.render_scale.refine_at(now), self.egui_repaint_at) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            }
         }
     }
 
@@ -185,6 +248,44 @@ impl Viewer {
         }
         if self.storm_left == 0 {
             eprintln!("vkcrystal view: resize storm done");
+        }
+    }
+}
+
+/// Where a scripted drag is.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum ScriptPhase {
+    Waiting,
+    Dragging {
+        since: Instant,
+        frames_at_start: u64,
+    },
+    Released {
+        at: Instant,
+    },
+}
+
+/// A scripted drag (measurement and tests) and what it measured.
+#[derive(Debug)]
+pub(super) struct ScriptedDrag {
+    pub(super) length: Duration,
+    pub(super) phase: ScriptPhase,
+    /// Frames drawn during the drag and its length in seconds.
+    pub(super) drag: (u64, f64),
+    /// The scale of each frame drawn during the drag (1 for full-quality ones).
+    pub(super) scales: Vec<f32>,
+    /// Finished (its report printed).
+    pub(super) done: bool,
+}
+
+impl ScriptedDrag {
+    pub(super) fn new(length: Duration) -> Self {
+        Self {
+            length,
+            phase: ScriptPhase::Waiting,
+            drag: (0, 0.0),
+            scales: Vec::new(),
+            done: false,
         }
     }
 }

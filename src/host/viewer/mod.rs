@@ -5,7 +5,7 @@
 //! and swapchain recreation; the rest is split by concern: `app` (winit's callbacks), `input`
 //! (mouse, keys, the resize storm), `frame` (recording and presenting one frame), `gui` (the
 //! egui panel around [`panel`]'s widgets), `capture` (screenshots), `reload` (the watched
-//! preset file).
+//! preset file), `scale` (the render scale while the user interacts).
 
 mod app;
 mod capture;
@@ -14,6 +14,7 @@ mod gui;
 mod input;
 pub mod panel;
 mod reload;
+mod scale;
 
 use app::App;
 use capture::timestamped_name;
@@ -76,6 +77,11 @@ pub struct ViewerOptions {
     pub renderdoc: bool,
     /// Testing: request a capture of this frame (1 = the first), as `c` would.
     pub capture_frame: Option<u64>,
+    /// Measurement: after the first frame, drag the camera across the view for this long
+    /// through the mouse's own handlers, release, and report the frames/s during the drag and
+    /// the time from the release to the full-quality frame; then exit (with the
+    /// `screenshot`, if any, of that frame).
+    pub scripted_drag: Option<std::time::Duration>,
 }
 
 /// What a viewer run leaves to report.
@@ -145,6 +151,9 @@ struct FrameSlot {
 struct Targets {
     msaa: Option<Image>,
     depth: Image,
+    /// Where a preview frame resolves before it is blitted over the view (the swapchain's
+    /// format and size; None where the swapchain cannot be blitted into).
+    preview: Option<Image>,
 }
 
 struct Viewer {
@@ -191,6 +200,12 @@ struct Viewer {
     renderdoc: Option<crate::vk::RenderDoc>,
     /// Where the next frame's RenderDoc capture goes.
     capture_next: Option<PathBuf>,
+    /// The render scale while the user interacts.
+    render_scale: scale::RenderScale,
+    /// A panel widget is held under the pointer.
+    panel_held: bool,
+    /// Testing and measurement: a scripted drag and what it measured.
+    script: Option<input::ScriptedDrag>,
     /// Testing: the frame to capture without a key.
     capture_frame: Option<u64>,
     storm_left: u32,
@@ -378,6 +393,9 @@ impl Viewer {
             renderdoc,
             capture_next: None,
             capture_frame: o.capture_frame,
+            render_scale: scale::RenderScale::default(),
+            panel_held: false,
+            script: o.scripted_drag.map(input::ScriptedDrag::new),
             storm_left: o.resize_storm,
             storm_step: 0,
             requested_size: o.size,
@@ -400,13 +418,34 @@ impl Viewer {
 
     fn make_targets(&mut self) -> Result<(), Error> {
         let extent = self.swapchain.as_ref().expect("swapchain").extent();
+        let swapchain = self.swapchain.as_ref().expect("swapchain");
         let (msaa, depth) = crate::host::target::transient_attachments(
             &self.device,
             "window",
             extent,
             self.renderer.format(),
         )?;
-        self.targets = Some(Targets { msaa, depth });
+        let preview = if swapchain.can_blit_into() {
+            Some(Image::new(
+                &self.device,
+                "preview (scaled frames)",
+                crate::vk::ImageDesc {
+                    extent,
+                    format: swapchain.format(),
+                    usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                        | vk::ImageUsageFlags::TRANSFER_SRC,
+                    samples: vk::SampleCountFlags::TYPE_1,
+                    aspect: vk::ImageAspectFlags::COLOR,
+                },
+            )?)
+        } else {
+            None
+        };
+        self.targets = Some(Targets {
+            msaa,
+            depth,
+            preview,
+        });
         Ok(())
     }
 
