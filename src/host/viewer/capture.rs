@@ -9,6 +9,13 @@ impl Viewer {
     /// After slot `i`'s fence has signalled: free its egui textures, save its screenshot.
     pub(super) fn finish_slot(&mut self, i: usize) -> Result<(), Error> {
         let slot = &mut self.slots[i];
+        // The frame's device time, where it was submitted (its fence has signalled).
+        if let (Some(quality), Some(timer)) = (slot.timed.take(), &slot.timer) {
+            let ticks = timer.results()?;
+            let period = self.device.info().timestamp_period as f64;
+            let ms = ticks[1].wrapping_sub(ticks[0]) as f64 * period * 1e-6;
+            self.render_scale.device_time(quality, ms);
+        }
         if !slot.free_textures.is_empty() {
             let ids = std::mem::take(&mut slot.free_textures);
             if let Some(r) = self.egui_renderer.as_mut() {

@@ -164,6 +164,10 @@ impl Viewer {
         let recorded = {
             use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
             let mut rec = slot.pool.begin()?;
+            if let Some(timer) = &slot.timer {
+                rec.reset_queries(timer);
+                rec.write_timestamp(timer, 0, S::TOP_OF_PIPE);
+            }
             let color_stage = (
                 S::COLOR_ATTACHMENT_OUTPUT,
                 A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
@@ -320,6 +324,9 @@ impl Viewer {
                 color_stage,
                 (S::NONE, A::NONE),
             );
+            if let Some(timer) = &slot.timer {
+                rec.write_timestamp(timer, 1, S::BOTTOM_OF_PIPE);
+            }
             recorded.and(egui_result.map_err(|e| Error::Unsupported(format!("egui draw: {e}"))))
         };
         slot.fence.reset()?;
@@ -330,6 +337,7 @@ impl Viewer {
             &slot.fence,
         )?;
         slot.fence_pending = true;
+        slot.timed = Some(quality);
         slot.free_textures = std::mem::take(&mut self.pending_free);
         if let (Some(buffer), Some(path)) = (capture, capture_path) {
             // The 3D view alone, unless the panel is wanted too.

@@ -27,7 +27,7 @@ use crate::core::renderer::CrystalRenderer;
 use crate::error::Error;
 use crate::vk::{
     vk, window_extensions, Buffer, CommandPool, Device, Fence, Image, Instance, InstanceOptions,
-    Semaphore, Surface, Swapchain,
+    QueryPool, Semaphore, Surface, Swapchain,
 };
 use std::path::PathBuf;
 use std::sync::{mpsc, Arc};
@@ -146,6 +146,10 @@ struct FrameSlot {
     /// A screenshot copied in this slot's submission, saved once its fence has signalled.
     /// (readback, the window's size, its format, the part to keep, the file).
     capture: Option<(Buffer, vk::Extent2D, vk::Format, vk::Rect2D, PathBuf)>,
+    /// Timestamps at the start and end of the slot's frame (where the queue has them).
+    timer: Option<QueryPool>,
+    /// What the slot's submitted frame was, read back with its timestamps once it is done.
+    timed: Option<scale::FrameQuality>,
 }
 
 struct Targets {
@@ -322,6 +326,16 @@ impl Viewer {
                 fence_pending: true,
                 free_textures: Vec::new(),
                 capture: None,
+                timer: if device.info().timestamp_valid_bits > 0 {
+                    Some(QueryPool::timestamps(
+                        &device,
+                        &format!("frame {i} timestamps"),
+                        2,
+                    )?)
+                } else {
+                    None
+                },
+                timed: None,
             });
         }
         let egui_ctx = egui::Context::default();

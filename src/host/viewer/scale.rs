@@ -18,8 +18,9 @@
 
 use std::time::{Duration, Instant};
 
-/// The frame time the scale aims at while the user interacts: 30 frames/s.
-pub const TARGET_FRAME_MS: f64 = 33.0;
+/// The frame time the scale aims at while the user interacts: a little under 33 ms, so that
+/// the frame rate stays at 30 frames/s or more through the frame-to-frame spread.
+pub const TARGET_FRAME_MS: f64 = 30.0;
 /// The smallest fraction of the view's width and height a preview is drawn at.
 pub const MIN_SCALE: f32 = 0.2;
 /// The highest tessellation level of a preview frame (the crystal's own level if lower).
@@ -54,6 +55,8 @@ pub struct RenderScale {
     last_frame: Option<(Instant, FrameQuality, bool)>,
     /// The last measured interactive frame time, in milliseconds.
     frame_ms: Option<f64>,
+    /// The device time of the last full-quality frame (timestamps), in milliseconds.
+    full_device_ms: Option<f64>,
 }
 
 impl Default for RenderScale {
@@ -65,6 +68,7 @@ impl Default for RenderScale {
             held: false,
             last_frame: None,
             frame_ms: None,
+            full_device_ms: None,
         }
     }
 }
@@ -101,10 +105,20 @@ impl RenderScale {
     /// since the last interactive frame updates the scale.
     pub fn begin_frame(&mut self, now: Instant) -> FrameQuality {
         let interacting = self.interacting(now);
-        if let Some((at, quality, was_interacting)) = self.last_frame {
+        let was_interacting = self.last_frame.is_some_and(|(_, _, was)| was);
+        if let Some((at, quality, true)) = self.last_frame {
             let interval = now.duration_since(at);
-            if interacting && was_interacting && interval <= MAX_INTERVAL {
+            if interacting && interval <= MAX_INTERVAL {
                 self.measured(quality, interval.as_secs_f64() * 1e3);
+            }
+        }
+        if interacting && !was_interacting {
+            // An interaction starts: the full frames drawn at rest say whether they keep up.
+            if let Some(ms) = self.full_device_ms {
+                self.full_keeps_up = ms <= TARGET_FRAME_MS;
+                if !self.full_keeps_up && self.frame_ms.is_none() {
+                    self.scale = first_guess(ms);
+                }
             }
         }
         let quality = if !interacting || self.full_keeps_up {
@@ -129,9 +143,7 @@ impl RenderScale {
             FrameQuality::Full => {
                 if ms > TARGET_FRAME_MS {
                     self.full_keeps_up = false;
-                    // A first guess from the full frame (previews also cap the tessellation,
-                    // so they cost less than this says).
-                    self.scale = ((TARGET_FRAME_MS / ms).sqrt() as f32).clamp(MIN_SCALE, 1.0);
+                    self.scale = first_guess(ms);
                 }
             }
             FrameQuality::Preview(scale) => {
@@ -147,6 +159,13 @@ impl RenderScale {
         }
     }
 
+    /// A submitted frame's device time (its timestamps), once it is done.
+    pub fn device_time(&mut self, quality: FrameQuality, ms: f64) {
+        if quality == FrameQuality::Full {
+            self.full_device_ms = Some(ms);
+        }
+    }
+
     /// The panel's line: the last frame's quality and the last interactive frame time.
     pub fn describe(&self) -> String {
         let quality = match self.last_frame {
@@ -155,13 +174,22 @@ impl RenderScale {
             ),
             _ => "render scale 1.00 (full quality)".to_string(),
         };
+        let full = self
+            .full_device_ms
+            .map_or(String::new(), |ms| format!(", full frame {ms:.0} ms on the device"));
         match self.frame_ms {
-            Some(ms) => {
-                format!("{quality}\ninteractive frame {ms:.0} ms (target {TARGET_FRAME_MS:.0})")
-            }
-            None => quality,
+            Some(ms) => format!(
+                "{quality}\ninteractive frame {ms:.0} ms (target {TARGET_FRAME_MS:.0}){full}"
+            ),
+            None => format!("{quality}{}", full.replacen(", ", "\n", 1)),
         }
     }
+}
+
+/// The first preview scale after full frames of `ms`: previews also cap the tessellation, so
+/// they cost less than this says, and the scale then grows.
+fn first_guess(ms: f64) -> f32 {
+    ((TARGET_FRAME_MS / ms).sqrt() as f32).clamp(MIN_SCALE, 1.0)
 }
 
 #[cfg(test)]
