@@ -67,6 +67,13 @@ impl Fence {
         }
     }
 
+    /// Whether the fence is signalled now (no wait; an error reads as not signalled, and the
+    /// next wait reports it).
+    pub fn is_signaled(&self) -> bool {
+        // SAFETY: the fence belongs to this device.
+        unsafe { self.device.raw.get_fence_status(self.raw) }.unwrap_or(false)
+    }
+
     /// [`Fence::wait_for`] the work this fence is named after.
     pub fn wait(&self) -> VkResult<()> {
         self.wait_for(&self.name)

@@ -77,6 +77,7 @@ impl ApplicationHandler for App {
             // At rest: wake for egui's next frame, and at least every 100 ms to see an
             // interrupt or a reloaded file (ten wake-ups a second cost next to nothing).
             at => {
+                viewer.idle_work();
                 let poll = now + std::time::Duration::from_millis(100);
                 let wake = at.map_or(poll, |at| at.min(poll));
                 event_loop.set_control_flow(ControlFlow::WaitUntil(wake));

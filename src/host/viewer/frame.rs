@@ -76,7 +76,18 @@ impl Viewer {
             area: preview.unwrap_or(area),
             ..Frame::new(&params, extent)
         };
-        match self.renderer.prepare(&frame) {
+        // Previews draw with the one-sample renderer where there is one.
+        let one_sample = preview.is_some()
+            && self.preview_renderer.is_some()
+            && self
+                .targets
+                .as_ref()
+                .is_some_and(|t| t.preview_depth.is_some());
+        let prepared = match (&mut self.preview_renderer, one_sample) {
+            (Some(r), true) => r.prepare(&frame),
+            _ => self.renderer.prepare(&frame),
+        };
+        match prepared {
             Ok(()) => {}
             // A runtime failure ends the viewer.
             Err(e @ Error::Vulkan(_)) => return Err(e),
@@ -129,6 +140,10 @@ impl Viewer {
         let keep = (self.geometry == Geometry::Mesh).then_some(self.params.tessellation);
         self.renderer.release_meshes_when_idle(keep)?;
         self.renderer.release_environments_when_idle()?;
+        if let Some(r) = &mut self.preview_renderer {
+            r.release_meshes_when_idle(keep)?;
+            r.release_environments_when_idle()?;
+        }
         let capture_path = self.screenshot_next.take();
         let capture = match &capture_path {
             Some(_) if swapchain.can_copy() => Some(Buffer::new(
@@ -186,15 +201,20 @@ impl Viewer {
                         A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
                     );
                     rec.begin_label("crystal preview");
+                    let (renderer, msaa, depth) =
+                        match (&self.preview_renderer, &targets.preview_depth, one_sample) {
+                            (Some(r), Some(depth), true) => (r, None, depth),
+                            _ => (&self.renderer, targets.msaa.as_ref(), &targets.depth),
+                        };
                     crate::host::target::begin_crystal_rendering(
                         &mut rec,
                         rect.extent,
-                        targets.msaa.as_ref(),
+                        msaa,
                         preview_image.view(),
-                        &targets.depth,
+                        depth,
                         [r, g, b, 1.0],
                     );
-                    let recorded = self.renderer.record(&mut rec, &frame);
+                    let recorded = renderer.record(&mut rec, &frame);
                     rec.end_rendering();
                     rec.end_label();
                     rec.begin_label("preview upscale");
@@ -430,5 +450,40 @@ impl Viewer {
             self.params.camera_pitch,
         );
         self.request_exit();
+    }
+
+    /// At rest: reads the device time of frames that have finished (so that an interaction
+    /// starting now knows what a full frame costs) and makes the previews' pipelines for the
+    /// current view, so that the first preview does not wait for them.
+    pub(super) fn idle_work(&mut self) {
+        for i in 0..self.slots.len() {
+            let slot = &self.slots[i];
+            if slot.fence_pending && slot.timed.is_some() && slot.fence.is_signaled() {
+                if let Err(e) = self.finish_slot(i) {
+                    log::warn!("finishing frame slot {i}: {e}");
+                }
+            }
+        }
+        if self.frames == 0 {
+            return;
+        }
+        let Some(preview_renderer) = self.preview_renderer.as_mut() else {
+            return;
+        };
+        let Some(swapchain) = self.swapchain.as_ref() else {
+            return;
+        };
+        let extent = swapchain.extent();
+        let mut params = self.params.clone();
+        if self.geometry == Geometry::Tessellated {
+            params.tessellation = params.tessellation.min(PREVIEW_TESSELLATION);
+        }
+        let frame = Frame {
+            view: self.view,
+            geometry: Some(self.geometry),
+            ..Frame::new(&params, extent)
+        };
+        // A failure here is the next preview's to report.
+        let _ = preview_renderer.prepare(&frame);
     }
 }

@@ -122,6 +122,11 @@ impl Viewer {
         }
         let now = Instant::now();
         match script.phase {
+            // As a user would, the drag starts after a moment at rest.
+            ScriptPhase::Waiting
+                if self
+                    .first_frame_at
+                    .is_none_or(|t| now.duration_since(t) < SCRIPT_REST) => {}
             ScriptPhase::Waiting => {
                 script.phase = ScriptPhase::Dragging {
                     since: now,
@@ -194,7 +199,16 @@ impl Viewer {
     /// a scripted run with `--exit-after-frames`, which draws continuously), else when egui
     /// asked for one, or never (None): at rest.
     pub(super) fn next_frame_at(&self, now: std::time::Instant) -> Option<std::time::Instant> {
-        let script_busy = self.script.as_ref().is_some_and(|s| !s.done);
+        let script_busy = self
+            .script
+            .as_ref()
+            .is_some_and(|s| !s.done && !matches!(s.phase, ScriptPhase::Waiting));
+        let script_start = self
+            .script
+            .as_ref()
+            .filter(|s| matches!(s.phase, ScriptPhase::Waiting))
+            .and_then(|_| self.first_frame_at)
+            .map(|t| t + SCRIPT_REST);
         let busy = self.dirty
             || script_busy
             || self.frames == 0
@@ -208,10 +222,14 @@ impl Viewer {
             Some(now)
         } else {
             // After a preview, the full-quality frame once the interaction has settled.
-            match (self.render_scale.refine_at(now), self.egui_repaint_at) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            }
+            [
+                self.render_scale.refine_at(now),
+                self.egui_repaint_at,
+                script_start,
+            ]
+            .into_iter()
+            .flatten()
+            .min()
         }
     }
 
@@ -251,6 +269,9 @@ impl Viewer {
         }
     }
 }
+
+/// How long a scripted drag waits at rest after the first frame before it starts.
+const SCRIPT_REST: Duration = Duration::from_millis(500);
 
 /// Where a scripted drag is.
 #[derive(Debug, Clone, Copy)]

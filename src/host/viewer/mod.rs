@@ -158,6 +158,8 @@ struct Targets {
     /// Where a preview frame resolves before it is blitted over the view (the swapchain's
     /// format and size; None where the swapchain cannot be blitted into).
     preview: Option<Image>,
+    /// The previews' depth, one sample per pixel (with `preview_renderer`).
+    preview_depth: Option<Image>,
 }
 
 struct Viewer {
@@ -167,6 +169,10 @@ struct Viewer {
     egui_renderer:
         Option<egui_ash_renderer::Renderer<egui_ash_renderer::allocator::DefaultAllocator>>,
     renderer: CrystalRenderer,
+    /// The previews' renderer: one sample per pixel (previews are blurred by their upscale
+    /// anyway, and MSAA costs a software rasteriser a third of a small frame); None where the
+    /// window itself has one sample.
+    preview_renderer: Option<CrystalRenderer>,
     targets: Option<Targets>,
     swapchain: Option<Swapchain>,
     surface: Arc<Surface>,
@@ -317,6 +323,21 @@ impl Viewer {
             },
             o.quality.shading(),
         )?;
+        let preview_renderer = if samples == vk::SampleCountFlags::TYPE_1 {
+            None
+        } else {
+            Some(CrystalRenderer::on_device(
+                &device,
+                &RendererOptions {
+                    quality: o.quality,
+                    ..RendererOptions::new(TargetFormat {
+                        samples: vk::SampleCountFlags::TYPE_1,
+                        ..format
+                    })
+                },
+                o.quality.shading(),
+            )?)
+        };
         let mut slots = Vec::new();
         for i in 0..FRAMES_IN_FLIGHT {
             slots.push(FrameSlot {
@@ -374,6 +395,7 @@ impl Viewer {
             device,
             egui_renderer: Some(egui_renderer),
             renderer,
+            preview_renderer,
             targets: None,
             swapchain: Some(swapchain),
             surface,
@@ -439,6 +461,18 @@ impl Viewer {
             extent,
             self.renderer.format(),
         )?;
+        let preview_depth = match (&self.preview_renderer, swapchain.can_blit_into()) {
+            (Some(r), true) => Some(
+                crate::host::target::transient_attachments(
+                    &self.device,
+                    "preview",
+                    extent,
+                    r.format(),
+                )?
+                .1,
+            ),
+            _ => None,
+        };
         let preview = if swapchain.can_blit_into() {
             Some(Image::new(
                 &self.device,
@@ -459,6 +493,7 @@ impl Viewer {
             msaa,
             depth,
             preview,
+            preview_depth,
         });
         Ok(())
     }

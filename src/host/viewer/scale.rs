@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 /// The frame time the scale aims at while the user interacts: a little under 33 ms, so that
 /// the frame rate stays at 30 frames/s or more through the frame-to-frame spread.
-pub const TARGET_FRAME_MS: f64 = 30.0;
+pub const TARGET_FRAME_MS: f64 = 28.0;
 /// The smallest fraction of the view's width and height a preview is drawn at.
 pub const MIN_SCALE: f32 = 0.2;
 /// The highest tessellation level of a preview frame (the crystal's own level if lower).
@@ -174,9 +174,9 @@ impl RenderScale {
             ),
             _ => "render scale 1.00 (full quality)".to_string(),
         };
-        let full = self
-            .full_device_ms
-            .map_or(String::new(), |ms| format!(", full frame {ms:.0} ms on the device"));
+        let full = self.full_device_ms.map_or(String::new(), |ms| {
+            format!(", full frame {ms:.0} ms on the device")
+        });
         match self.frame_ms {
             Some(ms) => format!(
                 "{quality}\ninteractive frame {ms:.0} ms (target {TARGET_FRAME_MS:.0}){full}"
