@@ -1,0 +1,161 @@
+"""The gem optics against an independent path tracer: Mitsuba 3 rendering the exported mesh as a
+smooth dielectric in the same environment, from the same camera.
+
+vkcrystal renders the gem on the GPU (`vkcrystal render`, optics = gem); the same crystal is
+exported as a mesh (`vkcrystal export`, PLY) and Mitsuba 3 (scalar_rgb, its `path` integrator,
+a `dielectric` BSDF, an `envmap` emitter) path traces it. They share nothing but the mesh's
+source (the properties), the environment file and the camera. The highlight of the directional
+light is off (specular_strength = 0: Mitsuba has no such light), and so is dispersion (Mitsuba's
+rgb variant has one index of refraction).
+
+Not part of `cargo test` (it needs Mitsuba from PyPI and minutes of CPU). Run by hand:
+
+    pip install mitsuba flip-evaluator
+    cargo build --release --features shader-compiler
+    python3 tests/outside/gem_vs_mitsuba.py --vkcrystal target/release/vkcrystal --out /tmp/gems
+
+It prints, per case, the mean FLIP (LDR, both images through the same sRGB encoding) and writes
+ours, Mitsuba's and the FLIP map side by side as PNGs.
+"""
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+import mitsuba as mi
+
+mi.set_variant("scalar_rgb")
+
+import flip_evaluator as flip  # noqa: E402  (after the variant)
+
+# The camera both use: vkcrystal's orbit camera, looking at the origin with +Y up.
+CAMERA = {"camera_distance": 3.4, "camera_yaw": 25.0, "camera_pitch": 18.0, "fov": 40.0}
+
+# Cases: (name, preset, extra properties).
+CASES = [
+    ("ball, glass (displacement 0: a convex sphere)", "glass",
+     {"absorption_color": "#ffffff", "bounces": 8, "displacement": 0.0}),
+    ("ball, diamond", "diamond", {"dispersion": "off", "bounces": 8, "displacement": 0.0}),
+    ("shallow, glass (displacement 0.1)", "glass",
+     {"absorption_color": "#ffffff", "bounces": 8, "displacement": 0.1}),
+    ("medium, glass (displacement 0.25)", "glass",
+     {"absorption_color": "#ffffff", "bounces": 8, "displacement": 0.25}),
+    ("glass", "glass", {"absorption_color": "#ffffff", "bounces": 8}),
+    ("diamond", "diamond", {"dispersion": "off", "bounces": 8}),
+    ("glass, ior 1 (the environment alone)", "glass", {"absorption_color": "#ffffff", "ior": 1.0}),
+]
+
+
+def studio_like(width):
+    """An equirectangular environment: a dim vertical gradient and three bright soft boxes
+    (vkcrystal's convention: u = 0.5 faces -Z, v = 0 is up)."""
+    height = width // 2
+    u = (np.arange(width) + 0.5) / width
+    v = (np.arange(height) + 0.5) / height
+    phi = (u[None, :] - 0.5) * 2 * math.pi
+    theta = v[:, None] * math.pi
+    d = np.stack(
+        [np.sin(theta) * np.sin(phi), np.cos(theta) + 0 * phi, -np.sin(theta) * np.cos(phi)], -1
+    )
+    up = d[..., 1]
+    sky = np.where(up[..., None] > 0, 0.35 + 0.25 * up[..., None], 0.12 + 0.08 * (1 + up[..., None]))
+    env = sky * np.array([0.9, 0.95, 1.05])
+    boxes = [
+        ((-0.55, 0.55, 0.63), 0.35, (12.0, 11.6, 11.0)),
+        ((0.75, 0.35, -0.55), 0.30, (9.0, 9.5, 10.5)),
+        ((0.10, 0.95, 0.25), 0.25, (6.0, 6.0, 6.0)),
+    ]
+    for direction, size, radiance in boxes:
+        c = np.array(direction) / np.linalg.norm(direction)
+        cosang = (d * c).sum(-1)
+        inside = np.clip((cosang - math.cos(size)) / (1 - math.cos(size)) * 4, 0, 1)
+        env = env + inside[..., None] * np.array(radiance)
+    return env.astype(np.float32)
+
+
+def to_srgb8(linear):
+    a = np.clip(linear, 0, None)
+    # Both images go through the same clamp and sRGB encoding.
+    s = np.where(a <= 0.0031308, 12.92 * a, 1.055 * np.power(np.clip(a, 0.0031308, None), 1 / 2.4) - 0.055)
+    return np.clip(s, 0, 1)
+
+
+def camera_position():
+    yaw, pitch = math.radians(CAMERA["camera_yaw"]), math.radians(CAMERA["camera_pitch"])
+    r = CAMERA["camera_distance"]
+    return [r * math.cos(pitch) * math.sin(yaw), r * math.sin(pitch), r * math.cos(pitch) * math.cos(yaw)]
+
+
+def run(cmd):
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"{' '.join(cmd)}: {done.stderr}")
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--vkcrystal", default="target/release/vkcrystal")
+    p.add_argument("--out", default="/tmp/gem-vs-mitsuba")
+    p.add_argument("--size", type=int, default=256)
+    p.add_argument("--spp", type=int, default=512)
+    p.add_argument("--detail", type=int, default=128)
+    p.add_argument("--only", help="run the cases whose name starts with this")
+    args = p.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    env_path = os.path.join(args.out, "environment.exr")
+    env = studio_like(1024)
+    mi.Bitmap(env).write(env_path)
+
+    for name, preset, extra in CASES:
+        if args.only and not name.startswith(args.only):
+            continue
+        props = dict(CAMERA)
+        props.update(extra)
+        props.update({"environment": env_path, "specular_strength": 0.0})
+        sets = []
+        for k, v in props.items():
+            sets += ["--set", f"{k}={v}"]
+        slug = "-".join(w for w in name.replace(",", "").split()[:2])
+        ours_path = os.path.join(args.out, f"{slug}-vkcrystal.exr")
+        run([args.vkcrystal, "render", "--preset", preset, *sets, "--width", str(args.size),
+             "--height", str(args.size), "--supersample", "2", "-o", ours_path])
+        mesh_path = os.path.join(args.out, f"{slug}.ply")
+        shape_sets = []
+        for k, v in extra.items():
+            shape_sets += ["--set", f"{k}={v}"]
+        run([args.vkcrystal, "export", "--preset", preset, *shape_sets, "--detail", str(args.detail),
+             "-o", mesh_path])
+        ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417}[preset]))
+        scene = mi.load_dict({
+            "type": "scene",
+            "integrator": {"type": "path", "max_depth": 64, "rr_depth": 64},
+            "sensor": {
+                "type": "perspective",
+                "fov": CAMERA["fov"],
+                "fov_axis": "y",
+                "to_world": mi.ScalarTransform4f().look_at(origin=camera_position(), target=[0, 0, 0], up=[0, 1, 0]),
+                "film": {"type": "hdrfilm", "width": args.size, "height": args.size,
+                         "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+                "sampler": {"type": "independent", "sample_count": args.spp},
+            },
+            # Mitsuba's map puts u = 0 at -Z (vkcrystal's u = 0.5): half a turn about +Y.
+            "environment": {"type": "envmap", "filename": env_path,
+                            "to_world": mi.ScalarTransform4f().rotate([0, 1, 0], 180)},
+            "gem": {"type": "ply", "filename": mesh_path, "face_normals": False,
+                    "bsdf": {"type": "dielectric", "int_ior": max(ior, 1.0 + 1e-4), "ext_ior": 1.0}},
+        })
+        theirs = np.array(mi.render(scene))[..., :3]
+        ours = np.array(mi.Bitmap(ours_path))[..., :3]
+        a, b = to_srgb8(theirs), to_srgb8(ours)
+        error_map, mean, _ = flip.evaluate(a.astype(np.float32), b.astype(np.float32), "LDR")
+        print(f"{name}: mean FLIP {mean:.4f} (vkcrystal against Mitsuba 3, {args.spp} spp)")
+        strip = np.concatenate([a, b, error_map[..., :3] if error_map.ndim == 3 else np.repeat(error_map[..., None], 3, -1)], 1)
+        mi.Bitmap((strip * 255).round().astype(np.uint8)).write(os.path.join(args.out, f"{slug}.png"))
+
+
+if __name__ == "__main__":
+    main()
