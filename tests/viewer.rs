@@ -463,7 +463,14 @@ fn a_drag_previews_then_refines_to_the_full_picture() {
     assert_similar("viewer-after-drag", &reference, &shot, 0.001);
 
     // Scale changes while the window is resized (to 0x0 among others): no message.
-    let mut args: Vec<&str> = vec!["--size", &size_arg, "--scripted-drag", "1", "--resize-storm", "8"];
+    let mut args: Vec<&str> = vec![
+        "--size",
+        &size_arg,
+        "--scripted-drag",
+        "1",
+        "--resize-storm",
+        "8",
+    ];
     args.extend(LOOK);
     let (code, log) = Viewer::start(&x, &args).finish(Duration::from_secs(180));
     assert_clean(code, &log);

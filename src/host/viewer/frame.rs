@@ -478,12 +478,18 @@ impl Viewer {
         if self.geometry == Geometry::Tessellated {
             params.tessellation = params.tessellation.min(PREVIEW_TESSELLATION);
         }
+        // Once per state: an idle window wakes ten times a second and must cost nothing.
+        let state = (params, self.view, self.geometry);
+        if self.previews_prepared.as_ref() == Some(&state) {
+            return;
+        }
         let frame = Frame {
-            view: self.view,
-            geometry: Some(self.geometry),
-            ..Frame::new(&params, extent)
+            view: state.1,
+            geometry: Some(state.2),
+            ..Frame::new(&state.0, extent)
         };
         // A failure here is the next preview's to report.
         let _ = preview_renderer.prepare(&frame);
+        self.previews_prepared = Some(state);
     }
 }

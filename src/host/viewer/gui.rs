@@ -105,7 +105,9 @@ impl Viewer {
         // A widget held under the pointer (a slider being dragged) is an interaction; each
         // new value it gives is an input.
         let using_pointer = visible && self.egui_ctx.egui_is_using_pointer();
-        self.panel_held = using_pointer;
+        // Held: no full-quality frame while a slider is held still.
+        self.render_scale
+            .set_held(self.left_down || self.right_down || using_pointer);
         if using_pointer && params != self.params {
             self.render_scale.input(std::time::Instant::now());
         }

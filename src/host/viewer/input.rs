@@ -207,7 +207,7 @@ impl Viewer {
             .script
             .as_ref()
             .filter(|s| matches!(s.phase, ScriptPhase::Waiting))
-            .and_then(|_| self.first_frame_at)
+            .and(self.first_frame_at)
             .map(|t| t + SCRIPT_REST);
         let busy = self.dirty
             || script_busy

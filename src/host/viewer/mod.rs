@@ -212,8 +212,8 @@ struct Viewer {
     capture_next: Option<PathBuf>,
     /// The render scale while the user interacts.
     render_scale: scale::RenderScale,
-    /// A panel widget is held under the pointer.
-    panel_held: bool,
+    /// What the previews' pipelines were last made for at rest.
+    previews_prepared: Option<(CrystalParams, View, Geometry)>,
     /// Testing and measurement: a scripted drag and what it measured.
     script: Option<input::ScriptedDrag>,
     /// Testing: the frame to capture without a key.
@@ -430,7 +430,7 @@ impl Viewer {
             capture_next: None,
             capture_frame: o.capture_frame,
             render_scale: scale::RenderScale::default(),
-            panel_held: false,
+            previews_prepared: None,
             script: o.scripted_drag.map(input::ScriptedDrag::new),
             storm_left: o.resize_storm,
             storm_step: 0,
