@@ -411,7 +411,9 @@ fn a_drag_previews_then_refines_to_the_full_picture() {
     let x = XServer::start();
     let shot = scratch("drag-shot.png");
     let _ = std::fs::remove_file(&shot);
-    let size = (640u32, 360u32);
+    // The viewer's own size: a full frame there takes lavapipe several times the target, so
+    // the drag previews whatever the machine's load (at 640x360 a quiet run kept up).
+    let size = (1280u32, 720u32);
     let size_arg = format!("{}x{}", size.0, size.1);
     let mut args: Vec<&str> = vec![
         "--size",
