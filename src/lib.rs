@@ -144,7 +144,7 @@ pub use crate::core::options::{
 };
 pub use crate::core::params::{ColorMode, CrystalParams, ParamError};
 pub use crate::core::push::{PushConstants, View};
-pub use crate::core::renderer::{CrystalRenderer, Frame, Tile};
+pub use crate::core::renderer::{CrystalRenderer, Frame, HostEnvironment, Tile};
 pub use ash;
 pub use error::Error;
 /// The glam that [`Camera::Host`], [`Transform`] and [`perspective`] take and give (0.30).
@@ -184,10 +184,14 @@ pub mod spirv {
     pub const CRYSTAL_REFERENCE_FRAG: &[u8] = spv!("crystal_reference.frag");
     /// The crystal's fragment stage, `optics = "gem"`.
     pub const CRYSTAL_GEM_FRAG: &[u8] = spv!("crystal_gem.frag");
+    /// The crystal's fragment stage, `optics = "gem"` under a host's environment image.
+    pub const CRYSTAL_GEM_IMAGE_FRAG: &[u8] = spv!("crystal_gem_image.frag");
     /// The environment behind a gem: vertex stage.
     pub const ENVIRONMENT_VERT: &[u8] = spv!("environment.vert");
     /// The environment behind a gem: fragment stage.
     pub const ENVIRONMENT_FRAG: &[u8] = spv!("environment.frag");
+    /// The environment behind a gem, from a host's environment image: fragment stage.
+    pub const ENVIRONMENT_IMAGE_FRAG: &[u8] = spv!("environment_image.frag");
     /// The benchmark's flat fragment stage.
     pub const FLAT_FRAG: &[u8] = spv!("flat.frag");
     /// Background: vertex stage.
@@ -201,11 +205,13 @@ pub mod spirv {
         ("background.vert", BACKGROUND_VERT),
         ("crystal.frag", CRYSTAL_FRAG),
         ("crystal_gem.frag", CRYSTAL_GEM_FRAG),
+        ("crystal_gem_image.frag", CRYSTAL_GEM_IMAGE_FRAG),
         ("crystal.tesc", CRYSTAL_TESC),
         ("crystal.tese", CRYSTAL_TESE),
         ("crystal.vert", CRYSTAL_VERT),
         ("crystal_reference.frag", CRYSTAL_REFERENCE_FRAG),
         ("environment.frag", ENVIRONMENT_FRAG),
+        ("environment_image.frag", ENVIRONMENT_IMAGE_FRAG),
         ("environment.vert", ENVIRONMENT_VERT),
         ("flat.frag", FLAT_FRAG),
         ("mesh.vert", MESH_VERT),

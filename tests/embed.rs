@@ -825,3 +825,97 @@ fn bad_frames_are_refused_before_anything_is_recorded() {
     drop(renderer);
     assert_eq!(host.messages(), 0, "validation messages (printed above)");
 }
+
+/// A host's own environment image (`use_host_environment`): the studio map turned a quarter
+/// turn in its texels and uploaded by the host lights a gem (and shows behind it) as
+/// vkcrystal's own studio map turned by `environment_rotation = 90` does; with the host's image
+/// ignored (vkcrystal's own map unturned) the pictures would differ. Back to vkcrystal's own
+/// map after `use_own_environment`.
+#[test]
+fn a_host_environment_image_lights_a_gem_as_vkcrystals_own_map_does() {
+    use vkcrystal::core::environment::Environment;
+    use vkcrystal::core::renderer::STUDIO_WIDTH;
+    use vkcrystal::HostEnvironment;
+    let size = 64;
+    let params = CrystalParams {
+        dispersion: 0.0,
+        bounces: 2,
+        ..vkcrystal::core::presets::builtin("glass").unwrap().params
+    };
+    let turned = CrystalParams {
+        environment_rotation: 90.0,
+        ..params.clone()
+    };
+    let expected_host = headless(&turned, size, size);
+    let expected_own = headless(&params, size, size);
+    let (_, apart) = common::flip(&expected_host, &expected_own);
+    assert!(
+        apart > 0.05,
+        "the turned map must change the picture (FLIP {apart:.4})"
+    );
+
+    let studio = Environment::studio(STUDIO_WIDTH);
+    let quarter = std::f32::consts::FRAC_PI_2;
+    let map = Environment::from_fn(STUDIO_WIDTH, STUDIO_WIDTH / 2, |d| {
+        studio.radiance(d, quarter)
+    });
+    let host = host();
+    let (image, sampler) = host
+        .environment_image(extent(map.width(), map.height()), map.texels())
+        .unwrap();
+    let options = RendererOptions::new(single(vk::Format::R8G8B8A8_SRGB, vk::Format::D32_SFLOAT));
+    // SAFETY: the host's device is a Vulkan 1.3 device with the features it reports; the
+    // renderer is dropped before the image and sampler are destroyed, after the work is done.
+    let mut renderer =
+        unsafe { CrystalRenderer::new(&host.host_device(), AllocatorChoice::Own, &options) }
+            .unwrap();
+    let frame = Frame::new(&params, extent(size, size));
+    let draw = |renderer: &mut CrystalRenderer| {
+        renderer.prepare(&frame).unwrap();
+        let target = Target::new(&host, extent(size, size), &options.format, None);
+        let scene = Scene {
+            size: extent(size, size),
+            options,
+            frames: vec![],
+            floor: None,
+            clear: [0.0; 4],
+        };
+        host.run_once(|cmd| {
+            target.record(&host, cmd, &scene, || {
+                // SAFETY: inside the host's scope made for these options; the renderer, the
+                // image and the sampler outlive the submission (run_once waits).
+                unsafe { renderer.cmd_draw(cmd, &frame) }.unwrap();
+            });
+            Ok(())
+        })
+        .unwrap();
+        let picture = target.image(extent(size, size), options.format.color);
+        target.destroy(&host);
+        picture
+    };
+    // SAFETY: a view of a sampled image in SHADER_READ_ONLY_OPTIMAL and a sampler of this
+    // device, destroyed below after the renderer.
+    unsafe {
+        renderer.use_host_environment(HostEnvironment {
+            view: image.view,
+            sampler,
+            layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        })
+    }
+    .unwrap();
+    assert!(renderer.uses_host_environment());
+    let through_host = draw(&mut renderer);
+    assert_same("host environment image", &expected_host, &through_host, 0.01);
+
+    renderer.use_own_environment();
+    let own = draw(&mut renderer);
+    assert!(!renderer.uses_host_environment());
+    assert_same("own environment after the host's", &expected_own, &own, 0.01);
+    // SAFETY: run_once waited for the frames drawn with the host's set.
+    unsafe { renderer.release_unused_environments() };
+    drop(renderer);
+    // SAFETY: the renderer and every use of the image and sampler are gone.
+    unsafe { host.device.destroy_sampler(sampler, None) };
+    host.destroy_image(image);
+    assert_eq!(host.messages(), 0, "validation messages (printed above)");
+}

@@ -61,16 +61,146 @@ impl Host {
 
     /// A host-visible buffer of `size` bytes to copy images into.
     pub fn readback(&self, size: u64) -> HostResult<Readback> {
-        let info = vk::BufferCreateInfo::default()
-            .size(size)
-            .usage(vk::BufferUsageFlags::TRANSFER_DST);
+        self.buffer(
+            "host readback",
+            size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )
+    }
+
+    /// An equirectangular environment for gems (`CrystalRenderer::use_host_environment`):
+    /// `texels` (linear rgb, rows from the top) uploaded into a sampled `R16G16B16A16_SFLOAT`
+    /// image left in `SHADER_READ_ONLY_OPTIMAL`, and a linear sampler that wraps in longitude
+    /// and clamps at the poles (vkcrystal's own filtering of its maps).
+    pub fn environment_image(
+        &self,
+        extent: vk::Extent2D,
+        texels: &[[f32; 3]],
+    ) -> HostResult<(Image, vk::Sampler)> {
+        use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+        if texels.len() != (extent.width * extent.height) as usize {
+            return Err(format!(
+                "environment image: {} texels for {}x{}",
+                texels.len(),
+                extent.width,
+                extent.height
+            ));
+        }
+        let bytes: Vec<u8> = texels
+            .iter()
+            .flat_map(|t| [t[0], t[1], t[2], 1.0])
+            .flat_map(|c| half::f16::from_f32(c).to_le_bytes())
+            .collect();
+        let staging = self.buffer(
+            "host environment staging",
+            bytes.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let mut staging = staging;
+        staging
+            .allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .ok_or("host environment staging: not host visible")?[..bytes.len()]
+            .copy_from_slice(&bytes);
+        let image = self.image(
+            extent,
+            vk::Format::R16G16B16A16_SFLOAT,
+            vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            vk::SampleCountFlags::TYPE_1,
+        )?;
+        let uploaded = self.run_once(|cmd| {
+            self.barrier(
+                cmd,
+                &image,
+                (L::UNDEFINED, S::NONE, A::NONE),
+                (L::TRANSFER_DST_OPTIMAL, S::COPY, A::TRANSFER_WRITE),
+            );
+            let region = vk::BufferImageCopy::default()
+                .image_subresource(vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                })
+                .image_extent(vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                });
+            // SAFETY: the staging buffer holds the whole image; the image is in
+            // TRANSFER_DST_OPTIMAL after the barrier above.
+            unsafe {
+                self.device.cmd_copy_buffer_to_image(
+                    cmd,
+                    staging.raw,
+                    image.raw,
+                    L::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                )
+            };
+            self.barrier(
+                cmd,
+                &image,
+                (L::TRANSFER_DST_OPTIMAL, S::COPY, A::TRANSFER_WRITE),
+                (
+                    L::SHADER_READ_ONLY_OPTIMAL,
+                    S::FRAGMENT_SHADER,
+                    A::SHADER_SAMPLED_READ,
+                ),
+            );
+            Ok(())
+        });
+        self.destroy_readback(staging);
+        if let Err(e) = uploaded {
+            self.destroy_image(image);
+            return Err(e);
+        }
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::REPEAT)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        // SAFETY: a valid create info.
+        match call("vkCreateSampler", unsafe {
+            self.device.create_sampler(&info, None)
+        }) {
+            Ok(sampler) => Ok((image, sampler)),
+            Err(e) => {
+                self.destroy_image(image);
+                Err(e)
+            }
+        }
+    }
+
+    /// A buffer of `size` bytes with memory at `location`.
+    fn buffer(
+        &self,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> HostResult<Readback> {
+        let info = vk::BufferCreateInfo::default().size(size).usage(usage);
         // SAFETY: a valid create info.
         let raw = call("vkCreateBuffer", unsafe {
             self.device.create_buffer(&info, None)
         })?;
         // SAFETY: `raw` is a live buffer of this device.
         let requirements = unsafe { self.device.get_buffer_memory_requirements(raw) };
-        let allocation = self.allocate("host readback", requirements, MemoryLocation::GpuToCpu)?;
+        let allocation = match self.allocate(name, requirements, location) {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: unused and destroyed once.
+                unsafe { self.device.destroy_buffer(raw, None) };
+                return Err(e);
+            }
+        };
         // SAFETY: the allocation fits the buffer's requirements.
         call("vkBindBufferMemory", unsafe {
             self.device

@@ -223,6 +223,8 @@ impl DeviceFeatures {
 ///   as dynamic state.
 /// - For [`RenderMode::DynamicRendering`], `VkPhysicalDeviceVulkan13Features::dynamicRendering`
 ///   ([`requirements::vulkan13_features`]); nothing for [`RenderMode::RenderPass`].
+///   `maintenance4` (every 1.3 device has it) keeps the validation layers quiet about the
+///   outputs a gem's fragment stage leaves unread.
 /// - Device extensions: none ([`requirements::DEVICE_EXTENSIONS`]).
 /// - Optional core features ([`requirements::OPTIONAL_FEATURES`], [`DeviceFeatures`]):
 ///   `tessellationShader` (the [`Geometry::Tessellated`] path; else [`Geometry::Mesh`]),
@@ -256,10 +258,14 @@ pub mod requirements {
     ];
 
     /// The Vulkan 1.3 features to chain into `VkDeviceCreateInfo` for `mode`:
-    /// `dynamicRendering` for [`RenderMode::DynamicRendering`], none for a render pass.
+    /// `dynamicRendering` for [`RenderMode::DynamicRendering`], and `maintenance4`, which
+    /// every Vulkan 1.3 device has (a gem's fragment stage leaves some of the tessellated
+    /// path's outputs unread; without maintenance4 the validation layers report each as a
+    /// performance warning).
     pub fn vulkan13_features(mode: RenderMode) -> vk::PhysicalDeviceVulkan13Features<'static> {
         vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(mode == RenderMode::DynamicRendering)
+            .maintenance4(true)
     }
 }
 

@@ -1,5 +1,8 @@
-//! Descriptor set layouts and sets: the crystal's one set, a storage buffer the gem's
-//! fragment stages read the environment from.
+//! Descriptor set layouts and sets: the crystal's one set, the environment the gem's fragment
+//! stages read: a storage buffer at binding 0 (vkcrystal's own maps) or a combined image
+//! sampler at binding 1 (a host's image view and sampler), each in a layout of its own (a set
+//! with an unwritten binding is valid where no pipeline reads it, but lavapipe's
+//! vkCmdBindDescriptorSets reads every binding and crashes on an unwritten storage buffer).
 //!
 //! A [`DescriptorSet`] owns a pool of its own holding just that set, written once when it is
 //! made and never updated: a new environment is a new set (and buffer), so command buffers in
@@ -9,24 +12,32 @@ use super::{call, Buffer, Device, VkResult};
 use ash::vk;
 use std::sync::Arc;
 
-/// A descriptor set layout of one storage buffer at binding 0.
+/// A descriptor set layout of one environment binding.
 pub struct DescriptorSetLayout {
     device: Arc<Device>,
     raw: vk::DescriptorSetLayout,
 }
 
 impl DescriptorSetLayout {
-    /// One read-only storage buffer at binding 0, seen by `stages`.
-    pub fn storage_buffer(
+    /// A read-only storage buffer at binding 0 or (`image`) a combined image sampler at
+    /// binding 1, seen by `stages`.
+    pub fn environment(
         device: &Arc<Device>,
         name: &str,
         stages: vk::ShaderStageFlags,
+        image: bool,
     ) -> VkResult<Self> {
-        let bindings = [vk::DescriptorSetLayoutBinding::default()
-            .binding(0)
-            .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-            .descriptor_count(1)
-            .stage_flags(stages)];
+        let bindings = [if image {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+        } else {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+        }
+        .descriptor_count(1)
+        .stage_flags(stages)];
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         let raw = call("vkCreateDescriptorSetLayout", name, || {
             // SAFETY: a valid create info on a live device.
@@ -60,7 +71,22 @@ impl Drop for DescriptorSetLayout {
     }
 }
 
-/// One descriptor set pointing at a whole storage buffer, in a pool of its own.
+/// What a [`DescriptorSet`] points at.
+pub enum SetContents<'a> {
+    /// All of a storage buffer, at binding 0.
+    StorageBuffer(&'a Buffer),
+    /// A host's image view and sampler, at binding 1, in the layout given.
+    Image {
+        /// A view of a sampled image.
+        view: vk::ImageView,
+        /// The sampler it is read through.
+        sampler: vk::Sampler,
+        /// The image's layout whenever the set is used.
+        layout: vk::ImageLayout,
+    },
+}
+
+/// One descriptor set of an environment layout, in a pool of its own.
 pub struct DescriptorSet {
     device: Arc<Device>,
     pool: vk::DescriptorPool,
@@ -69,15 +95,24 @@ pub struct DescriptorSet {
 }
 
 impl DescriptorSet {
-    /// A set of `layout` (one storage buffer at binding 0) pointing at all of `buffer`.
-    pub fn storage_buffer(
+    /// A set of `layout` (see [`DescriptorSetLayout::environment`]: an image layout for
+    /// [`SetContents::Image`], else a buffer layout) pointing at `contents`.
+    ///
+    /// # Safety
+    /// For [`SetContents::Image`]: `view` and `sampler` are live handles of this device, the
+    /// view's image was made with SAMPLED usage, and both outlive every use of the set.
+    pub unsafe fn environment(
         device: &Arc<Device>,
         name: &str,
         layout: &Arc<DescriptorSetLayout>,
-        buffer: &Buffer,
+        contents: SetContents<'_>,
     ) -> VkResult<Self> {
+        let ty = match contents {
+            SetContents::StorageBuffer(_) => vk::DescriptorType::STORAGE_BUFFER,
+            SetContents::Image { .. } => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        };
         let sizes = [vk::DescriptorPoolSize {
-            ty: vk::DescriptorType::STORAGE_BUFFER,
+            ty,
             descriptor_count: 1,
         }];
         let info = vk::DescriptorPoolCreateInfo::default()
@@ -105,19 +140,37 @@ impl DescriptorSet {
             }
         };
         device.name(raw, name);
-        let buffers = [vk::DescriptorBufferInfo {
-            buffer: buffer.raw(),
-            offset: 0,
-            range: vk::WHOLE_SIZE,
-        }];
+        let buffers;
+        let images;
         let write = vk::WriteDescriptorSet::default()
             .dst_set(raw)
-            .dst_binding(0)
-            .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-            .buffer_info(&buffers);
-        // SAFETY: the set was just allocated and no command buffer has used it yet; the buffer
-        // is live and was made with STORAGE_BUFFER usage (the caller's buffer outlives the
-        // set's use: the renderer keeps them together).
+            .descriptor_type(ty);
+        let write = match contents {
+            SetContents::StorageBuffer(buffer) => {
+                buffers = [vk::DescriptorBufferInfo {
+                    buffer: buffer.raw(),
+                    offset: 0,
+                    range: vk::WHOLE_SIZE,
+                }];
+                write.dst_binding(0).buffer_info(&buffers)
+            }
+            SetContents::Image {
+                view,
+                sampler,
+                layout,
+            } => {
+                images = [vk::DescriptorImageInfo {
+                    sampler,
+                    image_view: view,
+                    image_layout: layout,
+                }];
+                write.dst_binding(1).image_info(&images)
+            }
+        };
+        // SAFETY: the set was just allocated and no command buffer has used it yet; a buffer
+        // is live and was made with STORAGE_BUFFER usage (the renderer keeps it with the set);
+        // an image view and sampler are live and outlive the set's use (the caller's
+        // contract).
         unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
         Ok(Self {
             device: device.clone(),

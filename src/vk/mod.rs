@@ -63,7 +63,7 @@ pub use instance::{Instance, InstanceOptions};
 pub use memory::{GpuMemory, MemoryReport, ALLOCATION_PREFIX};
 
 pub(crate) use commands::{Attachment, CommandPool, Recorder};
-pub(crate) use descriptor::{DescriptorSet, DescriptorSetLayout};
+pub(crate) use descriptor::{DescriptorSet, DescriptorSetLayout, SetContents};
 pub(crate) use memory::{Buffer, Image, ImageDesc, MemoryLocation};
 pub(crate) use pipeline::{
     BlendMode, GraphicsPipelineDesc, Pipeline, PipelineLayout, PipelineTarget, ShaderModule,

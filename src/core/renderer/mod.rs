@@ -34,7 +34,7 @@ use crate::error::Error;
 use crate::spirv;
 use crate::vk::{
     vk, Buffer, DescriptorSet, DescriptorSetLayout, Device, Pipeline, PipelineLayout, Recorder,
-    ShaderModule,
+    SetContents, ShaderModule,
 };
 use std::sync::Arc;
 
@@ -148,10 +148,12 @@ pub mod spec_id {
 /// The shader modules, kept to make pipelines when a frame first needs them.
 struct Modules {
     frag: ShaderModule,
-    /// The gem optics' fragment stage (`optics = "gem"`).
-    gem_frag: ShaderModule,
-    /// The environment behind a gem.
-    environment: [ShaderModule; 2],
+    /// The gem optics' fragment stage (`optics = "gem"`): under vkcrystal's own environment
+    /// and under a host's environment image.
+    gem_frag: [ShaderModule; 2],
+    /// The environment behind a gem: vertex stage, fragment stage under vkcrystal's own
+    /// environment and under a host's image.
+    environment: [ShaderModule; 3],
     mesh_vert: ShaderModule,
     /// Vertex, control and evaluation stages, where the device has tessellation.
     tessellation: Option<[ShaderModule; 3]>,
@@ -165,12 +167,30 @@ struct MeshBuffers {
     index_count: u32,
 }
 
-/// An environment on the GPU: the map in a storage buffer and the descriptor set that points
-/// at it (see `gem.glsl`).
+/// An environment on the GPU: the descriptor set the gem's pipelines read it through and, for
+/// vkcrystal's own maps, the storage buffer it points at (see `gem.glsl`).
 struct GpuEnvironment {
-    source: EnvironmentSource,
+    /// Where the map came from: None for a host's image.
+    source: Option<EnvironmentSource>,
     set: DescriptorSet,
-    _buffer: Buffer,
+    _buffer: Option<Buffer>,
+}
+
+/// A host's own environment for gem frames: an equirectangular image (linear light, +Y up, the
+/// image's centre facing -Z, 2:1, as a file given to `environment` would be) that the host
+/// made, uploaded and keeps, read through its own sampler. A sampler with linear filtering,
+/// `addressModeU = REPEAT` and `addressModeV = CLAMP_TO_EDGE` filters it as vkcrystal filters
+/// its own maps; the shaders read mip level 0.
+#[derive(Debug, Clone, Copy)]
+pub struct HostEnvironment {
+    /// A 2D view of the image (a colour format the device can sample; the red, green and blue
+    /// channels are read).
+    pub view: vk::ImageView,
+    /// The sampler the gem's fragment stages read the view through.
+    pub sampler: vk::Sampler,
+    /// The image's layout whenever a command buffer that draws a gem with it executes:
+    /// `SHADER_READ_ONLY_OPTIMAL` (or `GENERAL`, `READ_ONLY_OPTIMAL`).
+    pub layout: vk::ImageLayout,
 }
 
 /// The width of the built-in `studio` environment the renderer makes (its height is half).
@@ -186,17 +206,26 @@ pub struct CrystalRenderer {
     device: Arc<Device>,
     options: RendererOptions,
     layout: Arc<PipelineLayout>,
+    /// The gem's layout under a host's environment image (its set 0 a combined image sampler;
+    /// push constants as `layout`'s).
+    image_layout: Arc<PipelineLayout>,
     background_layout: Arc<PipelineLayout>,
     shading: Shading,
     modules: Modules,
     passes: Vec<Passes>,
     background: Pipeline,
-    /// The environment behind a gem, made when a frame first needs it.
-    environment_background: Option<Pipeline>,
-    environment_layout: Arc<DescriptorSetLayout>,
+    /// The environment behind a gem, made when a frame first needs it: under vkcrystal's own
+    /// maps and under a host's image.
+    environment_background: [Option<Pipeline>; 2],
+    /// Set 0 of `layout` and of `image_layout`.
+    environment_layouts: [Arc<DescriptorSetLayout>; 2],
     /// The environments uploaded, the current one last (the others stay until released, for
     /// frames in flight).
     environments: Vec<GpuEnvironment>,
+    /// Whether a host's environment image stays current whatever the frames'
+    /// `CrystalParams::environment` say (from [`CrystalRenderer::use_host_environment`] until
+    /// [`CrystalRenderer::use_own_environment`]).
+    host_environment: bool,
     patches: Buffer,
     meshes: Vec<MeshBuffers>,
 }
@@ -289,17 +318,33 @@ impl CrystalRenderer {
         }
         // Set 0: the environment the gem's fragment stages read (the report's model reads no
         // descriptor, so its pipelines need no set bound).
-        let environment_layout = Arc::new(DescriptorSetLayout::storage_buffer(
-            device,
-            "environment set layout",
-            vk::ShaderStageFlags::FRAGMENT,
-        )?);
+        let environment_layouts = [
+            Arc::new(DescriptorSetLayout::environment(
+                device,
+                "environment set layout",
+                vk::ShaderStageFlags::FRAGMENT,
+                false,
+            )?),
+            Arc::new(DescriptorSetLayout::environment(
+                device,
+                "host environment image set layout",
+                vk::ShaderStageFlags::FRAGMENT,
+                true,
+            )?),
+        ];
         let layout = Arc::new(PipelineLayout::new(
             device,
             "crystal pipeline layout",
             stages,
             std::mem::size_of::<PushConstants>() as u32,
-            std::slice::from_ref(&environment_layout),
+            std::slice::from_ref(&environment_layouts[0]),
+        )?);
+        let image_layout = Arc::new(PipelineLayout::new(
+            device,
+            "crystal pipeline layout (host environment image)",
+            stages,
+            std::mem::size_of::<PushConstants>() as u32,
+            std::slice::from_ref(&environment_layouts[1]),
         )?);
         let background_layout = Arc::new(PipelineLayout::new(
             device,
@@ -320,10 +365,22 @@ impl CrystalRenderer {
         };
         let modules = Modules {
             frag,
-            gem_frag: ShaderModule::new(device, "crystal_gem.frag", spirv::CRYSTAL_GEM_FRAG)?,
+            gem_frag: [
+                ShaderModule::new(device, "crystal_gem.frag", spirv::CRYSTAL_GEM_FRAG)?,
+                ShaderModule::new(
+                    device,
+                    "crystal_gem_image.frag",
+                    spirv::CRYSTAL_GEM_IMAGE_FRAG,
+                )?,
+            ],
             environment: [
                 ShaderModule::new(device, "environment.vert", spirv::ENVIRONMENT_VERT)?,
                 ShaderModule::new(device, "environment.frag", spirv::ENVIRONMENT_FRAG)?,
+                ShaderModule::new(
+                    device,
+                    "environment_image.frag",
+                    spirv::ENVIRONMENT_IMAGE_FRAG,
+                )?,
             ],
             mesh_vert: ShaderModule::new(device, "mesh.vert", spirv::MESH_VERT)?,
             tessellation: if info.tessellation {
@@ -359,14 +416,16 @@ impl CrystalRenderer {
             device: device.clone(),
             options: *options,
             layout,
+            image_layout,
             background_layout,
             shading,
             modules,
             passes: Vec::new(),
             background,
-            environment_background: None,
-            environment_layout,
+            environment_background: [None, None],
+            environment_layouts,
             environments: Vec::new(),
+            host_environment: false,
             patches,
             meshes: Vec::new(),
         })
@@ -377,7 +436,8 @@ impl CrystalRenderer {
     /// `CrystalParams::environment` itself where it differs from the current source, so a
     /// host that has already loaded the file (to check it before any GPU work) hands it over
     /// here. The map goes into a new buffer and descriptor set; the previous ones stay until
-    /// [`CrystalRenderer::release_unused_environments`], so frames in flight keep theirs.
+    /// [`CrystalRenderer::release_unused_environments`], so frames in flight keep theirs. It
+    /// ends a host's environment image (see [`CrystalRenderer::use_host_environment`]).
     pub fn set_environment(
         &mut self,
         source: EnvironmentSource,
@@ -402,14 +462,77 @@ impl CrystalRenderer {
             vk::BufferUsageFlags::STORAGE_BUFFER,
             bytes,
         )?;
-        let set =
-            DescriptorSet::storage_buffer(&self.device, &name, &self.environment_layout, &buffer)?;
+        // SAFETY: a storage buffer, kept with the set.
+        let set = unsafe {
+            DescriptorSet::environment(
+                &self.device,
+                &name,
+                &self.environment_layouts[0],
+                SetContents::StorageBuffer(&buffer),
+            )?
+        };
         self.environments.push(GpuEnvironment {
-            source,
+            source: Some(source),
             set,
-            _buffer: buffer,
+            _buffer: Some(buffer),
         });
+        self.host_environment = false;
         Ok(())
+    }
+
+    /// Makes the host's own environment image the one gem frames reflect, refract and show
+    /// behind the crystal, whatever their `CrystalParams::environment` says, until
+    /// [`CrystalRenderer::use_own_environment`] or [`CrystalRenderer::set_environment`]. The
+    /// environment's rotation and intensity still come from the frame's properties. It makes a
+    /// new descriptor set; the previous environment stays until
+    /// [`CrystalRenderer::release_unused_environments`], so frames in flight keep theirs.
+    /// Call [`CrystalRenderer::prepare`] again before recording a gem frame (the image's
+    /// pipelines are made there).
+    ///
+    /// # Safety
+    /// - `environment.view` and `environment.sampler` are live handles of the renderer's
+    ///   device; the view is a 2D view of an image made with `SAMPLED` usage, in
+    ///   `environment.layout` whenever a command buffer that draws a gem with it executes.
+    /// - Both outlive every such command buffer's execution and the set's release (destroy
+    ///   them only after [`CrystalRenderer::release_unused_environments`] freed it, or after
+    ///   dropping the renderer, with no such work pending).
+    pub unsafe fn use_host_environment(
+        &mut self,
+        environment: HostEnvironment,
+    ) -> Result<(), Error> {
+        // SAFETY: forwarded from the caller's contract.
+        let set = unsafe {
+            DescriptorSet::environment(
+                &self.device,
+                "host environment",
+                &self.environment_layouts[1],
+                SetContents::Image {
+                    view: environment.view,
+                    sampler: environment.sampler,
+                    layout: environment.layout,
+                },
+            )?
+        };
+        self.environments.push(GpuEnvironment {
+            source: None,
+            set,
+            _buffer: None,
+        });
+        self.host_environment = true;
+        Ok(())
+    }
+
+    /// Ends a host's environment image: the next [`CrystalRenderer::prepare`] of a gem frame
+    /// loads the frame's `CrystalParams::environment` again (the host's set stays until
+    /// [`CrystalRenderer::release_unused_environments`]).
+    pub fn use_own_environment(&mut self) {
+        self.host_environment = false;
+    }
+
+    /// Whether gem frames read a host's environment image (see
+    /// [`CrystalRenderer::use_host_environment`]).
+    pub fn uses_host_environment(&self) -> bool {
+        self.environments.last().is_some_and(|e| e.source.is_none())
     }
 
     /// Frees every environment but the current one.
@@ -439,16 +562,25 @@ impl CrystalRenderer {
         Ok(())
     }
 
+    /// The crystal's pipeline layout, or (`image`) the one of gems under a host's image.
+    pub(super) fn layout_of(&self, image: bool) -> &Arc<PipelineLayout> {
+        if image {
+            &self.image_layout
+        } else {
+            &self.layout
+        }
+    }
+
     /// Where the current environment came from (None before any gem frame or
-    /// [`CrystalRenderer::set_environment`]).
+    /// [`CrystalRenderer::set_environment`], and while a host's image is current).
     pub fn environment_source(&self) -> Option<&EnvironmentSource> {
-        self.environments.last().map(|e| &e.source)
+        self.environments.last().and_then(|e| e.source.as_ref())
     }
 
     /// Makes the environment `source` current if it is not: the built-in studio, or (with the
     /// `headless` feature, which reads image files) a file.
     fn ensure_environment(&mut self, source: &EnvironmentSource) -> Result<(), Error> {
-        if self.environment_source() == Some(source) {
+        if self.host_environment || self.environment_source() == Some(source) {
             return Ok(());
         }
         let environment = match source {
@@ -603,16 +735,18 @@ impl CrystalRenderer {
     pub fn prepare(&mut self, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
         let geometry = self.geometry(frame);
-        let key = PassKey::of(frame, geometry, self.shading);
+        if PassKey::of(frame, geometry, self.shading, false).gem {
+            self.ensure_environment(&frame.params.environment)?;
+        }
+        let image = self.uses_host_environment();
+        let key = PassKey::of(frame, geometry, self.shading, image);
         if !self.passes.iter().any(|p| p.key == key) {
             let passes = self.make_passes(key)?;
             self.passes.push(passes);
         }
-        if key.gem {
-            self.ensure_environment(&frame.params.environment)?;
-            if frame.background && self.environment_background.is_none() {
-                self.environment_background = Some(self.make_environment_background()?);
-            }
+        let slot = usize::from(image);
+        if key.gem && frame.background && self.environment_background[slot].is_none() {
+            self.environment_background[slot] = Some(self.make_environment_background(image)?);
         }
         if geometry != Geometry::Mesh {
             return Ok(());
@@ -790,7 +924,8 @@ impl CrystalRenderer {
     pub(crate) fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
         self.check(frame)?;
         let geometry = self.geometry(frame);
-        let key = PassKey::of(frame, geometry, self.shading);
+        let image = self.uses_host_environment();
+        let key = PassKey::of(frame, geometry, self.shading, image);
         let Some(passes) = self.passes.iter().find(|p| p.key == key) else {
             return Err(Error::Usage(
                 "CrystalRenderer::prepare was not called for this frame's geometry, view and \
@@ -813,10 +948,12 @@ impl CrystalRenderer {
         };
         let guard = self.guard_band(frame.area);
         let push = self.push_constants_with(frame, guard);
+        let environment_background = self.environment_background[usize::from(image)].as_ref();
+        let layout = self.layout_of(key.image);
         let environment = if key.gem {
             let (Some(environment), true) = (
                 self.environments.last(),
-                self.environment_background.is_some() || !frame.background,
+                environment_background.is_some() || !frame.background,
             ) else {
                 return Err(Error::Usage(
                     "CrystalRenderer::prepare was not called for this gem frame".into(),
@@ -831,9 +968,9 @@ impl CrystalRenderer {
         if let (Some(environment), true) = (environment, frame.background) {
             rec.begin_label("environment");
             rec.set_guard_band_viewport(frame.area, guard);
-            rec.bind_pipeline(self.environment_background.as_ref().expect("checked"));
-            rec.bind_descriptor_set(&self.layout, &environment.set);
-            rec.push_constants(&self.layout, push.bytes());
+            rec.bind_pipeline(environment_background.expect("checked"));
+            rec.bind_descriptor_set(layout, &environment.set);
+            rec.push_constants(layout, push.bytes());
             rec.draw(3);
             rec.end_label();
         } else if frame.background {
@@ -869,16 +1006,16 @@ impl CrystalRenderer {
         if let Some(prepass) = &passes.depth_prepass {
             rec.begin_label("gem depth pre-pass");
             rec.bind_pipeline(prepass);
-            rec.push_constants(&self.layout, push.bytes());
+            rec.push_constants(layout, push.bytes());
             rec.set_cull_mode(vk::CullModeFlags::BACK);
             draw_geometry(rec);
             rec.end_label();
         }
         rec.bind_pipeline(&passes.pipeline);
         if let Some(environment) = environment {
-            rec.bind_descriptor_set(&self.layout, &environment.set);
+            rec.bind_descriptor_set(layout, &environment.set);
         }
-        rec.push_constants(&self.layout, push.bytes());
+        rec.push_constants(layout, push.bytes());
         for (label, cull_mode) in passes.draws {
             rec.begin_label(label);
             rec.set_cull_mode(*cull_mode);

@@ -21,10 +21,13 @@ pub(super) struct PassKey {
     pub(super) gem: bool,
     /// The gem's channels part (`dispersion` is not off).
     dispersion: bool,
+    /// The gem reads a host's environment image.
+    pub(super) image: bool,
 }
 
 impl PassKey {
-    pub(super) fn of(frame: &Frame<'_>, geometry: Geometry, shading: Shading) -> Self {
+    /// The key of `frame`'s crystal; `image`: gems read a host's environment image.
+    pub(super) fn of(frame: &Frame<'_>, geometry: Geometry, shading: Shading, image: bool) -> Self {
         // The flat baseline shows no views; the colour mode only changes the shaded view (and,
         // for the flat baseline, which varyings it consumes: those of the shaded crystal).
         let view = if shading == Shading::Flat {
@@ -46,6 +49,7 @@ impl PassKey {
             color_mode,
             gem,
             dispersion: gem && frame.params.dispersion > 0.0,
+            image: gem && image,
         }
     }
 }
@@ -78,7 +82,7 @@ impl CrystalRenderer {
     /// Makes the pipelines of `key`: back faces then front faces, or the wireframe.
     pub(super) fn make_passes(&self, key: PassKey) -> Result<Passes, Error> {
         let frag = if key.gem {
-            &self.modules.gem_frag
+            &self.modules.gem_frag[usize::from(key.image)]
         } else {
             &self.modules.frag
         };
@@ -147,7 +151,7 @@ impl CrystalRenderer {
         let (pipeline, draws) = if key.view == View::Wireframe {
             let wire = Pipeline::graphics(
                 &self.device,
-                &self.layout,
+                self.layout_of(key.image),
                 &GraphicsPipelineDesc {
                     name: &name("wireframe"),
                     polygon_mode: vk::PolygonMode::LINE,
@@ -168,7 +172,7 @@ impl CrystalRenderer {
             };
             let gem = Pipeline::graphics(
                 &self.device,
-                &self.layout,
+                self.layout_of(key.image),
                 &GraphicsPipelineDesc {
                     name: &name("front faces"),
                     blend: BlendMode::Opaque,
@@ -189,7 +193,7 @@ impl CrystalRenderer {
                     .collect();
                 depth_prepass = Some(Pipeline::graphics(
                     &self.device,
-                    &self.layout,
+                    self.layout_of(key.image),
                     &GraphicsPipelineDesc {
                         name: &name("depth pre-pass"),
                         stages: &depth_stages,
@@ -202,7 +206,7 @@ impl CrystalRenderer {
         } else {
             let shaded = Pipeline::graphics(
                 &self.device,
-                &self.layout,
+                self.layout_of(key.image),
                 &GraphicsPipelineDesc {
                     name: &name("back and front faces"),
                     ..base
@@ -221,14 +225,18 @@ impl CrystalRenderer {
 
 impl CrystalRenderer {
     /// The environment behind a gem: a full-screen triangle on the crystal's layout (its push
-    /// constants give the rays).
-    pub(super) fn make_environment_background(&self) -> Result<Pipeline, Error> {
-        let [vert, frag] = &self.modules.environment;
+    /// constants give the rays); `image`: from a host's environment image.
+    pub(super) fn make_environment_background(&self, image: bool) -> Result<Pipeline, Error> {
+        let [vert, own, host] = &self.modules.environment;
         full_screen_pipeline(
             &self.device,
-            &self.layout,
-            "environment background",
-            [vert, frag],
+            self.layout_of(image),
+            if image {
+                "environment background (host image)"
+            } else {
+                "environment background"
+            },
+            [vert, if image { host } else { own }],
             &self.options,
         )
     }
