@@ -905,12 +905,22 @@ fn a_host_environment_image_lights_a_gem_as_vkcrystals_own_map_does() {
     .unwrap();
     assert!(renderer.uses_host_environment());
     let through_host = draw(&mut renderer);
-    assert_same("host environment image", &expected_host, &through_host, 0.01);
+    assert_same(
+        "host environment image",
+        &expected_host,
+        &through_host,
+        0.01,
+    );
 
     renderer.use_own_environment();
     let own = draw(&mut renderer);
     assert!(!renderer.uses_host_environment());
-    assert_same("own environment after the host's", &expected_own, &own, 0.01);
+    assert_same(
+        "own environment after the host's",
+        &expected_own,
+        &own,
+        0.01,
+    );
     // SAFETY: run_once waited for the frames drawn with the host's set.
     unsafe { renderer.release_unused_environments() };
     drop(renderer);

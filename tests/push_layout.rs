@@ -73,8 +73,16 @@ fn crystal_push_block_matches_rust_struct() {
             vkcrystal::spirv::CRYSTAL_REFERENCE_FRAG,
         ),
         ("crystal_gem.frag", vkcrystal::spirv::CRYSTAL_GEM_FRAG),
+        (
+            "crystal_gem_image.frag",
+            vkcrystal::spirv::CRYSTAL_GEM_IMAGE_FRAG,
+        ),
         ("environment.vert", vkcrystal::spirv::ENVIRONMENT_VERT),
         ("environment.frag", vkcrystal::spirv::ENVIRONMENT_FRAG),
+        (
+            "environment_image.frag",
+            vkcrystal::spirv::ENVIRONMENT_IMAGE_FRAG,
+        ),
     ] {
         assert_eq!(members(spirv, "CrystalPush"), rust, "{stage}");
     }
@@ -148,6 +156,11 @@ fn fragment_specialisation_ids_match_rust() {
         spec_constants(vkcrystal::spirv::CRYSTAL_GEM_FRAG),
         gem,
         "crystal_gem.frag"
+    );
+    assert_eq!(
+        spec_constants(vkcrystal::spirv::CRYSTAL_GEM_IMAGE_FRAG),
+        gem,
+        "crystal_gem_image.frag"
     );
     // The control stage's switch between adaptive and uniform (reference) tessellation, and
     // the colour mode the control stage mixes the albedo for.

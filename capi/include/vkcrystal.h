@@ -457,6 +457,36 @@ VkcResult vkc_cmd_draw(const struct VkcRenderer *renderer,
  */
 VkcResult vkc_renderer_release_unused(struct VkcRenderer *renderer, const struct VkcFrame *frame);
 
+/**
+ * Makes the host's own environment image the one gem frames reflect, refract and show behind
+ * the crystal (whatever their `environment` property says) until
+ * `vkc_renderer_use_own_environment`: an equirectangular image (linear light, +Y up, the
+ * image's centre facing -Z, 2:1), read at mip level 0 through `sampler` (linear filtering,
+ * `addressModeU = VK_SAMPLER_ADDRESS_MODE_REPEAT` and `addressModeV =
+ * VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE` filter it as vkcrystal filters its own maps). Call
+ * `vkc_renderer_prepare` before drawing a gem with it.
+ *
+ * # Safety
+ * `renderer` is NULL or live; `view` is a 2D view of an image of the renderer's device made
+ * with `VK_IMAGE_USAGE_SAMPLED_BIT`, in `layout` whenever a command buffer that draws a gem
+ * with it executes; `view` and `sampler` outlive every such execution and the renderer's use
+ * of them (destroy them after `vkc_renderer_release_unused` freed it, or after
+ * `vkc_renderer_destroy`, with nothing pending).
+ */
+VkcResult vkc_renderer_use_host_environment(struct VkcRenderer *renderer,
+                                            ImageView view,
+                                            Sampler sampler,
+                                            ImageLayout layout);
+
+/**
+ * Ends a host's environment image: the next `vkc_renderer_prepare` of a gem frame loads the
+ * frame's `environment` property again.
+ *
+ * # Safety
+ * `renderer` is NULL or live.
+ */
+VkcResult vkc_renderer_use_own_environment(struct VkcRenderer *renderer);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

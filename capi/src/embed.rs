@@ -436,3 +436,63 @@ pub unsafe extern "C" fn vkc_renderer_release_unused(
         Ok(())
     })
 }
+
+/// Makes the host's own environment image the one gem frames reflect, refract and show behind
+/// the crystal (whatever their `environment` property says) until
+/// `vkc_renderer_use_own_environment`: an equirectangular image (linear light, +Y up, the
+/// image's centre facing -Z, 2:1), read at mip level 0 through `sampler` (linear filtering,
+/// `addressModeU = VK_SAMPLER_ADDRESS_MODE_REPEAT` and `addressModeV =
+/// VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE` filter it as vkcrystal filters its own maps). Call
+/// `vkc_renderer_prepare` before drawing a gem with it.
+///
+/// # Safety
+/// `renderer` is NULL or live; `view` is a 2D view of an image of the renderer's device made
+/// with `VK_IMAGE_USAGE_SAMPLED_BIT`, in `layout` whenever a command buffer that draws a gem
+/// with it executes; `view` and `sampler` outlive every such execution and the renderer's use
+/// of them (destroy them after `vkc_renderer_release_unused` freed it, or after
+/// `vkc_renderer_destroy`, with nothing pending).
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_use_host_environment(
+    renderer: *mut VkcRenderer,
+    view: vk::ImageView,
+    sampler: vk::Sampler,
+    layout: vk::ImageLayout,
+) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or live, not used elsewhere during the call (contract above).
+        let renderer = unsafe { renderer.as_mut() }
+            .ok_or_else(|| invalid("vkc_renderer_use_host_environment: renderer is NULL"))?;
+        if view == vk::ImageView::null() || sampler == vk::Sampler::null() {
+            return Err(invalid(
+                "vkc_renderer_use_host_environment: view and sampler must not be VK_NULL_HANDLE",
+            ));
+        }
+        // SAFETY: forwarded from the contract above.
+        unsafe {
+            renderer
+                .renderer
+                .use_host_environment(vkcrystal::HostEnvironment {
+                    view,
+                    sampler,
+                    layout,
+                })
+        }?;
+        Ok(())
+    })
+}
+
+/// Ends a host's environment image: the next `vkc_renderer_prepare` of a gem frame loads the
+/// frame's `environment` property again.
+///
+/// # Safety
+/// `renderer` is NULL or live.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_renderer_use_own_environment(renderer: *mut VkcRenderer) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or live, not used elsewhere during the call (contract above).
+        let renderer = unsafe { renderer.as_mut() }
+            .ok_or_else(|| invalid("vkc_renderer_use_own_environment: renderer is NULL"))?;
+        renderer.renderer.use_own_environment();
+        Ok(())
+    })
+}
