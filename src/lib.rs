@@ -199,6 +199,24 @@ pub mod spirv {
     /// Background: fragment stage.
     pub const BACKGROUND_FRAG: &[u8] = spv!("background.frag");
 
+    /// A fingerprint of every shader's SPIR-V (FNV-1a, 64 bits, over the names and bytes of
+    /// [`ALL`], as 16 hex digits): two builds that print the same one carry the same shaders.
+    pub fn fingerprint() -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for (name, spirv) in ALL {
+            for &b in name
+                .as_bytes()
+                .iter()
+                .chain([0u8].iter())
+                .chain(spirv.iter())
+            {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+        format!("{h:016x}")
+    }
+
     /// Every shader: (source file name under `shaders/`, SPIR-V).
     pub const ALL: &[(&str, &[u8])] = &[
         ("background.frag", BACKGROUND_FRAG),

@@ -289,3 +289,191 @@ fn supersample_out_of_range() {
     expect_bad(&["--supersample", "5"], &["--supersample", "1..=4"]);
     expect_bad(&["--supersample", "two"], &["--supersample"]);
 }
+
+#[test]
+fn version_prints_the_spirv_fingerprint() {
+    let out = vkcrystal(&["--version"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        text.trim(),
+        format!(
+            "vkcrystal {} (SPIR-V {})",
+            env!("CARGO_PKG_VERSION"),
+            vkcrystal::spirv::fingerprint()
+        )
+    );
+}
+
+/// `vkcrystal properties` lists every row of the table with its default, and each default it
+/// prints is a value `--set` accepts and that reads back the same.
+#[test]
+fn properties_lists_the_table_validation_uses() {
+    use vkcrystal::core::properties::PROPERTIES;
+    let defaults = vkcrystal::CrystalParams::default();
+    let out = vkcrystal(&["properties"]);
+    assert!(out.status.success());
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(table.lines().count(), PROPERTIES.len() + 1, "{table}");
+    for p in PROPERTIES {
+        assert!(
+            table
+                .lines()
+                .any(|l| l.split_whitespace().next() == Some(p.name)),
+            "{} missing: {table}",
+            p.name
+        );
+    }
+    let out = vkcrystal(&["properties", "--json"]);
+    assert!(out.status.success());
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rows.len(), PROPERTIES.len());
+    for (row, p) in rows.iter().zip(PROPERTIES) {
+        assert_eq!(row["name"], p.name);
+        assert_eq!(row["type"], p.kind.type_name());
+        assert_eq!(row["unit"], p.unit);
+        assert_eq!(row["description"], p.description);
+        let default = row["default"].as_str().unwrap();
+        assert_eq!(
+            Some(default.to_string()),
+            defaults.get(p.name),
+            "{}",
+            p.name
+        );
+        let mut params = vkcrystal::CrystalParams {
+            seed: 99,
+            cell_density: 7.0,
+            ..vkcrystal::CrystalParams::default()
+        };
+        params
+            .apply_assignment(&format!("{}={default}", p.name))
+            .unwrap_or_else(|e| panic!("{}: the listed default is refused: {e}", p.name));
+        assert_eq!(params.get(p.name).as_deref(), Some(default), "{}", p.name);
+    }
+}
+
+/// Each completion script is accepted by its shell where the shell is installed (bash always:
+/// ./dev.sh's machines have it).
+#[test]
+fn completion_scripts_are_accepted_by_their_shells() {
+    for (shell, check) in [
+        ("bash", Some(("bash", "-n"))),
+        ("zsh", Some(("zsh", "-n"))),
+        ("fish", Some(("fish", "--no-execute"))),
+        ("elvish", None),
+        ("powershell", None),
+    ] {
+        let out = vkcrystal(&["completions", shell]);
+        assert!(out.status.success(), "{shell}");
+        let script = String::from_utf8_lossy(&out.stdout);
+        for sub in ["render", "export", "properties", "completions"] {
+            assert!(script.contains(sub), "{shell}: no {sub}");
+        }
+        let Some((program, flag)) = check else {
+            continue;
+        };
+        let path = std::env::temp_dir().join(format!(
+            "vkcrystal-completion-{}.{shell}",
+            std::process::id()
+        ));
+        std::fs::write(&path, &out.stdout).unwrap();
+        let run = Command::new(program).arg(flag).arg(&path).output();
+        std::fs::remove_file(&path).unwrap();
+        match run {
+            Ok(run) => assert!(
+                run.status.success(),
+                "{program} refuses the script: {}",
+                String::from_utf8_lossy(&run.stderr)
+            ),
+            Err(e) if shell != "bash" && e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => panic!("{program}: {e}"),
+        }
+    }
+}
+
+/// `vkcrystal man` writes a page for the command and one per subcommand, each a roff page
+/// naming its own options.
+#[test]
+fn man_pages_one_per_subcommand() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("man");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = vkcrystal(&["man", "-o", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut pages: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    pages.sort();
+    let subcommands = [
+        "batch",
+        "bench",
+        "completions",
+        "export",
+        "figures",
+        "info",
+        "man",
+        "presets",
+        "properties",
+        "render",
+        "turntable",
+        "view",
+    ];
+    let mut expected: Vec<String> = subcommands
+        .iter()
+        .map(|s| format!("vkcrystal-{s}.1"))
+        .chain(["vkcrystal.1".to_string()])
+        .collect();
+    expected.sort();
+    assert_eq!(pages, expected);
+    let render = std::fs::read_to_string(dir.join("vkcrystal-render.1")).unwrap();
+    assert!(
+        render.starts_with(".ie") || render.contains(".TH"),
+        "{render}"
+    );
+    assert!(render.contains("supersample"), "{render}");
+    let export = std::fs::read_to_string(dir.join("vkcrystal-export.1")).unwrap();
+    assert!(!export.contains("samples"), "{export}");
+}
+
+/// The subcommands that make no image offer no image options: each is refused (exit 2,
+/// naming it), as `--validation` is where no device is made.
+#[test]
+fn subcommands_refuse_the_options_they_do_not_use() {
+    let glb = std::env::temp_dir().join(format!("vkcrystal-unused-{}.glb", std::process::id()));
+    let glb = glb.to_str().unwrap();
+    for option in [
+        "--samples=1",
+        "--view=normals",
+        "--geometry=mesh",
+        "--quality=reference",
+        "--width=64",
+        "--validation",
+    ] {
+        for args in [
+            vec!["export", "-o", glb, option],
+            vec!["presets", option],
+            vec!["properties", option],
+        ] {
+            let out = vkcrystal(&args);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+            let name = option.split('=').next().unwrap();
+            assert!(stderr.contains(name), "{args:?}: {stderr}");
+        }
+    }
+    for args in [
+        ["--validation", "export", "-o", glb],
+        ["--validation", "presets", "", ""],
+    ] {
+        let args: Vec<&str> = args.into_iter().filter(|a| !a.is_empty()).collect();
+        let out = vkcrystal(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("--validation"), "{args:?}: {stderr}");
+    }
+    assert!(!std::path::Path::new(glb).exists());
+}

@@ -20,7 +20,7 @@ const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "back
 const MIN_IOU: f64 = 0.98;
 
 fn export(out: &Path, extra: &[&str]) -> String {
-    let mut args = vec!["--validation", "export", "-o", out.to_str().unwrap()];
+    let mut args = vec!["export", "-o", out.to_str().unwrap()];
     args.extend_from_slice(extra);
     let run = vkcrystal(&args);
     let stderr = String::from_utf8_lossy(&run.stderr).into_owned();

@@ -38,6 +38,52 @@ pub enum Kind {
     Abbe,
 }
 
+impl Kind {
+    /// The value's type in one word: `float`, `integer`, `colour`, `direction`, `name`,
+    /// `environment` or `abbe`.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Kind::Float { .. } => "float",
+            Kind::Int { .. } => "integer",
+            Kind::Color => "colour",
+            Kind::Direction => "direction",
+            Kind::ColorMode | Kind::Optics => "name",
+            Kind::Environment => "environment",
+            Kind::Abbe => "abbe",
+        }
+    }
+
+    /// What validation accepts, as a user writes it: `0 < x <= 10`, `1 to 64`, `#rrggbb`, the
+    /// names, ...
+    pub fn accepted(&self) -> String {
+        match *self {
+            Kind::Float {
+                min,
+                max,
+                min_exclusive,
+            } => format!(
+                "{min} {} x <= {max}",
+                if min_exclusive { "<" } else { "<=" }
+            ),
+            Kind::Int { min, max } => format!("{min} to {max}"),
+            Kind::Color => "#rrggbb".into(),
+            Kind::Direction => "x,y,z (not all 0)".into(),
+            Kind::ColorMode => crate::core::params::ColorMode::ALL
+                .iter()
+                .map(|m| m.name())
+                .collect::<Vec<_>>()
+                .join(" | "),
+            Kind::Optics => crate::core::params::Optics::ALL
+                .iter()
+                .map(|m| m.name())
+                .collect::<Vec<_>>()
+                .join(" | "),
+            Kind::Environment => "studio | FILE.hdr | FILE.exr".into(),
+            Kind::Abbe => "5 to 1000, or off".into(),
+        }
+    }
+}
+
 /// Where a property's value lives in [`CrystalParams`]: read and write accessors of the field
 /// the row is named after (made by the table's `row!` macro, so each name is written once).
 #[derive(Debug, Clone, Copy)]
@@ -83,6 +129,9 @@ pub struct Property {
     pub kind: Kind,
     /// One line for humans.
     pub description: &'static str,
+    /// The unit of a number (`radii`, `degrees`, ...), `sRGB` for colours, `direction` for
+    /// directions; empty where the value has none (a factor, a name).
+    pub unit: &'static str,
     pub(crate) access: Access,
 }
 
@@ -99,14 +148,15 @@ const fn float(min: f32, max: f32, min_exclusive: bool) -> Kind {
 pub const MAX_TESSELLATION_ENCODABLE: u32 = 255;
 
 /// A row of [`PROPERTIES`]: the field's name (also the key), how to reach it, the original's
-/// property, the kind and range, and the description.
+/// property, the kind and range, the description and the unit.
 macro_rules! row {
-    ($field:ident, $access:ident, $original:expr, $kind:expr, $description:expr $(,)?) => {
+    ($field:ident, $access:ident, $original:expr, $kind:expr, $description:expr, $unit:expr $(,)?) => {
         Property {
             name: stringify!($field),
             original: $original,
             kind: $kind,
             description: $description,
+            unit: $unit,
             access: Access::$access(|p| &p.$field, |p| &mut p.$field),
         }
     };
@@ -121,6 +171,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_CellDensity (a cell size: density = radius / size)"),
         float(0.0, 1000.0, true),
         "Voronoi cells per unit of sphere radius",
+        "cells per radius",
     ),
     row!(
         displacement,
@@ -128,6 +179,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_Strength (in object units; ours in radii)"),
         float(0.0, 10.0, false),
         "outward push, in sphere radii per cell unit of edge distance",
+        "radii per cell unit",
     ),
     row!(
         main_color,
@@ -135,6 +187,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_Color"),
         Kind::Color,
         "main colour (sRGB)",
+        "sRGB",
     ),
     row!(
         base_color,
@@ -142,6 +195,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_BaseColor"),
         Kind::Color,
         "base colour (sRGB)",
+        "sRGB",
     ),
     row!(
         color_blend,
@@ -149,6 +203,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_BorderSize"),
         float(0.0, 1.0, false),
         "blend from base (0) to main or cell colour (1)",
+        "",
     ),
     row!(
         color_mode,
@@ -156,6 +211,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::ColorMode,
         "blend | noise | cells",
+        "",
     ),
     row!(
         specular_color,
@@ -163,6 +219,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_SpecularColor"),
         Kind::Color,
         "specular colour at normal incidence (sRGB)",
+        "sRGB",
     ),
     row!(
         specular_power,
@@ -170,6 +227,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_SpecularPower"),
         float(0.0, 1000.0, true),
         "Phong exponent",
+        "",
     ),
     row!(
         specular_strength,
@@ -177,6 +235,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(0.0, 1.0, false),
         "scale of the specular highlights: 0 none (the report's Figure 3, left), 1 the original's",
+        "",
     ),
     row!(
         translucency,
@@ -184,6 +243,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_Translucency"),
         float(0.0, 0.95, false),
         "Henyey-Greenstein g (forward scattering)",
+        "",
     ),
     row!(
         transparency,
@@ -191,6 +251,7 @@ pub const PROPERTIES: &[Property] = &[
         Some("_Transparency"),
         float(0.0, 1.0, false),
         "alpha = 1 - edge distance x transparency",
+        "",
     ),
     row!(
         tessellation,
@@ -201,6 +262,7 @@ pub const PROPERTIES: &[Property] = &[
             max: MAX_TESSELLATION_ENCODABLE as i64,
         },
         "subdivisions per icosahedron edge (1 to the device limit)",
+        "segments per edge",
     ),
     row!(
         seed,
@@ -211,6 +273,7 @@ pub const PROPERTIES: &[Property] = &[
             max: u32::MAX as i64,
         },
         "noise seed: each seed is a different crystal",
+        "",
     ),
     row!(
         light_direction,
@@ -218,6 +281,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Direction,
         "x,y,z pointing towards the light (+x right, +y up, +z to the camera)",
+        "direction",
     ),
     row!(
         light_color,
@@ -225,6 +289,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Color,
         "directional light colour (sRGB)",
+        "sRGB",
     ),
     row!(
         ambient_color,
@@ -232,6 +297,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Color,
         "ambient sky light (sRGB)",
+        "sRGB",
     ),
     row!(
         camera_distance,
@@ -239,6 +305,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(1.0, 1000.0, true),
         "camera distance from the centre, in sphere radii",
+        "radii",
     ),
     row!(
         camera_yaw,
@@ -246,6 +313,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(-360.0, 360.0, false),
         "degrees about +y; 0 puts the camera on +z",
+        "degrees",
     ),
     row!(
         camera_pitch,
@@ -253,6 +321,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(-89.0, 89.0, false),
         "degrees above the equator",
+        "degrees",
     ),
     row!(
         fov,
@@ -260,6 +329,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(5.0, 150.0, false),
         "vertical field of view, degrees",
+        "degrees",
     ),
     row!(
         background_top,
@@ -267,6 +337,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Color,
         "sky gradient at the top of the image (sRGB)",
+        "sRGB",
     ),
     row!(
         background_bottom,
@@ -274,6 +345,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Color,
         "sky gradient at the bottom of the image (sRGB)",
+        "sRGB",
     ),
     row!(
         optics,
@@ -282,6 +354,7 @@ pub const PROPERTIES: &[Property] = &[
         Kind::Optics,
         "report (the report's shading, alpha over the sky) | gem (refraction, internal \
          reflection, dispersion and absorption under an environment)",
+        "",
     ),
     row!(
         environment,
@@ -290,6 +363,7 @@ pub const PROPERTIES: &[Property] = &[
         Kind::Environment,
         "gem: studio (built in) or an equirectangular .hdr / .exr file (+y up, the image's \
          centre facing -z)",
+        "",
     ),
     row!(
         environment_rotation,
@@ -297,6 +371,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(-360.0, 360.0, false),
         "gem: degrees the environment turns about +y",
+        "degrees",
     ),
     row!(
         environment_intensity,
@@ -304,6 +379,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(0.0, 100.0, false),
         "gem: scale of the environment's radiance",
+        "",
     ),
     row!(
         ior,
@@ -311,6 +387,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(1.0, 4.0, false),
         "gem: refractive index at 587.6 nm (the d line)",
+        "",
     ),
     row!(
         dispersion,
@@ -318,6 +395,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Abbe,
         "gem: Abbe number (diamond 55, quartz 70; lower parts the colours more) or off",
+        "Abbe number",
     ),
     row!(
         absorption_color,
@@ -325,6 +403,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Color,
         "gem: the colour white light turns into after absorption_distance inside (sRGB)",
+        "sRGB",
     ),
     row!(
         absorption_distance,
@@ -332,6 +411,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         float(0.0, 1000.0, true),
         "gem: the distance (sphere radii) over which white becomes absorption_color",
+        "radii",
     ),
     row!(
         bounces,
@@ -339,6 +419,7 @@ pub const PROPERTIES: &[Property] = &[
         None,
         Kind::Int { min: 0, max: 8 },
         "gem: internal segments followed; what is left after the last leaves unrefracted",
+        "segments",
     ),
 ];
 

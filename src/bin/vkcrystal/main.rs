@@ -12,19 +12,52 @@ use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
 use vkcrystal::host::output::{self, ImageSpec, Pixels};
 use vkcrystal::{CrystalParams, Error, Geometry, Named, Quality, View};
 
+/// `--version`: the crate's version and the fingerprint of the SPIR-V it carries.
+fn long_version() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        format!(
+            "{} (SPIR-V {})",
+            env!("CARGO_PKG_VERSION"),
+            vkcrystal::spirv::fingerprint()
+        )
+    })
+}
+
 #[derive(Parser)]
 #[command(
     name = "vkcrystal",
-    version,
+    version = long_version(),
     about = "Procedural crystals on explicit Vulkan"
 )]
 struct Cli {
     /// Turn on the Khronos validation layer (with synchronization validation) and print every
-    /// message it sends.
-    #[arg(long, global = true)]
+    /// message it sends (also accepted after the subcommands that use a device).
+    #[arg(long)]
     validation: bool,
     #[command(subcommand)]
     command: Command,
+}
+
+/// The options of every subcommand that makes a Vulkan device.
+#[derive(clap::Args)]
+struct Gpu {
+    /// Turn on the Khronos validation layer (with synchronization validation) and print every
+    /// message it sends.
+    #[arg(long)]
+    validation: bool,
+}
+
+/// Where the properties come from: a preset and overrides.
+#[derive(clap::Args)]
+struct PropertyArgs {
+    /// A built-in preset name (see `vkcrystal presets`) or a preset TOML file.
+    #[arg(long, default_value = "seed")]
+    preset: String,
+    /// Override a property: KEY=VALUE (repeatable), e.g. --set displacement=0.8 (see
+    /// `vkcrystal properties`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 /// A value list from the library's own names ([`Named`]).
@@ -35,12 +68,10 @@ fn named<T: Named>() -> impl TypedValueParser<Value = T> {
 
 #[derive(clap::Args)]
 struct Style {
-    /// A built-in preset name (see `vkcrystal presets`) or a preset TOML file.
-    #[arg(long, default_value = "seed")]
-    preset: String,
-    /// Override a property: KEY=VALUE (repeatable), e.g. --set displacement=0.8.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    properties: PropertyArgs,
+    #[command(flatten)]
+    gpu: Gpu,
     /// Samples per pixel (MSAA): 1 or 4.
     #[arg(long, default_value_t = 4, value_parser = parse_samples)]
     samples: u32,
@@ -250,6 +281,8 @@ enum Command {
         /// The folder (created if missing).
         #[arg(short, long, default_value = "figures")]
         output: PathBuf,
+        #[command(flatten)]
+        gpu: Gpu,
         /// Each panel's width and height in pixels.
         #[arg(long, default_value_t = 384, value_parser = clap::value_parser!(u32).range(64..=4096))]
         size: u32,
@@ -261,7 +294,7 @@ enum Command {
     /// Wavefront OBJ (.obj, with its .mtl), binary STL (.stl) or binary PLY (.ply). No GPU.
     Export {
         #[command(flatten)]
-        style: Style,
+        properties: PropertyArgs,
         /// Output file; written atomically.
         #[arg(short, long, default_value = "crystal.glb")]
         output: PathBuf,
@@ -276,8 +309,30 @@ enum Command {
     },
     /// List the built-in presets.
     Presets,
+    /// List every property: its type, what it accepts, its default, its unit and what it
+    /// does (the table `--set`, presets and the viewer's panel are checked against).
+    Properties {
+        /// Print a JSON array (one object per property) instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a shell completion script for vkcrystal to stdout (e.g. `vkcrystal completions
+    /// bash > /etc/bash_completion.d/vkcrystal`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Write man pages: vkcrystal.1 and one vkcrystal-SUBCOMMAND.1 per subcommand.
+    Man {
+        /// The folder (created if missing); each page is written atomically.
+        #[arg(short, long, default_value = "man")]
+        output: PathBuf,
+    },
     /// Show the device, driver, and the limits and features the renderer uses.
-    Info,
+    Info {
+        #[command(flatten)]
+        gpu: Gpu,
+    },
     /// Time offscreen frames of the crystal against a flat-shaded baseline.
     Bench {
         #[command(flatten)]
@@ -443,8 +498,12 @@ fn main() -> ExitCode {
 }
 
 fn params_of(style: &Style) -> Result<CrystalParams, Error> {
-    let mut params = vkcrystal::core::presets::resolve(&style.preset)?.params;
-    for assignment in &style.set {
+    properties_of(&style.properties)
+}
+
+fn properties_of(args: &PropertyArgs) -> Result<CrystalParams, Error> {
+    let mut params = vkcrystal::core::presets::resolve(&args.preset)?.params;
+    for assignment in &args.set {
         params.apply_assignment(assignment)?;
     }
     // A gem's environment file is read here, before any Vulkan work, so that a missing or bad
@@ -522,7 +581,145 @@ fn report_teardown(
     );
 }
 
+impl Command {
+    /// `--validation` after the subcommand; None for the subcommands that make no device.
+    fn validation(&self) -> Option<bool> {
+        let gpu = match self {
+            Command::Render { look, .. }
+            | Command::Batch { look, .. }
+            | Command::Turntable { look, .. }
+            | Command::Bench { look, .. } => &look.style.gpu,
+            Command::View { style, .. } => &style.gpu,
+            Command::Figures { gpu, .. } | Command::Info { gpu } => gpu,
+            Command::Export { .. }
+            | Command::Presets
+            | Command::Properties { .. }
+            | Command::Completions { .. }
+            | Command::Man { .. } => return None,
+        };
+        Some(gpu.validation)
+    }
+
+    /// The subcommand's name, as typed.
+    fn name(&self) -> String {
+        let command = <Cli as clap::CommandFactory>::command();
+        let matches = command
+            .get_subcommands()
+            .map(|c| c.get_name().to_string())
+            .collect::<Vec<_>>();
+        let this = match self {
+            Command::Render { .. } => "render",
+            Command::View { .. } => "view",
+            Command::Batch { .. } => "batch",
+            Command::Turntable { .. } => "turntable",
+            Command::Figures { .. } => "figures",
+            Command::Export { .. } => "export",
+            Command::Presets => "presets",
+            Command::Properties { .. } => "properties",
+            Command::Completions { .. } => "completions",
+            Command::Man { .. } => "man",
+            Command::Info { .. } => "info",
+            Command::Bench { .. } => "bench",
+        };
+        debug_assert!(matches.iter().any(|m| m == this));
+        this.to_string()
+    }
+}
+
+/// `vkcrystal properties`: the table, or (`json`) a JSON array, from the library's table.
+fn properties_listing(json: bool) -> String {
+    use vkcrystal::core::properties::{Kind, PROPERTIES};
+    let defaults = CrystalParams::default();
+    let default_of = |name: &str| defaults.get(name).expect("a property of the table");
+    if json {
+        let rows: Vec<serde_json::Value> = PROPERTIES
+            .iter()
+            .map(|p| {
+                let (min, max) = match p.kind {
+                    Kind::Float { min, max, .. } => (Some(min as f64), Some(max as f64)),
+                    Kind::Int { min, max } => (Some(min as f64), Some(max as f64)),
+                    Kind::Abbe => (Some(5.0), Some(1000.0)),
+                    _ => (None, None),
+                };
+                serde_json::json!({
+                    "name": p.name,
+                    "type": p.kind.type_name(),
+                    "accepts": p.kind.accepted(),
+                    "min": min,
+                    "max": max,
+                    "min_exclusive": matches!(p.kind, Kind::Float { min_exclusive: true, .. }),
+                    "default": default_of(p.name),
+                    "unit": p.unit,
+                    "description": p.description,
+                    "original": p.original,
+                })
+            })
+            .collect();
+        return serde_json::to_string_pretty(&rows).expect("JSON") + "\n";
+    }
+    let mut out = format!(
+        "{:<22} {:<11} {:<28} {:<20} {:<20} {}\n",
+        "property", "type", "accepts", "default", "unit", "meaning"
+    );
+    for p in PROPERTIES {
+        out += &format!(
+            "{:<22} {:<11} {:<28} {:<20} {:<20} {}\n",
+            p.name,
+            p.kind.type_name(),
+            p.kind.accepted(),
+            default_of(p.name),
+            if p.unit.is_empty() { "-" } else { p.unit },
+            p.description
+        );
+    }
+    out
+}
+
+/// `vkcrystal man`: vkcrystal.1 and one page per subcommand, each written atomically.
+fn write_man_pages(dir: &std::path::Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|source| {
+        Error::Input(format!(
+            "{}: cannot create the folder: {source}",
+            dir.display()
+        ))
+    })?;
+    let command = <Cli as clap::CommandFactory>::command();
+    let mut pages = vec![("vkcrystal.1".to_string(), command.clone())];
+    for sub in command.get_subcommands().filter(|c| !c.is_hide_set()) {
+        let name = format!("vkcrystal-{}", sub.get_name());
+        pages.push((
+            format!("{name}.1"),
+            sub.clone()
+                .name(Box::leak(name.into_boxed_str()) as &'static str)
+                .version(long_version()),
+        ));
+    }
+    for (file, page) in pages {
+        let mut text = Vec::new();
+        let path = dir.join(&file);
+        clap_mangen::Man::new(page)
+            .render(&mut text)
+            .map_err(|source| Error::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+        output::write_bytes_atomic(&path, &text)?;
+        println!("{}", path.display());
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
+    let validation = match cli.command.validation() {
+        Some(after) => cli.validation || after,
+        None if cli.validation => {
+            return Err(Error::Input(format!(
+                "--validation: `vkcrystal {}` makes no Vulkan device",
+                cli.command.name()
+            )))
+        }
+        None => false,
+    };
     match cli.command {
         Command::Render {
             look,
@@ -540,7 +737,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let target = output::check_output_path(&output)?;
             // RenderDoc is loaded before the instance, so that its layer sees everything.
             let capture = capture.as_deref().map(FrameCapture::new).transpose()?;
-            let (ctx, [t_instance, t_device]) = Context::timed(cli.validation, pipeline_cache())?;
+            let (ctx, [t_instance, t_device]) = Context::timed(validation, pipeline_cache())?;
             let messages = ctx.messages();
             let memory = ctx.device.gpu_memory();
             let mut options = options_of(&look, Some(&ctx.device));
@@ -589,7 +786,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let before_teardown = memory.report();
             drop(ctx);
             steps.push(("teardown", t.elapsed()));
-            if cli.validation {
+            if validation {
                 report_teardown(&messages, &before_teardown, &memory.report());
             }
             let image = image?;
@@ -632,12 +829,12 @@ fn run(cli: Cli) -> Result<(), Error> {
                 ImageSpec::for_path(path, Some(8), None, false)?;
                 output::check_output_path(path)?;
             }
-            let watch = vkcrystal::core::presets::builtin(&style.preset)
+            let watch = vkcrystal::core::presets::builtin(&style.properties.preset)
                 .is_none()
-                .then(|| PathBuf::from(&style.preset));
+                .then(|| PathBuf::from(&style.properties.preset));
             let summary = vkcrystal::host::viewer::run(vkcrystal::host::viewer::ViewerOptions {
                 params,
-                preset: style.preset.clone(),
+                preset: style.properties.preset.clone(),
                 watch,
                 size,
                 present_mode: match present {
@@ -648,7 +845,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 samples: style.samples,
                 view: style.view,
                 geometry: style.geometry.unwrap_or_default(),
-                validation: cli.validation,
+                validation: validation,
                 exit_after_frames,
                 screenshot,
                 resize_storm,
@@ -661,7 +858,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     .filter(|s| s.is_finite() && *s > 0.0)
                     .map(std::time::Duration::from_secs_f64),
             })?;
-            if cli.validation {
+            if validation {
                 eprintln!("vkcrystal: validation: {} messages", summary.messages);
                 eprintln!(
                     "vkcrystal: GPU memory: {} allocations, {} bytes live at the first frame, \
@@ -760,7 +957,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     Some((n, capture))
                 }
             };
-            let report = with_context(cli.validation, |ctx| {
+            let report = with_context(validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = format.transparent_background;
                 let mut progress = Progress::new("batch", "written", mine.len() as u64);
@@ -799,7 +996,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 mine.len(),
                 report.images_per_second()
             );
-            if cli.validation && report.rendered > 0 {
+            if validation && report.rendered > 0 {
                 let ((a0, b0), (a1, b1)) = (report.memory_after_first, report.memory_after_last);
                 eprintln!(
                     "vkcrystal batch: GPU memory live after the first job {a0} allocations, {b0} \
@@ -834,7 +1031,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 light_follows_camera,
                 fps,
             };
-            with_context(cli.validation, |ctx| {
+            with_context(validation, |ctx| {
                 let mut options = options_of(&look, Some(&ctx.device));
                 options.transparent_background = transparent_background;
                 let mut progress = Progress::new("turntable", "frames", frames as u64);
@@ -854,6 +1051,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             output,
             size,
             samples,
+            ..
         } => {
             std::fs::create_dir_all(&output).map_err(|source| {
                 Error::Input(format!(
@@ -863,7 +1061,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             })?;
             output::check_output_path(&output.join("figures.png"))?;
             let start = Instant::now();
-            let written = with_context(cli.validation, |ctx| {
+            let written = with_context(validation, |ctx| {
                 let mut progress = Progress::new("figures", "panels", 11);
                 vkcrystal::tools::figures::render(&ctx.device, size, samples, &output, |d, t| {
                     progress.set(d as u64, t as u64)
@@ -880,12 +1078,12 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Export {
-            style,
+            properties,
             output,
             detail,
             scale,
         } => {
-            let params = params_of(&style)?;
+            let params = properties_of(&properties)?;
             let options = vkcrystal::tools::export::ExportOptions { detail, scale };
             let start = Instant::now();
             let report = vkcrystal::tools::export::export(&params, &options, &output)?;
@@ -932,7 +1130,17 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             Ok(())
         }
-        Command::Info => with_context(cli.validation, |ctx| {
+        Command::Properties { json } => {
+            print!("{}", properties_listing(json));
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            let mut command = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut command, "vkcrystal", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man { output } => write_man_pages(&output),
+        Command::Info { .. } => with_context(validation, |ctx| {
             let i = ctx.device.info();
             println!("device:                  {} ({:?})", i.name, i.device_type);
             println!("driver:                  {}", i.driver);
@@ -973,7 +1181,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             let csv = output::check_output_path(&sweep_dir.join("bench-sweep.csv"))?;
             let png = output::check_output_path(&sweep_dir.join("bench-sweep.png"))?;
-            let points = with_context(cli.validation, |ctx| {
+            let points = with_context(validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
                 let mut progress = Progress::new("bench --sweep", "points", 1);
                 vkcrystal::tools::sweep::run_with_progress(
@@ -1023,7 +1231,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             };
             // Loaded before the instance, so that RenderDoc's layer sees everything.
             let capture = capture.as_deref().map(FrameCapture::new).transpose()?;
-            let report = with_context(cli.validation, |ctx| {
+            let report = with_context(validation, |ctx| {
                 let options = options_of(&look, Some(&ctx.device));
                 // The last warm-up round: the timed rounds stay free of the capture's own work.
                 let captured = vkcrystal::tools::bench::WARMUP_FRAMES - 1;
