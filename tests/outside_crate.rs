@@ -1,4 +1,4 @@
-//! The "done means", checked on every run: a crate outside this repository that
+//! What an embedding program gets, checked on every run: a crate outside this repository that
 //! depends on vkcrystal by path with `default-features = false` builds with none of the
 //! application's dependencies (no shaderc: no shader toolchain; no winit, egui, plotters,
 //! notify, signal-hook, clap) and draws the crystal into its own device with its own allocator.
