@@ -65,8 +65,9 @@
 //! # Ok(crystal) }
 //! ```
 //!
-//! `tests/outside_crate.rs` compiles the lines above (the README's embedding section holds
-//! the same lines, checked) in a crate of their own that depends on vkcrystal with
+//! `tests/outside_crate.rs` compiles the lines above (the embedding sections of the README
+//! and of docs/embedding.md hold the same lines, checked) in a crate of their own that
+//! depends on vkcrystal with
 //! `default-features = false`, and runs them on a plain-ash host with validation on.
 //!
 //! - [`CrystalRenderer::new`] takes the host's [`HostDevice`] and an [`AllocatorChoice`]

@@ -20,7 +20,7 @@ const SHAPES: [&str; 5] = ["seed", "amethyst", "emerald", "ice", "cells"];
 const SIZES: [u32; 2] = [512, 1024];
 
 /// The largest wrong-facet share allowed, by geometry, image side and preset (emerald, whose
-/// facets are the smallest, last). Measured on lavapipe: see the README's Image quality.
+/// facets are the smallest, last). Measured on lavapipe: see docs/image-quality.md.
 fn max_wrong_facet(geometry: Geometry, size: u32, preset: &str) -> f64 {
     let emerald = preset == "emerald";
     match (geometry, size, emerald) {

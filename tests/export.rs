@@ -16,7 +16,7 @@ use vkcrystal::CrystalParams;
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
 
 /// The smallest silhouette IoU allowed between the exported mesh and the render (measured
-/// 0.992 to 0.996 at 512², README).
+/// 0.992 to 0.996 at 512², docs/mesh-export.md).
 const MIN_IOU: f64 = 0.98;
 
 fn export(out: &Path, extra: &[&str]) -> String {

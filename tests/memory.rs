@@ -1,6 +1,6 @@
 //! Memory stays flat: 10,000 frames through one headless renderer, resident memory sampled
 //! after warm-up and at the end. (The bench and the viewer are measured the same way in the
-//! README's Reliability section.)
+//! guide's chapter docs/reliability.md.)
 
 mod common;
 

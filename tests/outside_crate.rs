@@ -185,8 +185,8 @@ fn shown_block(text: &str, heading: &str, fence: &str) -> String {
     panic!("the block after {heading:?} does not end");
 }
 
-/// The crate-root embedding example as the crate docs and the README show it (one text, the
-/// same in both), as a program: its free names (the host's instance, physical device, device,
+/// The crate-root embedding example as the crate docs, the README and the guide show it (one
+/// text, the same in all three), as a program: its free names (the host's instance, physical device, device,
 /// enabled features, allocator, command buffer and extent) are a function's parameters, and
 /// `main` calls it on a plain-ash host inside dynamic rendering, submits, reads back and
 /// prints the crystal's pixel count; any validation message fails it.
@@ -205,6 +205,15 @@ fn snippet_program() -> String {
     assert_eq!(
         docs, readme,
         "the README's embedding snippet is not the crate docs' example"
+    );
+    let guide = shown_block(
+        &read("docs/embedding.md"),
+        "# Embedding vkcrystal in your renderer",
+        "```rust",
+    );
+    assert_eq!(
+        docs, guide,
+        "the guide's embedding snippet is not the crate docs' example"
     );
     format!(
         r#"#[path = "../support/mod.rs"]

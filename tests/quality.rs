@@ -21,7 +21,7 @@ const MAX_MEAN_FLIP: f32 = 0.026;
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
 
 /// The largest mean FLIP allowed between a default render and the exact surface shaded
-/// (`common::exact::exact_shaded`), by image side (the README has the measured values: the
+/// (`common::exact::exact_shaded`), by image side (docs/image-quality.md has the measured values: the
 /// largest, `backlit`'s, is 0.0141 and 0.01004).
 const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.015), (1024, 0.0101)];
 

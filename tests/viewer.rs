@@ -405,7 +405,7 @@ fn an_idle_window_rests() {
 /// render scale, chosen from the measured frame time), and once it is over the full picture
 /// follows, equal to `render` of the view the drag left (its exit screenshot). The figures it
 /// prints (frames/s during the drag, the time from the release to the full picture) are the
-/// README's; no time is asserted here.
+/// guide's (docs/viewer.md); no time is asserted here.
 #[test]
 fn a_drag_previews_then_refines_to_the_full_picture() {
     let x = XServer::start();
