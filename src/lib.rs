@@ -67,8 +67,8 @@
 //!
 //! `tests/outside_crate.rs` compiles the lines above (the embedding sections of the README
 //! and of docs/embedding.md hold the same lines, checked) in a crate of their own that
-//! depends on vkcrystal with
-//! `default-features = false`, and runs them on a plain-ash host with validation on.
+//! depends on vkcrystal with `default-features = false`, and runs them on a plain-ash host
+//! with validation on.
 //!
 //! - [`CrystalRenderer::new`] takes the host's [`HostDevice`] and an [`AllocatorChoice`]
 //!   (its own gpu-allocator, or the host's `Arc<Mutex<gpu_allocator::vulkan::Allocator>>`);
