@@ -336,19 +336,18 @@ fn check_float(p: &Property, v: f64) -> Result<f32, String> {
     if !v.is_finite() {
         return Err(format!("{} must be a finite number, got {v}", p.name));
     }
-    let below = if min_exclusive {
-        v <= min as f64
-    } else {
-        v < min as f64
-    };
-    if below || v > max as f64 {
+    // Compared as the f32 the property holds: the bounds are f32s, so a bound written in
+    // decimal (0.95) is accepted at its own value.
+    let f = v as f32;
+    let below = if min_exclusive { f <= min } else { f < min };
+    if below || f > max || f.is_infinite() {
         let lo = if min_exclusive { "(" } else { "[" };
         return Err(format!(
             "{} = {v} is out of range {lo}{min}, {max}]",
             p.name
         ));
     }
-    Ok(v as f32)
+    Ok(f)
 }
 
 fn number_of(p: &Property, value: &Value) -> Result<f64, String> {
@@ -668,6 +667,12 @@ mod tests {
                     .apply(prop.name, &Value::Number(max as f64 + 0.001))
                     .is_err());
                 assert!(p.apply(prop.name, &Value::Number(max as f64)).is_ok());
+                // The bound as a user writes it (0.95, not 0.949999988079071).
+                assert!(
+                    p.apply_assignment(&format!("{}={max}", prop.name)).is_ok(),
+                    "{}={max}",
+                    prop.name
+                );
                 assert!(p.apply(prop.name, &Value::Number(f64::NAN)).is_err());
             }
         }

@@ -1,9 +1,11 @@
 //! The seed report's Figures 2 to 6, rendered: each figure's panels side by side in the
 //! report's order, each labelled with what it shows (Ubuntu Light from `epaint_default_fonts`,
-//! antialiased by `ab_glyph`), a caption above, and a contact sheet of all five.
+//! antialiased by `ab_glyph`), a caption above, and a contact sheet of all five. And a strip
+//! per key property ([`property_strips`]): the same crystal at five values of it.
 //!
 //! Every panel is the shipped material (the `seed` preset) with the one change the report's
-//! caption names, so the panels of a figure differ only in what the figure is about.
+//! caption names (or the strip's property takes), so the panels of a figure differ only in
+//! what the figure is about.
 
 use crate::core::params::{ColorMode, CrystalParams};
 use crate::core::push::View;
@@ -20,7 +22,7 @@ use std::sync::Arc;
 #[derive(Debug, Clone)]
 pub struct Panel {
     /// The label under the panel.
-    pub label: &'static str,
+    pub label: String,
     /// The properties it renders.
     pub params: CrystalParams,
     /// What it shows.
@@ -30,18 +32,20 @@ pub struct Panel {
 /// One of the report's figures.
 #[derive(Debug, Clone)]
 pub struct Figure {
-    /// The report's number, 2 to 6.
+    /// The report's number, 2 to 6 (a property strip's place among the strips, from 1).
     pub number: u32,
+    /// The file's name without its extension.
+    pub file: String,
     /// The caption above the panels.
-    pub caption: &'static str,
+    pub caption: String,
     /// The panels, left to right in the report's order.
     pub panels: Vec<Panel>,
 }
 
 impl Figure {
-    /// The file name: `figure-N.png`.
+    /// The file name: `figure-N.png`, or `property-NAME.png` for a property strip.
     pub fn file_name(&self) -> String {
-        format!("figure-{}.png", self.number)
+        format!("{}.png", self.file)
     }
 }
 
@@ -56,8 +60,8 @@ pub fn figures() -> Vec<Figure> {
     let base = crate::core::presets::builtin("seed")
         .expect("the seed preset is built in")
         .params;
-    let panel = |label, params, view| Panel {
-        label,
+    let panel = |label: &str, params, view| Panel {
+        label: label.to_string(),
         params,
         view,
     };
@@ -72,8 +76,10 @@ pub fn figures() -> Vec<Figure> {
     vec![
         Figure {
             number: 2,
+            file: "figure-2".into(),
             caption: "Figure 2. a) 3D Voronoi noise on the sphere, brighter farther from a site; \
-                      b) the sphere displaced along its normals by it",
+                      b) the sphere displaced along its normals by it"
+                .into(),
             panels: vec![
                 panel("a) Voronoi noise (F1)", base.clone(), View::Noise),
                 panel("b) displaced sphere", base.clone(), shaded),
@@ -81,7 +87,8 @@ pub fn figures() -> Vec<Figure> {
         },
         Figure {
             number: 3,
-            caption: "Figure 3. Left: no specular highlights. Right: specular highlights",
+            file: "figure-3".into(),
+            caption: "Figure 3. Left: no specular highlights. Right: specular highlights".into(),
             panels: vec![
                 panel(
                     "no specular",
@@ -93,7 +100,8 @@ pub fn figures() -> Vec<Figure> {
         },
         Figure {
             number: 4,
-            caption: "Figure 4. Transparency: left T = 0, right T = 1",
+            file: "figure-4".into(),
+            caption: "Figure 4. Transparency: left T = 0, right T = 1".into(),
             panels: vec![
                 panel("T = 0", with(&base, |p| p.transparency = 0.0), shaded),
                 panel("T = 1", with(&base, |p| p.transparency = 1.0), shaded),
@@ -101,8 +109,10 @@ pub fn figures() -> Vec<Figure> {
         },
         Figure {
             number: 5,
+            file: "figure-5".into(),
             caption: "Figure 5. Scattering with g = 0, 0.8, 0.9; the light behind, slightly to \
-                      the upper right",
+                      the upper right"
+                .into(),
             panels: vec![
                 panel("g = 0", backlit(0.0), shaded),
                 panel("g = 0.8", backlit(0.8), shaded),
@@ -111,8 +121,10 @@ pub fn figures() -> Vec<Figure> {
         },
         Figure {
             number: 6,
+            file: "figure-6".into(),
             caption: "Figure 6. Left: user-defined colours and highlights. Right: random colours \
-                      per Voronoi cell, highlights from the cell colours",
+                      per Voronoi cell, highlights from the cell colours"
+                .into(),
             panels: vec![
                 panel(
                     "user-defined colours",
@@ -132,6 +144,54 @@ pub fn figures() -> Vec<Figure> {
             ],
         },
     ]
+}
+
+/// The properties whose strips `vkcrystal figures --properties` draws, with the five values each
+/// shows (the `seed` preset's own among them; `translucency` under the light from behind, as
+/// the report's Figure 5, where scattering shows).
+pub const STRIPS: &[(&str, [&str; 5])] = &[
+    ("cell_density", ["1.5", "2.5", "3.5", "5", "8"]),
+    ("displacement", ["0.2", "0.4", "0.6", "0.9", "1.3"]),
+    ("transparency", ["0", "0.21", "0.5", "0.75", "1"]),
+    ("translucency", ["0", "0.4", "0.7", "0.871", "0.95"]),
+    ("specular_power", ["1", "3.11", "10", "40", "200"]),
+];
+
+/// A strip per row of [`STRIPS`]: the `seed` preset with the property at each value.
+pub fn property_strips() -> Vec<Figure> {
+    let base = crate::core::presets::builtin("seed")
+        .expect("the seed preset is built in")
+        .params;
+    STRIPS
+        .iter()
+        .enumerate()
+        .map(|(i, (name, values))| {
+            let property = crate::core::properties::property(name).expect("a property");
+            let mut start = base.clone();
+            if *name == "translucency" {
+                start.light_direction = [0.12, 0.14, -1.0];
+            }
+            Figure {
+                number: i as u32 + 1,
+                file: format!("property-{name}"),
+                caption: format!("{name}: {}", property.description),
+                panels: values
+                    .iter()
+                    .map(|v| {
+                        let mut params = start.clone();
+                        params
+                            .apply_assignment(&format!("{name}={v}"))
+                            .expect("a value in range");
+                        Panel {
+                            label: format!("{name} = {v}"),
+                            params,
+                            view: View::Shaded,
+                        }
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
 }
 
 const BACKGROUND: Rgba<u8> = Rgba([0x16, 0x19, 0x20, 255]);
@@ -251,7 +311,7 @@ fn compose(figure: &Figure, panels: &[RgbaImage], size: u32) -> RgbaImage {
     let line_h = (caption_px * 1.35).ceil() as u32;
     let lines = wrap(
         &font,
-        figure.caption,
+        &figure.caption,
         width as f32 - 4.0 * GAP as f32,
         caption_px,
     );
@@ -268,7 +328,7 @@ fn compose(figure: &Figure, panels: &[RgbaImage], size: u32) -> RgbaImage {
         draw_centred(
             &mut image,
             &font,
-            panel.label,
+            &panel.label,
             x,
             size,
             (caption_h + size) as f32 + label_h as f32 * 0.72,
@@ -291,17 +351,20 @@ fn contact_sheet(figures: &[RgbaImage]) -> RgbaImage {
     sheet
 }
 
-/// Renders every figure with panels of `size` x `size` pixels into `dir` (created if missing):
-/// `figure-2.png` to `figure-6.png` and `figures.png`, the contact sheet, each written
-/// atomically. `progress(done, total)` hears of each panel. Returns the files written.
+/// Renders `figures` (the report's, [`figures`], or the property strips,
+/// [`property_strips`]) with panels of `size` x `size` pixels into `dir` (created if
+/// missing): each figure's file and the contact sheet `sheet` (`figures.png`,
+/// `properties.png`), each written atomically. `progress(done, total)` hears of each panel.
+/// Returns the files written.
 pub fn render(
     device: &Arc<Device>,
+    figures: &[Figure],
+    sheet: &str,
     size: u32,
     samples: u32,
     dir: &Path,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Vec<PathBuf>, Error> {
-    let figures = figures();
     let options = RenderOptions {
         width: size,
         height: size,
@@ -314,7 +377,7 @@ pub fn render(
     let mut done = 0;
     let mut composed = Vec::new();
     let mut written = Vec::new();
-    for figure in &figures {
+    for figure in figures {
         let mut panels = Vec::new();
         for panel in &figure.panels {
             crate::host::interrupt::check()?;
@@ -332,7 +395,7 @@ pub fn render(
         written.push(path);
         composed.push(image);
     }
-    let path = dir.join("figures.png");
+    let path = dir.join(sheet);
     output::save_image(&path, Pixels::Srgb8(&contact_sheet(&composed)), &spec)?;
     written.push(path);
     Ok(written)

@@ -276,19 +276,24 @@ enum Command {
         transparent_background: bool,
     },
     /// Reproduce the seed report's Figures 2 to 6 (figure-2.png ... figure-6.png, labelled
-    /// panels side by side) and a contact sheet of them (figures.png).
+    /// panels side by side) and a contact sheet of them (figures.png), or (--properties) a
+    /// strip per key property.
     Figures {
         /// The folder (created if missing).
         #[arg(short, long, default_value = "figures")]
         output: PathBuf,
-        #[command(flatten)]
-        gpu: Gpu,
         /// Each panel's width and height in pixels.
         #[arg(long, default_value_t = 384, value_parser = clap::value_parser!(u32).range(64..=4096))]
         size: u32,
         /// Samples per pixel (MSAA): 1 or 4.
         #[arg(long, default_value_t = 4, value_parser = parse_samples)]
         samples: u32,
+        /// Instead of the report's figures, a strip per key property (the crystal at five of
+        /// its values): property-NAME.png and the sheet properties.png.
+        #[arg(long)]
+        properties: bool,
+        #[command(flatten)]
+        gpu: Gpu,
     },
     /// Export the crystal as a mesh file, the format by extension: glTF binary (.glb),
     /// Wavefront OBJ (.obj, with its .mtl), binary STL (.stl) or binary PLY (.ply). No GPU.
@@ -601,13 +606,8 @@ impl Command {
     }
 
     /// The subcommand's name, as typed.
-    fn name(&self) -> String {
-        let command = <Cli as clap::CommandFactory>::command();
-        let matches = command
-            .get_subcommands()
-            .map(|c| c.get_name().to_string())
-            .collect::<Vec<_>>();
-        let this = match self {
+    fn name(&self) -> &'static str {
+        match self {
             Command::Render { .. } => "render",
             Command::View { .. } => "view",
             Command::Batch { .. } => "batch",
@@ -620,9 +620,7 @@ impl Command {
             Command::Man { .. } => "man",
             Command::Info { .. } => "info",
             Command::Bench { .. } => "bench",
-        };
-        debug_assert!(matches.iter().any(|m| m == this));
-        this.to_string()
+        }
     }
 }
 
@@ -1051,21 +1049,37 @@ fn run(cli: Cli) -> Result<(), Error> {
             output,
             size,
             samples,
+            properties,
             ..
         } => {
+            let (figures, sheet) = if properties {
+                (
+                    vkcrystal::tools::figures::property_strips(),
+                    "properties.png",
+                )
+            } else {
+                (vkcrystal::tools::figures::figures(), "figures.png")
+            };
             std::fs::create_dir_all(&output).map_err(|source| {
                 Error::Input(format!(
                     "{}: cannot create the folder: {source}",
                     output.display()
                 ))
             })?;
-            output::check_output_path(&output.join("figures.png"))?;
+            output::check_output_path(&output.join(sheet))?;
             let start = Instant::now();
+            let panels = figures.iter().map(|f| f.panels.len() as u64).sum();
             let written = with_context(validation, |ctx| {
-                let mut progress = Progress::new("figures", "panels", 11);
-                vkcrystal::tools::figures::render(&ctx.device, size, samples, &output, |d, t| {
-                    progress.set(d as u64, t as u64)
-                })
+                let mut progress = Progress::new("figures", "panels", panels);
+                vkcrystal::tools::figures::render(
+                    &ctx.device,
+                    &figures,
+                    sheet,
+                    size,
+                    samples,
+                    &output,
+                    |d, t| progress.set(d as u64, t as u64),
+                )
             })?;
             for path in &written {
                 println!("{}", path.display());
