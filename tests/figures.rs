@@ -183,3 +183,44 @@ fn specular_strength_is_a_checked_property() {
     p.apply_assignment("specular_strength=0.25").unwrap();
     assert_eq!(p.specular_strength, 0.25);
 }
+
+/// `figures --properties`: a strip per key property, each panel of a strip its own picture.
+#[test]
+fn property_strips_show_each_property_at_five_values() {
+    use vkcrystal::tools::figures::{property_strips, STRIPS};
+    let dir = common::scratch_dir("figures", "properties");
+    common::vkcrystal_clean(&[
+        "--validation",
+        "figures",
+        "--properties",
+        "--size",
+        "64",
+        "--samples",
+        "1",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let strips = property_strips();
+    assert_eq!(strips.len(), STRIPS.len());
+    for strip in &strips {
+        let image = image::open(dir.join(strip.file_name()))
+            .unwrap_or_else(|e| panic!("{}: {e}", strip.file_name()))
+            .to_rgba8();
+        // The five panels, side by side between the caption and the labels (22 pixels and a
+        // gap of 6 under 64-pixel panels): neighbours differ.
+        let top = image.height() - 64 - 22 - 6;
+        let panel = |i: u32| image::imageops::crop_imm(&image, 6 + i * 70, top, 64, 64).to_image();
+        for i in 0..4 {
+            let (a, b) = (panel(i), panel(i + 1));
+            let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+            assert!(
+                differ > 200,
+                "{}: panels {i} and {} are nearly the same ({differ} pixels differ)",
+                strip.file_name(),
+                i + 1
+            );
+        }
+    }
+    assert!(dir.join("properties.png").is_file());
+    assert!(!dir.join("figures.png").exists());
+}
