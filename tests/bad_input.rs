@@ -477,3 +477,169 @@ fn subcommands_refuse_the_options_they_do_not_use() {
     }
     assert!(!std::path::Path::new(glb).exists());
 }
+
+/// The long options `vkcrystal SUBCOMMAND --help` offers (clap's own list), less --help and
+/// --version.
+fn offered(subcommand: &str) -> Vec<String> {
+    let out = vkcrystal(&[subcommand, "--help"]);
+    assert!(out.status.success(), "{subcommand} --help");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| {
+            l.trim_start()
+                .split_whitespace()
+                .find(|w| w.starts_with("--"))
+        })
+        .map(|w| w.trim_end_matches(',').to_string())
+        .filter(|w| w != "--help" && w != "--version")
+        .collect()
+}
+
+/// What a run leaves: its output files (name and a hash of the bytes), its stdout, and its
+/// stderr with the numbers taken out (timings differ from run to run).
+fn observed(dir: &std::path::Path, args: &[&str]) -> (Vec<(String, u64)>, String, String) {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    let hash = |bytes: &[u8]| {
+        bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let mut files: Vec<(String, u64)> = walk(dir)
+        .into_iter()
+        .map(|p| {
+            let bytes = std::fs::read(&p).unwrap();
+            (
+                p.strip_prefix(dir).unwrap().display().to_string(),
+                hash(&bytes),
+            )
+        })
+        .collect();
+    files.sort();
+    let stderr: String = stderr
+        .chars()
+        .filter(|c| !c.is_ascii_digit() && *c != '.')
+        .collect();
+    (
+        files,
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr,
+    )
+}
+
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Every option of the subcommands below, walked from clap's own `--help`: each, given a value
+/// other than its default, changes what the run leaves (its files, its output or its
+/// messages); an option without a case here fails the test, so none is offered unused.
+#[test]
+fn every_option_changes_something() {
+    let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options");
+    let cases: &[(&str, &[&str], &[(&str, &[&str])])] = &[
+        (
+            "render",
+            &[
+                "render",
+                "--width",
+                "24",
+                "--height",
+                "24",
+                "--samples",
+                "1",
+            ],
+            &[
+                ("--preset", &["--preset", "amethyst"]),
+                ("--set", &["--set", "seed=3"]),
+                ("--validation", &["--validation"]),
+                ("--samples", &["--samples", "4"]),
+                ("--view", &["--view", "normals"]),
+                ("--geometry", &["--geometry", "mesh"]),
+                ("--quality", &["--quality", "reference"]),
+                ("--width", &["--width", "20"]),
+                ("--height", &["--height", "20"]),
+                ("--output", &["--output", "other.png"]),
+                ("--bit-depth", &["--bit-depth", "16"]),
+                ("--jpeg-quality", &["-o", "c.jpg", "--jpeg-quality", "30"]),
+                ("--transparent-background", &["--transparent-background"]),
+                ("--supersample", &["--supersample", "2"]),
+                ("--timings", &["--timings"]),
+                ("--capture", &["--capture", "c.rdc"]),
+            ],
+        ),
+        (
+            "export",
+            &["export", "--detail", "8"],
+            &[
+                ("--preset", &["--preset", "amethyst"]),
+                ("--set", &["--set", "seed=3"]),
+                ("--output", &["--output", "c.obj"]),
+                ("--detail", &["--detail", "12"]),
+                ("--scale", &["--scale", "2"]),
+            ],
+        ),
+        (
+            "figures",
+            &["figures", "--size", "64", "--samples", "1"],
+            &[
+                ("--output", &["--output", "elsewhere"]),
+                ("--size", &["--size", "72"]),
+                ("--samples", &["--samples", "4"]),
+                ("--properties", &["--properties"]),
+                ("--validation", &["--validation"]),
+            ],
+        ),
+        ("properties", &["properties"], &[("--json", &["--json"])]),
+        ("man", &["man"], &[("--output", &["--output", "pages"])]),
+    ];
+    for (subcommand, base, options) in cases {
+        let offered = offered(subcommand);
+        let covered: Vec<&str> = options.iter().map(|(name, _)| *name).collect();
+        let mut expected = offered.clone();
+        expected.sort();
+        let mut listed: Vec<String> = covered.iter().map(|s| s.to_string()).collect();
+        listed.sort();
+        assert_eq!(
+            expected, listed,
+            "{subcommand}: the options --help offers and those this test changes"
+        );
+        let baseline = observed(&scratch.join(subcommand).join("base"), base);
+        for (name, change) in options.iter() {
+            let mut args = base.to_vec();
+            // A jpeg's quality is compared with a jpeg's default.
+            let reference = if *name == "--jpeg-quality" {
+                let mut jpeg = base.to_vec();
+                jpeg.extend(["-o", "c.jpg"]);
+                observed(&scratch.join(subcommand).join("jpeg"), &jpeg)
+            } else {
+                baseline.clone()
+            };
+            // An option the base already gives takes the new value in its place.
+            match args.iter().position(|a| *a == change[0]) {
+                Some(i) if change.len() == 2 => args[i + 1] = change[1],
+                _ => args.extend_from_slice(change),
+            }
+            let dir = scratch.join(subcommand).join(name.trim_start_matches('-'));
+            let changed = observed(&dir, &args);
+            assert_ne!(changed, reference, "{subcommand} {name}: changed nothing");
+        }
+    }
+}
