@@ -485,11 +485,7 @@ fn offered(subcommand: &str) -> Vec<String> {
     assert!(out.status.success(), "{subcommand} --help");
     String::from_utf8_lossy(&out.stdout)
         .lines()
-        .filter_map(|l| {
-            l.trim_start()
-                .split_whitespace()
-                .find(|w| w.starts_with("--"))
-        })
+        .filter_map(|l| l.split_whitespace().find(|w| w.starts_with("--")))
         .map(|w| w.trim_end_matches(',').to_string())
         .filter(|w| w != "--help" && w != "--version")
         .collect()
@@ -554,7 +550,9 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
 #[test]
 fn every_option_changes_something() {
     let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options");
-    let cases: &[(&str, &[&str], &[(&str, &[&str])])] = &[
+    /// (subcommand, the base run's arguments, (option, the arguments that change it)).
+    type Case<'a> = (&'a str, &'a [&'a str], &'a [(&'a str, &'a [&'a str])]);
+    let cases: &[Case] = &[
         (
             "render",
             &[

@@ -843,7 +843,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 samples: style.samples,
                 view: style.view,
                 geometry: style.geometry.unwrap_or_default(),
-                validation: validation,
+                validation,
                 exit_after_frames,
                 screenshot,
                 resize_storm,
