@@ -454,18 +454,7 @@ impl Host {
     /// Records the copy of a colour image (in TRANSFER_SRC_OPTIMAL) into `buffer`, and the
     /// barrier that makes it visible to the host.
     pub fn copy_to(&self, cmd: vk::CommandBuffer, image: &Image, buffer: &Readback) {
-        let region = vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            })
-            .image_extent(vk::Extent3D {
-                width: image.extent.width,
-                height: image.extent.height,
-                depth: 1,
-            });
+        let region = whole_color_image(image.extent);
         let to_host = vk::MemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::COPY)
             .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
@@ -506,6 +495,22 @@ impl Drop for Host {
             self.instance.destroy_instance(None);
         }
     }
+}
+
+/// A buffer-image copy of a whole colour image of `extent`, mip level 0, tightly packed.
+pub fn whole_color_image(extent: vk::Extent2D) -> vk::BufferImageCopy {
+    vk::BufferImageCopy::default()
+        .image_subresource(vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        })
+        .image_extent(vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        })
 }
 
 /// The exit code of an example's `run`: 0, or 1 with its error on stderr.

@@ -118,18 +118,7 @@ impl Host {
                 (L::UNDEFINED, S::NONE, A::NONE),
                 (L::TRANSFER_DST_OPTIMAL, S::COPY, A::TRANSFER_WRITE),
             );
-            let region = vk::BufferImageCopy::default()
-                .image_subresource(vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                })
-                .image_extent(vk::Extent3D {
-                    width: extent.width,
-                    height: extent.height,
-                    depth: 1,
-                });
+            let region = super::whole_color_image(extent);
             // SAFETY: the staging buffer holds the whole image; the image is in
             // TRANSFER_DST_OPTIMAL after the barrier above.
             unsafe {
