@@ -491,11 +491,19 @@ fn offered(subcommand: &str) -> Vec<String> {
         .collect()
 }
 
-/// What a run leaves: its output files (name and a hash of the bytes), its stdout, and its
-/// stderr with the numbers taken out (timings differ from run to run).
-fn observed(dir: &std::path::Path, args: &[&str]) -> (Vec<(String, u64)>, String, String) {
+/// What a run leaves: its exit code, its output files (name and a hash of the bytes), its
+/// stdout, and its stderr without the decimal numbers (timings, rates differ from run to run).
+/// Each run starts in an empty folder holding only `jobs.toml` (two jobs).
+type Observation = (Option<i32>, Vec<(String, u64)>, String, String);
+
+fn observed(dir: &std::path::Path, args: &[&str]) -> Observation {
     let _ = std::fs::remove_dir_all(dir);
     std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(
+        dir.join("jobs.toml"),
+        "[[job]]\ncell_density = 2.5\n\n[[job]]\ndisplacement = 0.3\n",
+    )
+    .unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
         .args(args)
         .current_dir(dir)
@@ -503,7 +511,10 @@ fn observed(dir: &std::path::Path, args: &[&str]) -> (Vec<(String, u64)>, String
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "{args:?}: {stderr}");
+    assert!(
+        out.status.success() || out.status.code() == Some(2),
+        "{args:?}: {stderr}"
+    );
     let hash = |bytes: &[u8]| {
         bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
             (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
@@ -521,10 +532,12 @@ fn observed(dir: &std::path::Path, args: &[&str]) -> (Vec<(String, u64)>, String
         .collect();
     files.sort();
     let stderr: String = stderr
-        .chars()
-        .filter(|c| !c.is_ascii_digit() && *c != '.')
-        .collect();
+        .split_whitespace()
+        .filter(|w| !(w.contains('.') && w.chars().any(|c| c.is_ascii_digit())))
+        .collect::<Vec<_>>()
+        .join(" ");
     (
+        out.status.code(),
         files,
         String::from_utf8_lossy(&out.stdout).into_owned(),
         stderr,
@@ -544,9 +557,29 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     out
 }
 
+/// `base` with the options of `change`: one the base already gives (`-o`, `--output`, or the
+/// same flag) takes the new value in its place, the others are added.
+fn with<'a>(base: &[&'a str], change: &[&'a str]) -> Vec<&'a str> {
+    let mut args = base.to_vec();
+    let mut i = 0;
+    while i < change.len() {
+        let flag = change[i];
+        let value = change.get(i + 1).filter(|v| !v.starts_with("--"));
+        let same = |a: &str| a == flag || (matches!(a, "-o" | "--output") && matches!(flag, "-o" | "--output"));
+        match (args.iter().position(|a| same(a)), value) {
+            (Some(at), Some(v)) => args[at + 1] = v,
+            (_, Some(v)) => args.extend([flag, v]),
+            (_, None) => args.push(flag),
+        }
+        i += if value.is_some() { 2 } else { 1 };
+    }
+    args
+}
+
 /// Every option of the subcommands below, walked from clap's own `--help`: each, given a value
 /// other than its default, changes what the run leaves (its files, its output or its
-/// messages); an option without a case here fails the test, so none is offered unused.
+/// messages) or is refused; an option without a case here fails the test, so none is offered
+/// unused. (`view` and `bench` are left out: a window, and a sweep of minutes.)
 #[test]
 fn every_option_changes_something() {
     let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options");
@@ -605,6 +638,54 @@ fn every_option_changes_something() {
                 ("--validation", &["--validation"]),
             ],
         ),
+        (
+            "turntable",
+            &["turntable", "--width", "24", "--height", "24", "--samples", "1", "--frames", "2", "-o", "t.gif"],
+            &[
+                ("--preset", &["--preset", "amethyst"]),
+                ("--set", &["--set", "seed=3"]),
+                ("--validation", &["--validation"]),
+                ("--samples", &["--samples", "4"]),
+                ("--view", &["--view", "normals"]),
+                ("--geometry", &["--geometry", "mesh"]),
+                ("--quality", &["--quality", "reference"]),
+                ("--width", &["--width", "20"]),
+                ("--height", &["--height", "20"]),
+                ("--output", &["--output", "t.png"]),
+                ("--frames", &["--frames", "3"]),
+                ("--fps", &["--fps", "10"]),
+                ("--pitch", &["--pitch", "30"]),
+                ("--light-follows-camera", &["--light-follows-camera"]),
+                ("--transparent-background", &["--transparent-background"]),
+            ],
+        ),
+        (
+            "batch",
+            &["batch", "--grid", "seed=0..2", "-o", "out/{seed}.png", "--width", "24", "--height", "24", "--samples", "1"],
+            &[
+                ("--preset", &["--preset", "amethyst"]),
+                ("--set", &["--set", "cell_density=2"]),
+                ("--validation", &["--validation"]),
+                ("--samples", &["--samples", "4"]),
+                ("--view", &["--view", "normals"]),
+                ("--geometry", &["--geometry", "mesh"]),
+                ("--quality", &["--quality", "reference"]),
+                ("--width", &["--width", "20"]),
+                ("--height", &["--height", "20"]),
+                ("--jobs", &["--jobs", "jobs.toml"]),
+                ("--grid", &["--grid", "seed=0..3"]),
+                ("--output", &["--output", "other/{seed}.png"]),
+                ("--shard", &["--shard", "1/2"]),
+                ("--shard-count", &["--shard-count", "2"]),
+                ("--bit-depth", &["--bit-depth", "16"]),
+                ("--jpeg-quality", &["-o", "out/{seed}.jpg", "--jpeg-quality", "30"]),
+                ("--transparent-background", &["--transparent-background"]),
+                ("--encoders", &["--encoders", "1"]),
+                ("--dry-run", &["--dry-run"]),
+                ("--capture-job", &["--capture-job", "1"]),
+            ],
+        ),
+        ("info", &["info"], &[("--validation", &["--validation"])]),
         ("properties", &["properties"], &[("--json", &["--json"])]),
         ("man", &["man"], &[("--output", &["--output", "pages"])]),
     ];
@@ -621,20 +702,14 @@ fn every_option_changes_something() {
         );
         let baseline = observed(&scratch.join(subcommand).join("base"), base);
         for (name, change) in options.iter() {
-            let mut args = base.to_vec();
             // A jpeg's quality is compared with a jpeg's default.
             let reference = if *name == "--jpeg-quality" {
-                let mut jpeg = base.to_vec();
-                jpeg.extend(["-o", "c.jpg"]);
+                let jpeg = with(base, &change[..2]);
                 observed(&scratch.join(subcommand).join("jpeg"), &jpeg)
             } else {
                 baseline.clone()
             };
-            // An option the base already gives takes the new value in its place.
-            match args.iter().position(|a| *a == change[0]) {
-                Some(i) if change.len() == 2 => args[i + 1] = change[1],
-                _ => args.extend_from_slice(change),
-            }
+            let args = with(base, change);
             let dir = scratch.join(subcommand).join(name.trim_start_matches('-'));
             let changed = observed(&dir, &args);
             assert_ne!(changed, reference, "{subcommand} {name}: changed nothing");

@@ -860,9 +860,7 @@ fn a_host_environment_image_lights_a_gem_as_vkcrystals_own_map_does() {
         studio.radiance(d, quarter)
     });
     let host = host();
-    let (image, sampler) = host
-        .environment_image(extent(map.width(), map.height()), map.texels())
-        .unwrap();
+    let (image, sampler) = host.environment_image(&map).unwrap();
     let options = RendererOptions::new(single(vk::Format::R8G8B8A8_SRGB, vk::Format::D32_SFLOAT));
     // SAFETY: the host's device is a Vulkan 1.3 device with the features it reports; the
     // renderer is dropped before the image and sampler are destroyed, after the work is done.

@@ -1,4 +1,4 @@
-//! Ctrl-C and SIGTERM: `render` and `bench` stop within a second or two with exit code 130 /
+//! Ctrl-C and SIGTERM: `render` and `bench` stop once the frame in flight ends, with exit code 130 /
 //! 143, leaving no partial and no temporary file (an existing output untouched); the viewer
 //! ends normally (exit 0). A GPU wait past its bound fails with the work's label.
 
@@ -81,7 +81,9 @@ fn interrupted_render(out: &Path, name: &str) -> (Option<i32>, String) {
     );
     std::thread::sleep(Duration::from_millis(1500));
     signal(&child, name);
-    finish(child, Duration::from_secs(3))
+    // The tile in flight (2048 x 2048 at 4x MSAA) ends first: over 3 s of lavapipe on a loaded
+    // 2-core machine (a clean-clone CI run saw it), against about a minute for the whole render.
+    finish(child, Duration::from_secs(8))
 }
 
 #[test]

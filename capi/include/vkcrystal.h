@@ -474,9 +474,9 @@ VkcResult vkc_renderer_release_unused(struct VkcRenderer *renderer, const struct
  * `vkc_renderer_destroy`, with nothing pending).
  */
 VkcResult vkc_renderer_use_host_environment(struct VkcRenderer *renderer,
-                                            ImageView view,
-                                            Sampler sampler,
-                                            ImageLayout layout);
+                                            VkImageView view,
+                                            VkSampler sampler,
+                                            VkImageLayout layout);
 
 /**
  * Ends a host's environment image: the next `vkc_renderer_prepare` of a gem frame loads the

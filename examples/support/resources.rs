@@ -69,28 +69,24 @@ impl Host {
         )
     }
 
-    /// An equirectangular environment for gems (`CrystalRenderer::use_host_environment`):
-    /// `texels` (linear rgb, rows from the top) uploaded into a sampled `R16G16B16A16_SFLOAT`
-    /// image left in `SHADER_READ_ONLY_OPTIMAL`, and a linear sampler that wraps in longitude
-    /// and clamps at the poles (vkcrystal's own filtering of its maps).
+    /// An equirectangular environment for gems (`CrystalRenderer::use_host_environment`): the
+    /// map's texels (linear rgb, rows from the top, as half floats) uploaded into a sampled
+    /// `R16G16B16A16_SFLOAT` image left in `SHADER_READ_ONLY_OPTIMAL`, and a linear sampler
+    /// that wraps in longitude and clamps at the poles (vkcrystal's own filtering of its maps).
     pub fn environment_image(
         &self,
-        extent: vk::Extent2D,
-        texels: &[[f32; 3]],
+        map: &vkcrystal::core::environment::Environment,
     ) -> HostResult<(Image, vk::Sampler)> {
         use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
-        if texels.len() != (extent.width * extent.height) as usize {
-            return Err(format!(
-                "environment image: {} texels for {}x{}",
-                texels.len(),
-                extent.width,
-                extent.height
-            ));
-        }
-        let bytes: Vec<u8> = texels
+        let extent = vk::Extent2D {
+            width: map.width(),
+            height: map.height(),
+        };
+        // The words the gem's storage buffer holds, after their (width, height) header: each
+        // texel's red and green halves, then blue and a zero (alpha, not read).
+        let bytes: Vec<u8> = map.gpu_words()[1..]
             .iter()
-            .flat_map(|t| [t[0], t[1], t[2], 1.0])
-            .flat_map(|c| half::f16::from_f32(c).to_le_bytes())
+            .flat_map(|t| t.iter().flat_map(|w| w.to_le_bytes()))
             .collect();
         let staging = self.buffer(
             "host environment staging",

@@ -939,7 +939,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                     };
                     if batch::is_complete(&job.output) {
                         return Err(Error::Input(format!(
-                            "--capture-job {n}: {} is complete already, so the job would be                              skipped; delete it to capture the job",
+                            "--capture-job {n}: {} is complete already, so the job would be \
+                             skipped; delete it to capture the job",
                             job.output.display()
                         )));
                     }
@@ -988,7 +989,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 )
             })?;
             eprintln!(
-                "vkcrystal batch: {} rendered, {} skipped (complete already); {} jobs ({shard_text}{total}); {:.1} images/s",
+                "vkcrystal batch: {} rendered, {} skipped (complete already); {} jobs \
+                 ({shard_text}{total}); {:.1} images/s, {encoders} encoder threads",
                 report.rendered,
                 report.skipped,
                 mine.len(),
