@@ -23,8 +23,9 @@ const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "back
 /// The largest mean FLIP allowed between a default render and the exact surface shaded
 /// (`common::exact::exact_shaded`), by image side. docs/image-quality.md has the measured
 /// values: the largest, `backlit`'s, is 0.0141 and 0.01004 on the machine of that table, and
-/// 0.01431 and 0.01034 on another 2-core lavapipe machine with the same SPIR-V (every preset
-/// 3 to 7 % higher there at 1024²: lavapipe compiles the shaders for the CPU it runs on).
+/// 0.01431 and 0.01034 on another 2-core lavapipe machine (every preset 3 to 7 % higher there
+/// at 1024², with shaders that render bit for bit the table's images on the table's machine:
+/// lavapipe compiles them for the CPU it runs on).
 const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.015), (1024, 0.0106)];
 
 #[test]
