@@ -485,6 +485,7 @@ fn offered(subcommand: &str) -> Vec<String> {
     assert!(out.status.success(), "{subcommand} --help");
     String::from_utf8_lossy(&out.stdout)
         .lines()
+        .filter(|l| l.starts_with(' ') && l.trim_start().starts_with('-'))
         .filter_map(|l| l.split_whitespace().find(|w| w.starts_with("--")))
         .map(|w| w.trim_end_matches(',').to_string())
         .filter(|w| w != "--help" && w != "--version")
@@ -565,7 +566,9 @@ fn with<'a>(base: &[&'a str], change: &[&'a str]) -> Vec<&'a str> {
     while i < change.len() {
         let flag = change[i];
         let value = change.get(i + 1).filter(|v| !v.starts_with("--"));
-        let same = |a: &str| a == flag || (matches!(a, "-o" | "--output") && matches!(flag, "-o" | "--output"));
+        let same = |a: &str| {
+            a == flag || (matches!(a, "-o" | "--output") && matches!(flag, "-o" | "--output"))
+        };
         match (args.iter().position(|a| same(a)), value) {
             (Some(at), Some(v)) => args[at + 1] = v,
             (_, Some(v)) => args.extend([flag, v]),
@@ -640,7 +643,19 @@ fn every_option_changes_something() {
         ),
         (
             "turntable",
-            &["turntable", "--width", "24", "--height", "24", "--samples", "1", "--frames", "2", "-o", "t.gif"],
+            &[
+                "turntable",
+                "--width",
+                "24",
+                "--height",
+                "24",
+                "--samples",
+                "1",
+                "--frames",
+                "2",
+                "-o",
+                "t.gif",
+            ],
             &[
                 ("--preset", &["--preset", "amethyst"]),
                 ("--set", &["--set", "seed=3"]),
@@ -661,7 +676,19 @@ fn every_option_changes_something() {
         ),
         (
             "batch",
-            &["batch", "--grid", "seed=0..2", "-o", "out/{seed}.png", "--width", "24", "--height", "24", "--samples", "1"],
+            &[
+                "batch",
+                "--grid",
+                "seed=0..2",
+                "-o",
+                "out/{seed}.png",
+                "--width",
+                "24",
+                "--height",
+                "24",
+                "--samples",
+                "1",
+            ],
             &[
                 ("--preset", &["--preset", "amethyst"]),
                 ("--set", &["--set", "cell_density=2"]),
@@ -678,7 +705,10 @@ fn every_option_changes_something() {
                 ("--shard", &["--shard", "1/2"]),
                 ("--shard-count", &["--shard-count", "2"]),
                 ("--bit-depth", &["--bit-depth", "16"]),
-                ("--jpeg-quality", &["-o", "out/{seed}.jpg", "--jpeg-quality", "30"]),
+                (
+                    "--jpeg-quality",
+                    &["-o", "out/{seed}.jpg", "--jpeg-quality", "30"],
+                ),
                 ("--transparent-background", &["--transparent-background"]),
                 ("--encoders", &["--encoders", "1"]),
                 ("--dry-run", &["--dry-run"]),
