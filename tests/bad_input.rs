@@ -587,8 +587,23 @@ fn with<'a>(base: &[&'a str], change: &[&'a str]) -> Vec<&'a str> {
 fn every_option_changes_something() {
     let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options");
     /// (subcommand, the base run's arguments, (option, the arguments that change it)).
-    type Case<'a> = (&'a str, &'a [&'a str], &'a [(&'a str, &'a [&'a str])]);
-    let cases: &[Case] = &[
+    type Case<'a> = (&'a str, &'a [&'a str], Vec<(&'a str, &'a [&'a str])>);
+    // The options every subcommand that draws takes (`--set`'s value given: a batch's grid
+    // sets the seed).
+    let look = |set: &'static [&'static str]| -> Vec<(&'static str, &'static [&'static str])> {
+        vec![
+            ("--preset", &["--preset", "amethyst"]),
+            ("--set", set),
+            ("--validation", &["--validation"]),
+            ("--samples", &["--samples", "4"]),
+            ("--view", &["--view", "normals"]),
+            ("--geometry", &["--geometry", "mesh"]),
+            ("--quality", &["--quality", "reference"]),
+            ("--width", &["--width", "20"]),
+            ("--height", &["--height", "20"]),
+        ]
+    };
+    let cases: Vec<Case> = vec![
         (
             "render",
             &[
@@ -600,29 +615,24 @@ fn every_option_changes_something() {
                 "--samples",
                 "1",
             ],
-            &[
-                ("--preset", &["--preset", "amethyst"]),
-                ("--set", &["--set", "seed=3"]),
-                ("--validation", &["--validation"]),
-                ("--samples", &["--samples", "4"]),
-                ("--view", &["--view", "normals"]),
-                ("--geometry", &["--geometry", "mesh"]),
-                ("--quality", &["--quality", "reference"]),
-                ("--width", &["--width", "20"]),
-                ("--height", &["--height", "20"]),
-                ("--output", &["--output", "other.png"]),
-                ("--bit-depth", &["--bit-depth", "16"]),
-                ("--jpeg-quality", &["-o", "c.jpg", "--jpeg-quality", "30"]),
-                ("--transparent-background", &["--transparent-background"]),
-                ("--supersample", &["--supersample", "2"]),
-                ("--timings", &["--timings"]),
-                ("--capture", &["--capture", "c.rdc"]),
-            ],
+            [
+                look(&["--set", "seed=3"]),
+                vec![
+                    ("--output", &["--output", "other.png"]),
+                    ("--bit-depth", &["--bit-depth", "16"]),
+                    ("--jpeg-quality", &["-o", "c.jpg", "--jpeg-quality", "30"]),
+                    ("--transparent-background", &["--transparent-background"]),
+                    ("--supersample", &["--supersample", "2"]),
+                    ("--timings", &["--timings"]),
+                    ("--capture", &["--capture", "c.rdc"]),
+                ],
+            ]
+            .concat(),
         ),
         (
             "export",
             &["export", "--detail", "8"],
-            &[
+            vec![
                 ("--preset", &["--preset", "amethyst"]),
                 ("--set", &["--set", "seed=3"]),
                 ("--output", &["--output", "c.obj"]),
@@ -633,7 +643,7 @@ fn every_option_changes_something() {
         (
             "figures",
             &["figures", "--size", "64", "--samples", "1"],
-            &[
+            vec![
                 ("--output", &["--output", "elsewhere"]),
                 ("--size", &["--size", "72"]),
                 ("--samples", &["--samples", "4"]),
@@ -656,23 +666,18 @@ fn every_option_changes_something() {
                 "-o",
                 "t.gif",
             ],
-            &[
-                ("--preset", &["--preset", "amethyst"]),
-                ("--set", &["--set", "seed=3"]),
-                ("--validation", &["--validation"]),
-                ("--samples", &["--samples", "4"]),
-                ("--view", &["--view", "normals"]),
-                ("--geometry", &["--geometry", "mesh"]),
-                ("--quality", &["--quality", "reference"]),
-                ("--width", &["--width", "20"]),
-                ("--height", &["--height", "20"]),
-                ("--output", &["--output", "t.png"]),
-                ("--frames", &["--frames", "3"]),
-                ("--fps", &["--fps", "10"]),
-                ("--pitch", &["--pitch", "30"]),
-                ("--light-follows-camera", &["--light-follows-camera"]),
-                ("--transparent-background", &["--transparent-background"]),
-            ],
+            [
+                look(&["--set", "seed=3"]),
+                vec![
+                    ("--output", &["--output", "t.png"]),
+                    ("--frames", &["--frames", "3"]),
+                    ("--fps", &["--fps", "10"]),
+                    ("--pitch", &["--pitch", "30"]),
+                    ("--light-follows-camera", &["--light-follows-camera"]),
+                    ("--transparent-background", &["--transparent-background"]),
+                ],
+            ]
+            .concat(),
         ),
         (
             "batch",
@@ -689,42 +694,35 @@ fn every_option_changes_something() {
                 "--samples",
                 "1",
             ],
-            &[
-                ("--preset", &["--preset", "amethyst"]),
-                ("--set", &["--set", "cell_density=2"]),
-                ("--validation", &["--validation"]),
-                ("--samples", &["--samples", "4"]),
-                ("--view", &["--view", "normals"]),
-                ("--geometry", &["--geometry", "mesh"]),
-                ("--quality", &["--quality", "reference"]),
-                ("--width", &["--width", "20"]),
-                ("--height", &["--height", "20"]),
-                ("--jobs", &["--jobs", "jobs.toml"]),
-                ("--grid", &["--grid", "seed=0..3"]),
-                ("--output", &["--output", "other/{seed}.png"]),
-                ("--shard", &["--shard", "1/2"]),
-                ("--shard-count", &["--shard-count", "2"]),
-                ("--bit-depth", &["--bit-depth", "16"]),
-                (
-                    "--jpeg-quality",
-                    &["-o", "out/{seed}.jpg", "--jpeg-quality", "30"],
-                ),
-                ("--transparent-background", &["--transparent-background"]),
-                ("--encoders", &["--encoders", "1"]),
-                ("--dry-run", &["--dry-run"]),
-                ("--capture-job", &["--capture-job", "1"]),
-            ],
+            [
+                look(&["--set", "cell_density=2"]),
+                vec![
+                    ("--jobs", &["--jobs", "jobs.toml"]),
+                    ("--grid", &["--grid", "seed=0..3"]),
+                    ("--output", &["--output", "other/{seed}.png"]),
+                    ("--shard", &["--shard", "1/2"]),
+                    ("--shard-count", &["--shard-count", "2"]),
+                    ("--bit-depth", &["--bit-depth", "16"]),
+                    (
+                        "--jpeg-quality",
+                        &["-o", "out/{seed}.jpg", "--jpeg-quality", "30"],
+                    ),
+                    ("--transparent-background", &["--transparent-background"]),
+                    ("--encoders", &["--encoders", "1"]),
+                    ("--dry-run", &["--dry-run"]),
+                    ("--capture-job", &["--capture-job", "1"]),
+                ],
+            ]
+            .concat(),
         ),
-        ("info", &["info"], &[("--validation", &["--validation"])]),
-        ("properties", &["properties"], &[("--json", &["--json"])]),
-        ("man", &["man"], &[("--output", &["--output", "pages"])]),
+        ("info", &["info"], vec![("--validation", &["--validation"])]),
+        ("properties", &["properties"], vec![("--json", &["--json"])]),
+        ("man", &["man"], vec![("--output", &["--output", "pages"])]),
     ];
-    for (subcommand, base, options) in cases {
-        let offered = offered(subcommand);
-        let covered: Vec<&str> = options.iter().map(|(name, _)| *name).collect();
-        let mut expected = offered.clone();
+    for (subcommand, base, options) in &cases {
+        let mut expected = offered(subcommand);
         expected.sort();
-        let mut listed: Vec<String> = covered.iter().map(|s| s.to_string()).collect();
+        let mut listed: Vec<String> = options.iter().map(|(name, _)| name.to_string()).collect();
         listed.sort();
         assert_eq!(
             expected, listed,
