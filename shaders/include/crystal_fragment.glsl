@@ -358,6 +358,27 @@ vec4 crystal_color() {
         coverage = 1.0;
     }
 #endif
+#if GEM
+    // The gem's shading is large code (a path through the crystal per colour channel): one
+    // call site for both parts of the pixel, the fragment's facet and then, where a crease
+    // crosses the pixel, the one beyond it (as below). Written out twice, it doubled what
+    // lavapipe's LLVM compiles; the loop keeps the same arithmetic.
+    vec4 color = vec4(0.0);
+    vec4 beyond = vec4(0.0);
+    [[dont_unroll]] for (int part = 0; part < (coverage < 1.0 ? 2 : 1); ++part) {
+        vec4 plane = part == 0 ? s.facet : (ridge_nearer ? s.ridge : -s.facet);
+        float e_part = part == 0 ? e : (ridge_nearer ? e_ridge : -e);
+        float value = part == 0 ? s.value : (ridge_nearer ? s.value : s.across_value);
+        vec4 shaded = shade_facet(facet_normal(plane, e_part, sphere_point, dx, dy, V), V,
+                                  e_part, value, surface);
+        if (part == 0) {
+            color = shaded;
+        } else {
+            beyond = shaded;
+        }
+    }
+    if (coverage < 1.0) {
+#else
     vec4 color =
         shade_facet(facet_normal(s.facet, e, sphere_point, dx, dy, V), V, e, s.value, surface);
     if (coverage < 1.0) {
@@ -368,6 +389,7 @@ vec4 crystal_color() {
         float value = ridge_nearer ? s.value : s.across_value;
         vec4 beyond = shade_facet(facet_normal(plane, e_beyond, sphere_point, dx, dy, V), V,
                                   e_beyond, value, surface);
+#endif
         if (VIEW == VIEW_NORMALS) {
             // Normals are data: blended as their encoded values (N * 0.5 + 0.5), as a
             // resolve or a box filter of the two parts would, not in linear light.

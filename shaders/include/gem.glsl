@@ -10,6 +10,8 @@
 #ifndef GEM_GLSL
 #define GEM_GLSL
 
+#extension GL_EXT_control_flow_attributes : require
+
 #ifndef ENVIRONMENT_IMAGE
 #define ENVIRONMENT_IMAGE 0
 #endif
@@ -392,10 +394,17 @@ vec3 gem_color(vec3 p, vec3 dir, vec3 n, vec3 light_dir, vec3 light) {
     if (!GEM_DISPERSION) {
         return gem_trace(ior, p, dir, n, light_dir, light, vec3(1.0));
     }
+    // One call site for the three channels (each added to zeros in the other two, so the sum
+    // is the three paths' colours exactly): written out three times, the trace tripled the
+    // code lavapipe's LLVM compiles.
     vec3 iors = channel_iors(ior, gem_abbe());
-    return gem_trace(iors.x, p, dir, n, light_dir, light, vec3(1.0, 0.0, 0.0))
-        + gem_trace(iors.y, p, dir, n, light_dir, light, vec3(0.0, 1.0, 0.0))
-        + gem_trace(iors.z, p, dir, n, light_dir, light, vec3(0.0, 0.0, 1.0));
+    vec3 color = vec3(0.0);
+    [[dont_unroll]] for (int c = 0; c < 3; ++c) {
+        float channel_ior = c == 0 ? iors.x : (c == 1 ? iors.y : iors.z);
+        vec3 mask = vec3(c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 2 ? 1.0 : 0.0);
+        color += gem_trace(channel_ior, p, dir, n, light_dir, light, mask);
+    }
+    return color;
 }
 
 #endif
