@@ -1,5 +1,7 @@
 //! Every bad-input rule: a clear message naming the culprit and exit code 2, never a panic.
 
+mod common;
+
 use std::process::{Command, Output};
 
 fn vkcrystal(args: &[&str]) -> Output {
@@ -493,11 +495,12 @@ fn offered(subcommand: &str) -> Vec<String> {
 }
 
 /// What a run leaves: its exit code, its output files (name and a hash of the bytes), its
-/// stdout, and its stderr without the decimal numbers (timings, rates differ from run to run).
+/// stdout, and its stderr without its timings (bench's stdout too).
 /// Each run starts in an empty folder holding only `jobs.toml` (two jobs).
 type Observation = (Option<i32>, Vec<(String, u64)>, String, String);
 
-fn observed(dir: &std::path::Path, args: &[&str]) -> Observation {
+/// On X display `display` where given.
+fn observed(dir: &std::path::Path, args: &[&str], display: Option<&str>) -> Observation {
     let _ = std::fs::remove_dir_all(dir);
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(
@@ -505,12 +508,15 @@ fn observed(dir: &std::path::Path, args: &[&str]) -> Observation {
         "[[job]]\ncell_density = 2.5\n\n[[job]]\ndisplacement = 0.3\n",
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkcrystal"));
+    command
         .args(args)
         .current_dir(dir)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap();
+        .env("RUST_BACKTRACE", "0");
+    if let Some(display) = display {
+        command.env("DISPLAY", display);
+    }
+    let out = command.output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(
         out.status.success() || out.status.code() == Some(2),
@@ -532,17 +538,31 @@ fn observed(dir: &std::path::Path, args: &[&str]) -> Observation {
         })
         .collect();
     files.sort();
-    let stderr: String = stderr
-        .split_whitespace()
-        .filter(|w| !(w.contains('.') && w.chars().any(|c| c.is_ascii_digit())))
-        .collect::<Vec<_>>()
-        .join(" ");
-    (
-        out.status.code(),
-        files,
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr,
-    )
+    // Decimal numbers, and the whole numbers of a duration or a rate ("12 ms", "(9017
+    // triangles/s)"), differ from run to run.
+    let without_decimals = |text: &str| -> String {
+        let words: Vec<&str> = text.split_whitespace().collect();
+        let timing = |i: usize| {
+            let word = words[i];
+            let next = words.get(i + 1).copied().unwrap_or("");
+            let unit = next.contains("/s")
+                || matches!(next.trim_end_matches([')', ',', '.', ';']), "s" | "ms");
+            word.chars().any(|c| c.is_ascii_digit()) && (word.contains('.') || unit)
+        };
+        (0..words.len())
+            .filter(|&i| !timing(i))
+            .map(|i| words[i])
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    // bench prints its timings (its frame counts and pipeline statistics stay).
+    let stdout = if args.first() == Some(&"bench") {
+        without_decimals(&stdout)
+    } else {
+        stdout
+    };
+    (out.status.code(), files, stdout, without_decimals(&stderr))
 }
 
 fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
@@ -582,12 +602,10 @@ fn with<'a>(base: &[&'a str], change: &[&'a str]) -> Vec<&'a str> {
 /// Every option of the subcommands below, walked from clap's own `--help`: each, given a value
 /// other than its default, changes what the run leaves (its files, its output or its
 /// messages) or is refused; an option without a case here fails the test, so none is offered
-/// unused. (`view` and `bench` are left out: a window, and a sweep of minutes.)
+/// unused (`view` and `bench` below).
 #[test]
 fn every_option_changes_something() {
     let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options");
-    /// (subcommand, the base run's arguments, (option, the arguments that change it)).
-    type Case<'a> = (&'a str, &'a [&'a str], Vec<(&'a str, &'a [&'a str])>);
     // The options every subcommand that draws takes (`--set`'s value given: a batch's grid
     // sets the seed).
     let look = |set: &'static [&'static str]| -> Vec<(&'static str, &'static [&'static str])> {
@@ -719,7 +737,17 @@ fn every_option_changes_something() {
         ("properties", &["properties"], vec![("--json", &["--json"])]),
         ("man", &["man"], vec![("--output", &["--output", "pages"])]),
     ];
-    for (subcommand, base, options) in &cases {
+    walk_options(&scratch, &cases, None);
+}
+
+/// The base run's arguments and, per option, the arguments that change it, by subcommand.
+type Case<'a> = (&'a str, &'a [&'a str], Vec<(&'a str, &'a [&'a str])>);
+
+/// Checks that `cases` list every option each subcommand's `--help` offers, and that each
+/// changes what the run leaves (on X display `display` where given).
+fn walk_options(scratch: &std::path::Path, cases: &[Case], display: Option<&str>) {
+    let observed = |dir: &std::path::Path, args: &[&str]| observed(dir, args, display);
+    for (subcommand, base, options) in cases {
         let mut expected = offered(subcommand);
         expected.sort();
         let mut listed: Vec<String> = options.iter().map(|(name, _)| name.to_string()).collect();
@@ -729,6 +757,13 @@ fn every_option_changes_something() {
             "{subcommand}: the options --help offers and those this test changes"
         );
         let baseline = observed(&scratch.join(subcommand).join("base"), base);
+        // What a run leaves must not change from run to run, or every option would seem to
+        // change something.
+        assert_eq!(
+            observed(&scratch.join(subcommand).join("again"), base),
+            baseline,
+            "{subcommand}: the same run left something else the second time"
+        );
         for (name, change) in options.iter() {
             // A jpeg's quality is compared with a jpeg's default.
             let reference = if *name == "--jpeg-quality" {
@@ -743,4 +778,73 @@ fn every_option_changes_something() {
             assert_ne!(changed, reference, "{subcommand} {name}: changed nothing");
         }
     }
+}
+
+/// The walk above for the viewer (under Xvfb: two frames and a screenshot of the crystal; its
+/// closing line names the present mode, the panel's state and RenderDoc) and the benchmark
+/// (one frame a variant at 24x24).
+#[test]
+fn every_view_and_bench_option_changes_something() {
+    let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options-window");
+    let x = common::XServer::start();
+    let cases: Vec<Case> = vec![
+        (
+            "view",
+            &[
+                "view",
+                "--size",
+                "48x48",
+                "--exit-after-frames",
+                "2",
+                "--screenshot",
+                "s.png",
+            ],
+            vec![
+                ("--preset", &["--preset", "amethyst"]),
+                ("--set", &["--set", "seed=3"]),
+                ("--validation", &["--validation"]),
+                ("--samples", &["--samples", "1"]),
+                ("--view", &["--view", "normals"]),
+                ("--geometry", &["--geometry", "mesh"]),
+                ("--quality", &["--quality", "reference"]),
+                ("--size", &["--size", "40x48"]),
+                ("--present", &["--present", "immediate"]),
+                ("--exit-after-frames", &["--exit-after-frames", "3"]),
+                ("--screenshot", &["--screenshot", "other.png"]),
+                ("--hide-panel", &["--hide-panel"]),
+                ("--renderdoc", &["--renderdoc"]),
+            ],
+        ),
+        (
+            "bench",
+            &[
+                "bench",
+                "--width",
+                "24",
+                "--height",
+                "24",
+                "--frames",
+                "1",
+                "--samples",
+                "1",
+            ],
+            vec![
+                ("--preset", &["--preset", "amethyst"]),
+                ("--set", &["--set", "seed=3"]),
+                ("--validation", &["--validation"]),
+                ("--samples", &["--samples", "4"]),
+                ("--geometry", &["--geometry", "mesh"]),
+                ("--width", &["--width", "20"]),
+                ("--height", &["--height", "20"]),
+                ("--frames", &["--frames", "2"]),
+                ("--json", &["--json"]),
+                ("--gem", &["--gem", "glass"]),
+                ("--sweep", &["--sweep", "--sweep-dir", "."]),
+                // Only with --sweep: refused without it.
+                ("--sweep-dir", &["--sweep-dir", "."]),
+                ("--capture", &["--capture", "c.rdc"]),
+            ],
+        ),
+    ];
+    walk_options(&scratch, &cases, Some(&x.display));
 }

@@ -100,6 +100,46 @@ struct Look {
     height: u32,
 }
 
+/// What `bench` times: render's look without `--view` and `--quality` (it times the shaded
+/// crystal at the default quality, and the reference quality beside it).
+#[derive(clap::Args)]
+struct BenchLook {
+    #[command(flatten)]
+    properties: PropertyArgs,
+    #[command(flatten)]
+    gpu: Gpu,
+    /// Samples per pixel (MSAA): 1 or 4.
+    #[arg(long, default_value_t = 4, value_parser = parse_samples)]
+    samples: u32,
+    /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
+    #[arg(long, value_parser = named::<Geometry>())]
+    geometry: Option<Geometry>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
+    height: u32,
+}
+
+impl BenchLook {
+    /// The look bench draws: the shaded view at the default quality.
+    fn look(self) -> Look {
+        Look {
+            style: Style {
+                properties: self.properties,
+                gpu: self.gpu,
+                samples: self.samples,
+                view: View::Shaded,
+                geometry: self.geometry,
+                quality: Quality::Default,
+            },
+            width: self.width,
+            height: self.height,
+        }
+    }
+}
+
 /// How an image file is written: `render`'s and `batch`'s format options.
 #[derive(clap::Args)]
 struct Format {
@@ -341,7 +381,7 @@ enum Command {
     /// Time offscreen frames of the crystal against a flat-shaded baseline.
     Bench {
         #[command(flatten)]
-        look: Look,
+        look: BenchLook,
         /// Frames to time (after warm-up).
         #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..))]
         frames: u32,
@@ -357,7 +397,7 @@ enum Command {
         #[arg(long)]
         sweep: bool,
         /// Where --sweep writes `bench-sweep.csv` and `bench-sweep.png`.
-        #[arg(long, default_value = "docs")]
+        #[arg(long, default_value = "docs", requires = "sweep")]
         sweep_dir: PathBuf,
         /// Write a RenderDoc capture of the last warm-up round (one frame of every variant, in
         /// the order timed) to FILE.rdc. Needs RenderDoc's library (Debian: librenderdoc);
@@ -592,8 +632,8 @@ impl Command {
         let gpu = match self {
             Command::Render { look, .. }
             | Command::Batch { look, .. }
-            | Command::Turntable { look, .. }
-            | Command::Bench { look, .. } => &look.style.gpu,
+            | Command::Turntable { look, .. } => &look.style.gpu,
+            Command::Bench { look, .. } => &look.gpu,
             Command::View { style, .. } => &style.gpu,
             Command::Figures { gpu, .. } | Command::Info { gpu } => gpu,
             Command::Export { .. }
@@ -1188,6 +1228,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             sweep_dir,
             ..
         } => {
+            let look = look.look();
             let params = params_of(&look.style)?;
             if !sweep_dir.is_dir() {
                 return Err(Error::Input(format!(
@@ -1229,6 +1270,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             capture,
             ..
         } => {
+            let look = look.look();
             let params = params_of(&look.style)?;
             let gem = match gem {
                 Some(name) => {

@@ -229,6 +229,8 @@ struct Viewer {
     screenshot_with_panel: bool,
     recreations: u32,
     zero_size_skips: u32,
+    /// The present mode in use (the one asked for, or FIFO where it is unsupported).
+    presenting: vk::PresentModeKHR,
     first_frame_at: Option<Instant>,
     /// vkcrystal's live GPU allocations and bytes once the first frame was presented.
     memory_at_first_frame: (usize, u64),
@@ -310,6 +312,7 @@ impl Viewer {
             swapchain.extent().height,
             present_mode_name(swapchain.present_mode())
         );
+        let presenting = swapchain.present_mode();
         let format = TargetFormat::new(
             swapchain.format(),
             crate::host::headless::DEPTH_FORMAT,
@@ -443,6 +446,7 @@ impl Viewer {
             screenshot_with_panel: o.screenshot_with_panel,
             recreations: 0,
             zero_size_skips: 0,
+            presenting,
             first_frame_at: None,
             memory_at_first_frame: (0, 0),
             dirty: true,
@@ -549,9 +553,22 @@ impl Drop for Viewer {
             _ => 0.0,
         };
         eprintln!(
-            "vkcrystal view: {} frames ({rate:.2} frames/s after the first), {} swapchain \
-             recreations, {} zero-size frames skipped",
-            self.frames, self.recreations, self.zero_size_skips
+            "vkcrystal view: {} frames ({rate:.2} frames/s after the first, present mode {}, \
+             panel {}), {} swapchain recreations, {} zero-size frames skipped{}",
+            self.frames,
+            present_mode_name(self.presenting),
+            if self.panel_visible {
+                "shown"
+            } else {
+                "hidden"
+            },
+            self.recreations,
+            self.zero_size_skips,
+            if self.renderdoc.is_some() {
+                ", RenderDoc loaded"
+            } else {
+                ""
+            }
         );
         let _ = self.wait_frames();
         // The egui renderer owns raw objects of our device: destroy them first.
