@@ -606,20 +606,16 @@ fn with<'a>(base: &[&'a str], change: &[&'a str]) -> Vec<&'a str> {
 #[test]
 fn every_option_changes_something() {
     let scratch = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("options");
-    // The options every subcommand that draws takes (`--set`'s value given: a batch's grid
-    // sets the seed).
-    let look = |set: &'static [&'static str]| -> Vec<(&'static str, &'static [&'static str])> {
-        vec![
-            ("--preset", &["--preset", "amethyst"]),
-            ("--set", set),
-            ("--validation", &["--validation"]),
-            ("--samples", &["--samples", "4"]),
-            ("--view", &["--view", "normals"]),
-            ("--geometry", &["--geometry", "mesh"]),
-            ("--quality", &["--quality", "reference"]),
-            ("--width", &["--width", "20"]),
-            ("--height", &["--height", "20"]),
+    // render's, turntable's and batch's look: the drawing options and the image size.
+    let look = |set| {
+        [
+            drawing_options(set, &["--samples", "4"]),
+            vec![
+                ("--width", &["--width", "20"][..]),
+                ("--height", &["--height", "20"]),
+            ],
         ]
+        .concat()
     };
     let cases: Vec<Case> = vec![
         (
@@ -740,6 +736,24 @@ fn every_option_changes_something() {
     walk_options(&scratch, &cases, None);
 }
 
+/// The options every subcommand that draws takes, each with arguments that change its run:
+/// `--set` and `--samples` as given (a batch's grid sets the seed; each base run gives its own
+/// sample count).
+fn drawing_options(
+    set: &'static [&'static str],
+    samples: &'static [&'static str],
+) -> Vec<(&'static str, &'static [&'static str])> {
+    vec![
+        ("--preset", &["--preset", "amethyst"]),
+        ("--set", set),
+        ("--validation", &["--validation"]),
+        ("--samples", samples),
+        ("--view", &["--view", "normals"]),
+        ("--geometry", &["--geometry", "mesh"]),
+        ("--quality", &["--quality", "reference"]),
+    ]
+}
+
 /// The base run's arguments and, per option, the arguments that change it, by subcommand.
 type Case<'a> = (&'a str, &'a [&'a str], Vec<(&'a str, &'a [&'a str])>);
 
@@ -799,21 +813,18 @@ fn every_view_and_bench_option_changes_something() {
                 "--screenshot",
                 "s.png",
             ],
-            vec![
-                ("--preset", &["--preset", "amethyst"]),
-                ("--set", &["--set", "seed=3"]),
-                ("--validation", &["--validation"]),
-                ("--samples", &["--samples", "1"]),
-                ("--view", &["--view", "normals"]),
-                ("--geometry", &["--geometry", "mesh"]),
-                ("--quality", &["--quality", "reference"]),
-                ("--size", &["--size", "40x48"]),
-                ("--present", &["--present", "immediate"]),
-                ("--exit-after-frames", &["--exit-after-frames", "3"]),
-                ("--screenshot", &["--screenshot", "other.png"]),
-                ("--hide-panel", &["--hide-panel"]),
-                ("--renderdoc", &["--renderdoc"]),
-            ],
+            [
+                drawing_options(&["--set", "seed=3"], &["--samples", "1"]),
+                vec![
+                    ("--size", &["--size", "40x48"][..]),
+                    ("--present", &["--present", "immediate"]),
+                    ("--exit-after-frames", &["--exit-after-frames", "3"]),
+                    ("--screenshot", &["--screenshot", "other.png"]),
+                    ("--hide-panel", &["--hide-panel"]),
+                    ("--renderdoc", &["--renderdoc"]),
+                ],
+            ]
+            .concat(),
         ),
         (
             "bench",
@@ -828,22 +839,22 @@ fn every_view_and_bench_option_changes_something() {
                 "--samples",
                 "1",
             ],
-            vec![
-                ("--preset", &["--preset", "amethyst"]),
-                ("--set", &["--set", "seed=3"]),
-                ("--validation", &["--validation"]),
-                ("--samples", &["--samples", "4"]),
-                ("--geometry", &["--geometry", "mesh"]),
-                ("--width", &["--width", "20"]),
-                ("--height", &["--height", "20"]),
-                ("--frames", &["--frames", "2"]),
-                ("--json", &["--json"]),
-                ("--gem", &["--gem", "glass"]),
-                ("--sweep", &["--sweep", "--sweep-dir", "."]),
-                // Only with --sweep: refused without it.
-                ("--sweep-dir", &["--sweep-dir", "."]),
-                ("--capture", &["--capture", "c.rdc"]),
-            ],
+            // bench times the shaded crystal at both qualities: no --view, no --quality.
+            drawing_options(&["--set", "seed=3"], &["--samples", "4"])
+                .into_iter()
+                .filter(|(name, _)| !matches!(*name, "--view" | "--quality"))
+                .chain([
+                    ("--width", &["--width", "20"][..]),
+                    ("--height", &["--height", "20"]),
+                    ("--frames", &["--frames", "2"]),
+                    ("--json", &["--json"]),
+                    ("--gem", &["--gem", "glass"]),
+                    ("--sweep", &["--sweep", "--sweep-dir", "."]),
+                    // Only with --sweep: refused without it.
+                    ("--sweep-dir", &["--sweep-dir", "."]),
+                    ("--capture", &["--capture", "c.rdc"]),
+                ])
+                .collect(),
         ),
     ];
     walk_options(&scratch, &cases, Some(&x.display));
