@@ -557,10 +557,15 @@ fn observed(dir: &std::path::Path, args: &[&str], display: Option<&str>) -> Obse
     };
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     // bench prints its timings (its frame counts and pipeline statistics stay).
-    let stdout = if args.first() == Some(&"bench") {
-        without_decimals(&stdout)
-    } else {
-        stdout
+    let stdout = match args.first() {
+        Some(&"bench") => without_decimals(&stdout),
+        // batch prints each path as its encoder thread finishes it: in any order.
+        Some(&"batch") => {
+            let mut lines: Vec<&str> = stdout.lines().collect();
+            lines.sort_unstable();
+            lines.join("\n")
+        }
+        _ => stdout,
     };
     (out.status.code(), files, stdout, without_decimals(&stderr))
 }
