@@ -94,7 +94,7 @@ case "$cmd" in
     ;;
   spirv)
     install_missing
-    VKCRYSTAL_BLESS=1 cargo test --quiet "${FEATURES[@]}" --test spirv
+    VKCRYSTAL_BLESS=1 cargo test --quiet "${FEATURES[@]}" --test suite spirv::
     git status --short shaders/spirv
     ;;
   *)

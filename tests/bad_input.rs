@@ -1,6 +1,6 @@
 //! Every bad-input rule: a clear message naming the culprit and exit code 2, never a panic.
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Output};
 

@@ -2,7 +2,7 @@
 //! each image byte for byte the unsharded one; a restarted batch renders only what is missing
 //! or broken; jobs files and job-runner environments; bad input refused before Vulkan starts.
 
-mod common;
+use crate::common;
 
 use common::vkcrystal;
 

@@ -4,7 +4,7 @@
 //! draws inside them. Needs Debian's librenderdoc and python3-renderdoc (`./dev.sh test`
 //! installs them); without them these tests fail, they never skip.
 
-mod common;
+use crate::common;
 
 use common::{scratch_dir, vkcrystal, XServer};
 use serde_json::Value;

@@ -2,7 +2,7 @@
 //! queue is locked for each submission), and four `vkcrystal render` processes write into one
 //! folder at once: every image correct, zero validation messages.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::Command;

@@ -2,7 +2,7 @@
 //! no tracker numbers and no talk of who did what when, in the README, the docs, the code,
 //! the shaders, the tests or the examples.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

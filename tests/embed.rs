@@ -2,7 +2,7 @@
 //! validation on) draws the crystal through `CrystalRenderer::new` / `cmd_draw` in every render
 //! mode and target it offers, and each picture must be the headless renderer's.
 
-mod common;
+use crate::common;
 #[path = "../examples/support/mod.rs"]
 mod support;
 
@@ -17,11 +17,20 @@ use vkcrystal::{
 
 const SIZE: u32 = 160;
 
+/// The examples' host, which turns validation on where the layer is installed; here a host
+/// without it fails the test. (Checked on the host rather than asked for through
+/// `VKCRYSTAL_EXAMPLE_VALIDATION`: setting a variable would race with the Vulkan loader reading
+/// the environment on other test threads of this process.)
 fn host() -> Host {
-    std::env::set_var("VKCRYSTAL_EXAMPLE_VALIDATION", "1");
-    Host::new(&[], false).unwrap_or_else(|e| {
+    let host = Host::new(&[], false).unwrap_or_else(|e| {
         panic!("the host needs a Vulkan 1.3 device and the validation layer: {e}")
-    })
+    });
+    assert!(
+        host.validation(),
+        "the host runs without the validation layer: install vulkan-validationlayers \
+         (and leave VKCRYSTAL_EXAMPLE_VALIDATION unset)"
+    );
+    host
 }
 
 fn extent(width: u32, height: u32) -> vk::Extent2D {

@@ -5,7 +5,7 @@
 //! `normals` view against the mean normal of the exact surface over the pixel) differ by more
 //! than 20°, and the silhouettes' symmetric difference over their union.
 
-mod common;
+use crate::common;
 
 use common::exact::{
     compare_normals, error_image, exact, exact_msaa_normals, truth_image, truth_mesh,

@@ -2,7 +2,7 @@
 //! (`VKCRYSTAL_EXAMPLE_VALIDATION=1`: a missing layer is an error), exits 0, and the pictures
 //! it writes show the crystal. `winit_host` runs under its own Xvfb.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

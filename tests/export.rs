@@ -3,7 +3,7 @@
 //! render's (IoU at 512x512 for every preset), the glTF clean under the Khronos validator, and
 //! bad input refused before any file is made.
 
-mod common;
+use crate::common;
 
 use common::vkcrystal;
 use glam::Vec4Swizzles;

@@ -1,7 +1,7 @@
 //! `vkcrystal figures`: the report's Figures 2 to 6, one file each plus a contact sheet, and
 //! their panels differing the way the report says.
 
-mod common;
+use crate::common;
 
 use vkcrystal::core::push::View;
 use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};

@@ -3,7 +3,7 @@
 //! sphere): a furnace, invisibility at ior 1, a ball lens, every gem preset, and bad
 //! environment files refused before any Vulkan work.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use image::RgbaImage;

@@ -5,7 +5,7 @@
 //! Regenerate the references with `VKCRYSTAL_BLESS=1 cargo test --test golden`, then look at
 //! every image in tests/golden/ before committing them.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use vkcrystal::core::presets::{builtin, BUILTIN};

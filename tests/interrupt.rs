@@ -2,7 +2,7 @@
 //! 143, leaving no partial and no temporary file (an existing output untouched); the viewer
 //! ends normally (exit 0). A GPU wait past its bound fails with the work's label.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

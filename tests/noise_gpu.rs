@@ -1,6 +1,6 @@
 //! The GPU noise (the `noise` view) equals the CPU reference at sampled pixels.
 
-mod common;
+use crate::common;
 
 use glam::{Vec3, Vec4};
 use vkcrystal::core::camera::OrbitCamera;

@@ -2,7 +2,7 @@
 //! refused before any GPU work (exit 2) without touching an existing file, and nothing is
 //! left behind but the finished file.
 
-mod common;
+use crate::common;
 
 use common::vkcrystal;
 

@@ -1,6 +1,6 @@
 //! Each property does what it says, measured on rendered images.
 
-mod common;
+use crate::common;
 
 use image::RgbaImage;
 use vkcrystal::host::headless::RenderOptions;

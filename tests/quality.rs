@@ -7,7 +7,7 @@
 //! 1024x1024 (a supersampled render of the same geometry would share its errors). The
 //! geometry itself is held to the exact surface by tests/exact_geometry.rs.
 
-mod common;
+use crate::common;
 
 use vkcrystal::host::headless::RenderOptions;
 use vkcrystal::{CrystalParams, Quality};

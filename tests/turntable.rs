@@ -2,7 +2,7 @@
 //! to the first like any other step), each frame the still render at its yaw, as GIF, APNG or
 //! numbered PNGs or animated WebP; the light fixed or following the camera; progress lines off a terminal.
 
-mod common;
+use crate::common;
 
 use common::vkcrystal;
 

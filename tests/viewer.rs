@@ -1,7 +1,7 @@
 //! The viewer under Xvfb with lavapipe: it renders, survives a resize storm, hot-reloads its
 //! preset, and says clearly when there is no display. Each test starts its own X server.
 
-mod common;
+use crate::common;
 
 use common::XServer;
 
