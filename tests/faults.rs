@@ -4,7 +4,7 @@
 //! leave an existing one untouched, never panic or hang, and report zero validation messages
 //! (no leaked object, nothing destroyed while in use).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -188,10 +188,18 @@ fn view_fails_cleanly_at_every_fault_point() {
     }
 }
 
-/// The library API in this process: every fault point of making a context and a renderer and
-/// rendering two frames gives an error (never a panic), and everything is destroyed cleanly.
+/// The library API: every fault point of making a context and a renderer and rendering two
+/// frames gives an error (never a panic), and everything is destroyed cleanly. The N-th call
+/// is counted over the whole process, so the sweep runs in a process of its own.
 #[test]
 fn library_fails_cleanly_at_every_fault_point() {
+    common::alone("faults::library_sweep");
+}
+
+#[test]
+#[ignore = "needs a process of its own: library_fails_cleanly_at_every_fault_point runs it"]
+fn library_sweep() {
+    common::assert_alone("faults::library_sweep");
     use vkcrystal::host::headless::{Context, HeadlessRenderer, Precision, RenderOptions};
     use vkcrystal::vk::{fault, vk};
     let options = RenderOptions {

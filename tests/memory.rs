@@ -2,7 +2,7 @@
 //! after warm-up and at the end. (The bench and the viewer are measured the same way in the
 //! guide's chapter docs/reliability.md.)
 
-mod common;
+use crate::common;
 
 use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
 
@@ -17,8 +17,17 @@ fn rss_kib() -> u64 {
         .expect("VmRSS")
 }
 
+/// The process's resident memory measures the renderer only with no other test beside it: the
+/// frames run in a process of their own.
 #[test]
 fn ten_thousand_frames_in_flat_memory() {
+    common::alone("memory::ten_thousand_frames");
+}
+
+#[test]
+#[ignore = "needs a process of its own: ten_thousand_frames_in_flat_memory runs it"]
+fn ten_thousand_frames() {
+    common::assert_alone("memory::ten_thousand_frames");
     let frames: u32 = std::env::var("VKCRYSTAL_MEMORY_FRAMES")
         .ok()
         .and_then(|v| v.parse().ok())

@@ -4,9 +4,10 @@
 //! process, so none of them may change process-wide state (the environment, the working
 //! folder, the interrupt flag).
 //!
-//! Two files are binaries of their own because they need a process to themselves:
-//! `tests/faults.rs` (its library sweep fails the N-th Vulkan call of the whole process) and
-//! `tests/memory.rs` (it reads the process's resident memory).
+//! A test that needs the whole process (the fault-injection sweep of the library, which fails
+//! the N-th Vulkan call of the process; the flat-memory run, which reads the process's
+//! resident memory) is an ignored test that a second test runs alone in a new process of this
+//! binary (`common::alone`).
 
 mod common;
 
@@ -19,11 +20,14 @@ mod embed;
 mod exact_geometry;
 mod examples;
 mod export;
+#[cfg(feature = "fault-injection")]
+mod faults;
 mod figures;
 mod fuzz;
 mod gem;
 mod golden;
 mod interrupt;
+mod memory;
 mod noise_gpu;
 mod output;
 mod outside_crate;

@@ -220,3 +220,41 @@ impl Drop for XServer {
         let _ = self.child.wait();
     }
 }
+
+/// The variable that marks a test process started by [`alone`].
+const ALONE: &str = "VKCRYSTAL_TEST_ALONE";
+
+/// Runs the ignored test `path` (`module::name`) in a process of its own, a second run of this
+/// test binary with only that test, and fails if it fails: for a test that needs the whole
+/// process (one that counts every Vulkan call of it, or reads its resident memory), which the
+/// other tests of this binary share. Its output is passed on.
+pub fn alone(path: &str) {
+    let out = Command::new(std::env::current_exe().expect("this test binary"))
+        .args([
+            path,
+            "--exact",
+            "--ignored",
+            "--nocapture",
+            "--test-threads",
+            "1",
+        ])
+        .env(ALONE, path)
+        .output()
+        .expect("run this test binary again");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    eprint!("{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success() && stdout.contains("1 passed"),
+        "{path}, in a process of its own, failed: {stdout}"
+    );
+}
+
+/// Panics unless this process was started by [`alone`] for `path`: an ignored test that needs
+/// the process to itself refuses to run beside the others (`--ignored` on the whole binary).
+pub fn assert_alone(path: &str) {
+    assert_eq!(
+        std::env::var(ALONE).as_deref(),
+        Ok(path),
+        "{path} needs a process of its own: it runs through common::alone"
+    );
+}
