@@ -44,54 +44,57 @@ fn max_silhouette_xor(size: u32) -> f64 {
     }
 }
 
-#[test]
-fn both_geometries_are_the_exact_surface_for_every_preset() {
+/// Both geometries of `preset` at each of [`SIZES`] against the exact surface. One test a shape
+/// (in the module below), so that they spread over the cores.
+fn both_geometries_are_the_exact_surface(preset: &str) {
     let mut failures = Vec::new();
-    for preset in SHAPES {
-        let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
-        let mesh = truth_mesh(&params);
-        for size in SIZES {
-            let truth = exact(&params, &mesh, size, size);
-            for geometry in [Geometry::Tessellated, Geometry::Mesh] {
-                let options = RenderOptions {
-                    width: size,
-                    height: size,
-                    view: View::Normals,
-                    transparent_background: true,
-                    geometry,
-                    ..Default::default()
-                };
-                let image = common::render(&params, &options);
-                let err = compare_normals(&image, &truth);
-                let name = format!("{} {preset} {size}", geometry.name());
-                eprintln!(
-                    "{name}: wrong facet {:.2} %, silhouette XOR {:.3} %",
-                    err.wrong_facet * 100.0,
-                    err.silhouette_xor * 100.0
-                );
-                let (wrong, xor) = (
-                    max_wrong_facet(geometry, size, preset),
-                    max_silhouette_xor(size),
-                );
-                if err.wrong_facet > wrong || err.silhouette_xor > xor {
-                    let dir = common::output_dir();
-                    let file = format!("exact-{}-{preset}-{size}", geometry.name());
-                    image.save(dir.join(format!("{file}-normals.png"))).unwrap();
-                    truth_image(&truth)
-                        .save(dir.join(format!("{file}-truth.png")))
-                        .unwrap();
-                    error_image(&image, &truth)
-                        .save(dir.join(format!("{file}-errors.png")))
-                        .unwrap();
-                    failures.push(format!(
-                        "{name}: wrong facet {:.4} (at most {wrong}), XOR {:.4} (at most {xor})",
-                        err.wrong_facet, err.silhouette_xor
-                    ));
-                }
+    let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
+    let mesh = truth_mesh(&params);
+    for size in SIZES {
+        let truth = exact(&params, &mesh, size, size);
+        for geometry in [Geometry::Tessellated, Geometry::Mesh] {
+            let options = RenderOptions {
+                width: size,
+                height: size,
+                view: View::Normals,
+                transparent_background: true,
+                geometry,
+                ..Default::default()
+            };
+            let image = common::render(&params, &options);
+            let err = compare_normals(&image, &truth);
+            let name = format!("{} {preset} {size}", geometry.name());
+            eprintln!(
+                "{name}: wrong facet {:.2} %, silhouette XOR {:.3} %",
+                err.wrong_facet * 100.0,
+                err.silhouette_xor * 100.0
+            );
+            let (wrong, xor) = (
+                max_wrong_facet(geometry, size, preset),
+                max_silhouette_xor(size),
+            );
+            if err.wrong_facet > wrong || err.silhouette_xor > xor {
+                let dir = common::output_dir();
+                let file = format!("exact-{}-{preset}-{size}", geometry.name());
+                image.save(dir.join(format!("{file}-normals.png"))).unwrap();
+                truth_image(&truth)
+                    .save(dir.join(format!("{file}-truth.png")))
+                    .unwrap();
+                error_image(&image, &truth)
+                    .save(dir.join(format!("{file}-errors.png")))
+                    .unwrap();
+                failures.push(format!(
+                    "{name}: wrong facet {:.4} (at most {wrong}), XOR {:.4} (at most {xor})",
+                    err.wrong_facet, err.silhouette_xor
+                ));
             }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("; "));
+}
+
+mod both_geometries_are_the_exact_surface_for_every_preset {
+    each_preset!(both_geometries_are_the_exact_surface, SHAPES: seed, amethyst, emerald, ice, cells);
 }
 
 /// The measure itself: the exact mesh drawn with 4 samples per pixel (as MSAA places them)

@@ -2,7 +2,7 @@
 //! the gems at 128x128 (a gem frame costs a hundred times the report's on lavapipe; its
 //! model is held to the CPU reference by tests/gem.rs, this guards its look).
 //!
-//! Regenerate the references with `VKCRYSTAL_BLESS=1 cargo test --test golden`, then look at
+//! Regenerate the references with `VKCRYSTAL_BLESS=1 cargo test --test suite golden::`, then look at
 //! every image in tests/golden/ before committing them.
 
 use crate::common;

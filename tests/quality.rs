@@ -28,27 +28,30 @@ const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "back
 /// lavapipe compiles them for the CPU it runs on).
 const MAX_FLIP_VS_EXACT: [(u32, f32); 2] = [(512, 0.015), (1024, 0.0106)];
 
-#[test]
-fn default_render_matches_the_exact_surface_shaded() {
+/// The default render of `preset` at each size of [`MAX_FLIP_VS_EXACT`] against the exact surface
+/// shaded. One test a preset (in the module below), so that they spread over the cores.
+fn matches_the_exact_surface_shaded(preset: &str) {
     let mut failures = Vec::new();
     let sizes = MAX_FLIP_VS_EXACT.map(|(size, _)| size);
-    for preset in PRESETS {
-        let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
-        let truths = common::exact::exact_shaded(&params, &sizes);
-        for ((size, bound), truth) in MAX_FLIP_VS_EXACT.into_iter().zip(truths) {
-            let image = common::render(&params, &common::small(size));
-            let (map, mean) = common::flip(&truth, &image);
-            eprintln!("{preset} {size}x{size}: mean FLIP against the exact surface {mean:.5}");
-            if mean > bound {
-                common::save_failure(&format!("exact-{preset}-{size}"), &image, &map);
-                truth
-                    .save(common::output_dir().join(format!("exact-{preset}-{size}-truth.png")))
-                    .unwrap();
-                failures.push(format!("{preset} at {size}: {mean:.4} > {bound}"));
-            }
+    let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
+    let truths = common::exact::exact_shaded(&params, &sizes);
+    for ((size, bound), truth) in MAX_FLIP_VS_EXACT.into_iter().zip(truths) {
+        let image = common::render(&params, &common::small(size));
+        let (map, mean) = common::flip(&truth, &image);
+        eprintln!("{preset} {size}x{size}: mean FLIP against the exact surface {mean:.5}");
+        if mean > bound {
+            common::save_failure(&format!("exact-{preset}-{size}"), &image, &map);
+            truth
+                .save(common::output_dir().join(format!("exact-{preset}-{size}-truth.png")))
+                .unwrap();
+            failures.push(format!("{preset} at {size}: {mean:.4} > {bound}"));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("; "));
+}
+
+mod default_render_matches_the_exact_surface_shaded {
+    each_preset!(matches_the_exact_surface_shaded, PRESETS: seed, amethyst, emerald, ice, cells, backlit);
 }
 
 #[test]

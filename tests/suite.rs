@@ -9,6 +9,7 @@
 //! resident memory) is an ignored test that a second test runs alone in a new process of this
 //! binary (`common::alone`).
 
+#[macro_use]
 mod common;
 
 mod bad_input;

@@ -258,3 +258,21 @@ pub fn assert_alone(path: &str) {
         "{path} needs a process of its own: it runs through common::alone"
     );
 }
+
+/// `each_preset!(check, LIST: a, b, ...)`, inside a module of a test file: one test a preset,
+/// named after it, that calls the file's `check("a")`; and a test that `LIST` (a constant of
+/// the file) names the same presets in the same order. Separate tests spread over the cores.
+macro_rules! each_preset {
+    ($check:ident, $list:ident: $($preset:ident),*) => {
+        $(
+            #[test]
+            fn $preset() {
+                super::$check(stringify!($preset));
+            }
+        )*
+        #[test]
+        fn every_preset_has_its_test() {
+            assert_eq!(super::$list, [$(stringify!($preset)),*]);
+        }
+    };
+}
