@@ -16,7 +16,8 @@ fn copy(from: &str, to: &Path) {
         .unwrap_or_else(|e| panic!("{from} -> {}: {e}", to.display()));
 }
 
-fn cargo(dir: &Path, target: &Path, args: &[&str]) -> String {
+/// Runs cargo in `dir`; returns its stdout and stderr.
+fn cargo_output(dir: &Path, target: &Path, args: &[&str]) -> (String, String) {
     let out = Command::new(env!("CARGO"))
         .args(args)
         .current_dir(dir)
@@ -34,7 +35,14 @@ fn cargo(dir: &Path, target: &Path, args: &[&str]) -> String {
         "cargo {args:?} in {} failed:\n{stderr}",
         dir.display()
     );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr.into_owned(),
+    )
+}
+
+fn cargo(dir: &Path, target: &Path, args: &[&str]) -> String {
+    cargo_output(dir, target, args).0
 }
 
 #[test]
@@ -112,7 +120,12 @@ image = {{ version = "0.25", default-features = false, features = ["png"] }}
             "the lean core pulls in {banned}:\n{tree}"
         );
     }
-    cargo(&dir, &target, &["build", "--offline", "--quiet"]);
+    // The lean core compiles without a warning (CI lints it with the presets on).
+    let (_, stderr) = cargo_output(&dir, &target, &["build", "--offline", "--quiet"]);
+    assert!(
+        !stderr.contains("warning"),
+        "the lean core builds with warnings:\n{stderr}"
+    );
 
     let png = scratch.join("outside.png");
     let _ = std::fs::remove_file(&png);

@@ -6,6 +6,8 @@
 
 use glam::{Mat4, Vec2, Vec3, Vec3Swizzles, Vec4Swizzles};
 use image::{Rgba32FImage, RgbaImage};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex, OnceLock};
 use vkcrystal::core::camera::{OrbitCamera, Placement};
 use vkcrystal::core::mesh::{CrystalMesh, ShadedMesh};
 use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
@@ -79,9 +81,25 @@ fn cover(
 
 /// The ground-truth mesh of `params` (positions, normals, indices).
 pub fn truth_mesh(params: &CrystalParams) -> ShadedMesh {
-    CrystalMesh::build(params, TRUTH_DETAIL)
-        .expect("ground-truth mesh")
-        .shaded()
+    truth_crystal_mesh(params).shaded()
+}
+
+/// The ground-truth mesh of `params` at [`TRUTH_DETAIL`], built once a process: the
+/// exact-surface tests of several files use the same presets' meshes, and one takes seconds
+/// to build. (Tests asking for one mesh at once wait for one build.)
+pub fn truth_crystal_mesh(params: &CrystalParams) -> Arc<CrystalMesh> {
+    type Slot = Arc<OnceLock<Arc<CrystalMesh>>>;
+    static MESHES: Mutex<BTreeMap<String, Slot>> = Mutex::new(BTreeMap::new());
+    let slot = MESHES
+        .lock()
+        .unwrap()
+        .entry(format!("{params:?}"))
+        .or_default()
+        .clone();
+    slot.get_or_init(|| {
+        Arc::new(CrystalMesh::build(params, TRUTH_DETAIL).expect("ground-truth mesh"))
+    })
+    .clone()
 }
 
 /// The exact surface of `params` (its [`truth_mesh`]) seen by its orbit camera in a `width` x
@@ -290,7 +308,7 @@ pub fn truth_image(truth: &Truth) -> RgbaImage {
 /// 4x-per-side samples a render of its own at 8x would take, for none of its cost).
 pub fn exact_shaded(params: &CrystalParams, sizes: &[u32]) -> Vec<RgbaImage> {
     let largest = *sizes.iter().max().expect("a size");
-    let mesh = CrystalMesh::build(params, TRUTH_DETAIL).expect("ground-truth mesh");
+    let mesh = truth_crystal_mesh(params);
     let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
     let render = |size: u32| {
         super::with_context(|ctx| {
