@@ -120,7 +120,8 @@ image = {{ version = "0.25", default-features = false, features = ["png"] }}
             "the lean core pulls in {banned}:\n{tree}"
         );
     }
-    // The lean core compiles without a warning (CI lints it with the presets on).
+    // The lean core, the host and the snippet compile without a warning (CI lints the lean core
+    // with the presets on).
     let (_, stderr) = cargo_output(&dir, &target, &["build", "--offline", "--quiet"]);
     assert!(
         !stderr.contains("warning"),
@@ -234,7 +235,9 @@ mod support;
 
 use vkcrystal::ash;
 
-#[allow(clippy::too_many_arguments)]
+// The snippet's `use std::sync::{{Arc, Mutex}}` serves the signature its docs hide; this one
+// is written out in full.
+#[allow(clippy::too_many_arguments, unused_imports)]
 fn snippet(
     instance: &ash::Instance,
     physical: ash::vk::PhysicalDevice,
