@@ -66,21 +66,28 @@ fn named<T: Named>() -> impl TypedValueParser<Value = T> {
         .map(|s| T::from_name(&s).expect("one of the possible values"))
 }
 
+/// Samples and geometry: what every drawing subcommand takes.
+#[derive(clap::Args)]
+struct Sampling {
+    /// Samples per pixel (MSAA): 1 or 4.
+    #[arg(long, default_value_t = 4, value_parser = parse_samples)]
+    samples: u32,
+    /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
+    #[arg(long, value_parser = named::<Geometry>())]
+    geometry: Option<Geometry>,
+}
+
 #[derive(clap::Args)]
 struct Style {
     #[command(flatten)]
     properties: PropertyArgs,
     #[command(flatten)]
     gpu: Gpu,
-    /// Samples per pixel (MSAA): 1 or 4.
-    #[arg(long, default_value_t = 4, value_parser = parse_samples)]
-    samples: u32,
+    #[command(flatten)]
+    sampling: Sampling,
     /// What to show.
     #[arg(long, value_parser = named::<View>(), default_value = "shaded")]
     view: View,
-    /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
-    #[arg(long, value_parser = named::<Geometry>())]
-    geometry: Option<Geometry>,
     /// default: adaptive tessellation, edge distance from the vertices; reference: the
     /// original's approach, a uniformly tessellated mesh and the exact noise in every fragment
     /// (slower).
@@ -88,16 +95,23 @@ struct Style {
     quality: Quality,
 }
 
+/// An offscreen image's size.
 #[derive(clap::Args)]
-struct Look {
-    #[command(flatten)]
-    style: Style,
+struct Size {
     /// Image width in pixels.
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
     width: u32,
     /// Image height in pixels.
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
     height: u32,
+}
+
+#[derive(clap::Args)]
+struct Look {
+    #[command(flatten)]
+    style: Style,
+    #[command(flatten)]
+    size: Size,
 }
 
 /// What `bench` times: render's look without `--view` and `--quality` (it times the shaded
@@ -108,18 +122,10 @@ struct BenchLook {
     properties: PropertyArgs,
     #[command(flatten)]
     gpu: Gpu,
-    /// Samples per pixel (MSAA): 1 or 4.
-    #[arg(long, default_value_t = 4, value_parser = parse_samples)]
-    samples: u32,
-    /// Hardware tessellation or a CPU-subdivided mesh displaced in the vertex shader.
-    #[arg(long, value_parser = named::<Geometry>())]
-    geometry: Option<Geometry>,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
-    width: u32,
-    /// Image height in pixels.
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
-    height: u32,
+    #[command(flatten)]
+    sampling: Sampling,
+    #[command(flatten)]
+    size: Size,
 }
 
 impl BenchLook {
@@ -129,13 +135,11 @@ impl BenchLook {
             style: Style {
                 properties: self.properties,
                 gpu: self.gpu,
-                samples: self.samples,
+                sampling: self.sampling,
                 view: View::Shaded,
-                geometry: self.geometry,
                 quality: Quality::Default,
             },
-            width: self.width,
-            height: self.height,
+            size: self.size,
         }
     }
 }
@@ -558,7 +562,7 @@ fn properties_of(args: &PropertyArgs) -> Result<CrystalParams, Error> {
 }
 
 fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOptions {
-    let geometry = match look.style.geometry {
+    let geometry = match look.style.sampling.geometry {
         Some(g) => g,
         None => match device {
             Some(d) if !d.info().tessellation => Geometry::Mesh,
@@ -566,9 +570,9 @@ fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> RenderOpti
         },
     };
     RenderOptions {
-        width: look.width,
-        height: look.height,
-        samples: look.style.samples,
+        width: look.size.width,
+        height: look.size.height,
+        samples: look.style.sampling.samples,
         view: look.style.view,
         geometry,
         transparent_background: false,
@@ -880,9 +884,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                     PresentArg::Mailbox => vkcrystal::vk::vk::PresentModeKHR::MAILBOX,
                     PresentArg::Immediate => vkcrystal::vk::vk::PresentModeKHR::IMMEDIATE,
                 },
-                samples: style.samples,
+                samples: style.sampling.samples,
                 view: style.view,
-                geometry: style.geometry.unwrap_or_default(),
+                geometry: style.sampling.geometry.unwrap_or_default(),
                 validation,
                 exit_after_frames,
                 screenshot,
@@ -1254,7 +1258,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &points,
                 &format!(
                     "vkcrystal bench --sweep ({} frames per point, {}x{} base, 4x MSAA)",
-                    frames, look.width, look.height
+                    frames, look.size.width, look.size.height
                 ),
                 &png,
             )?;
