@@ -2,7 +2,7 @@
 //!
 //! `cargo run --example headless [-- OUTPUT.png]`
 
-use vkcrystal::host::headless::{render, RenderOptions};
+use vkcrystal::host::headless::{render, HeadlessOptions};
 use vkcrystal::CrystalParams;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut params = CrystalParams::default(); // the seed preset
     params.apply_assignment("main_color=#7b3fe0")?; // the same rules as --set
     params.apply_assignment("seed=3")?;
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         width: 512,
         height: 512,
         ..Default::default()

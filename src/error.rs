@@ -1,6 +1,5 @@
 //! The crate's error type and its exit codes.
 
-use crate::core::params::ParamError;
 use crate::vk::VkError;
 
 /// Anything that can go wrong, split by who must act: bad input (exit code 2) or a runtime
@@ -105,7 +104,7 @@ impl Error {
             ),
             #[cfg(feature = "capture")]
             Error::Capture(crate::vk::CaptureError::NotInstalled(_)) => {
-                Some(crate::host::capture::INSTALL_ADVICE)
+                Some(crate::vk::INSTALL_ADVICE)
             }
             #[cfg(feature = "capture")]
             Error::Capture(crate::vk::CaptureError::TooOld(_)) => {
@@ -115,3 +114,45 @@ impl Error {
         }
     }
 }
+
+/// Bad property input, from any source: names the culprit (the file or flag, the key) and
+/// what is wrong. The one error type of [`CrystalParams::apply`](crate::CrystalParams::apply),
+/// [`CrystalParams::apply_assignment`](crate::CrystalParams::apply_assignment) and the presets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamError {
+    /// Where the input came from: a file path, `--set KEY=VALUE`, a preset name, a batch job;
+    /// empty where the caller has not said ([`CrystalParams::apply`](crate::CrystalParams::apply); see
+    /// [`ParamError::at`]).
+    pub origin: String,
+    /// What is wrong, naming the key.
+    pub message: String,
+}
+
+impl ParamError {
+    pub(crate) fn new(origin: &str, message: String) -> Self {
+        Self {
+            origin: origin.to_string(),
+            message,
+        }
+    }
+
+    /// The error with `origin` as where the input came from, unless it already says.
+    pub fn at(mut self, origin: &str) -> Self {
+        if self.origin.is_empty() {
+            self.origin = origin.to_string();
+        }
+        self
+    }
+}
+
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.origin.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.origin, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}

@@ -6,7 +6,7 @@ use crate::common;
 
 use std::path::PathBuf;
 use std::process::Command;
-use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
 
 const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
 
@@ -25,7 +25,7 @@ fn presets() -> Vec<(String, vkcrystal::CrystalParams)> {
 
 #[test]
 fn two_renderers_on_two_threads_share_one_device() {
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         width: 80,
         height: 80,
         ..Default::default()

@@ -9,7 +9,7 @@ mod support;
 use ash::vk;
 use glam::Vec3;
 use support::{Floor, Host, Image, Readback};
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::host::headless::HeadlessOptions;
 use vkcrystal::{
     AllocatorChoice, Camera, CrystalParams, CrystalRenderer, DeviceFeatures, Frame, Geometry,
     HostDevice, RenderMode, RendererOptions, TargetFormat, Transform,
@@ -335,11 +335,11 @@ fn host_render_on(
 fn headless(params: &CrystalParams, width: u32, height: u32) -> image::RgbaImage {
     common::render(
         params,
-        &RenderOptions {
+        &HeadlessOptions {
             width,
             height,
             samples: 1,
-            ..RenderOptions::default()
+            ..HeadlessOptions::default()
         },
     )
 }
@@ -458,12 +458,12 @@ fn a_device_without_tessellation_draws_the_mesh_path_from_frame_new() {
     let params = CrystalParams::default();
     let expected = common::render(
         &params,
-        &RenderOptions {
+        &HeadlessOptions {
             width: SIZE,
             height: SIZE,
             samples: 1,
             geometry: Geometry::Mesh,
-            ..RenderOptions::default()
+            ..HeadlessOptions::default()
         },
     );
     let host = host();
@@ -573,7 +573,7 @@ fn reverse_z_and_a_host_camera_equal_to_the_orbit_camera_give_the_same_picture()
     let eye = model.matrix().transform_point3(orbit.position());
     let up = model.rotation * Vec3::Y;
     let view = glam::Mat4::look_at_rh(eye, model.translation, up);
-    let radius = vkcrystal::core::push::crystal_radius(&params);
+    let radius = vkcrystal::core::params::crystal_radius(&params);
     let object_projection = orbit.view_proj(1.0, radius)
         * glam::Mat4::look_at_rh(orbit.position(), Vec3::ZERO, Vec3::Y).inverse();
     // The object-space projection works in world units 2x larger: same picture.
@@ -698,11 +698,11 @@ fn three_frames_in_flight_with_other_properties_each_frame() {
             .map(|p| {
                 (
                     p.clone(),
-                    RenderOptions {
+                    HeadlessOptions {
                         width: size.width,
                         height: size.height,
                         samples: 1,
-                        ..RenderOptions::default()
+                        ..HeadlessOptions::default()
                     },
                 )
             })

@@ -10,7 +10,7 @@ use crate::common;
 use common::exact::{
     compare_normals, error_image, exact, exact_msaa_normals, truth_image, truth_mesh,
 };
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::host::headless::HeadlessOptions;
 use vkcrystal::{CrystalParams, Geometry, View};
 
 /// The presets; `backlit` has the `seed` shape (only its light differs), so its geometry is
@@ -53,7 +53,7 @@ fn both_geometries_are_the_exact_surface(preset: &str) {
     for size in SIZES {
         let truth = exact(&params, &mesh, size, size);
         for geometry in [Geometry::Tessellated, Geometry::Mesh] {
-            let options = RenderOptions {
+            let options = HeadlessOptions {
                 width: size,
                 height: size,
                 view: View::Normals,
@@ -126,7 +126,7 @@ fn use_mesh_draws_the_mesh_it_is_given() {
         tessellation: level,
         ..CrystalParams::default()
     };
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         geometry: Geometry::Mesh,
         ..common::small(256)
     };

@@ -10,7 +10,7 @@ use glam::Vec4Swizzles;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use vkcrystal::core::mesh::CrystalMesh;
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::host::headless::HeadlessOptions;
 use vkcrystal::CrystalParams;
 
 const PRESETS: [&str; 6] = ["seed", "amethyst", "emerald", "ice", "cells", "backlit"];
@@ -308,7 +308,7 @@ fn the_exported_mesh_has_the_renders_silhouette_for_every_preset() {
         params.transparency = 0.0;
         let image = common::render(
             &params,
-            &RenderOptions {
+            &HeadlessOptions {
                 width: SIZE,
                 height: SIZE,
                 transparent_background: true,

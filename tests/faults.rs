@@ -200,9 +200,10 @@ fn library_fails_cleanly_at_every_fault_point() {
 #[ignore = "needs a process of its own: library_fails_cleanly_at_every_fault_point runs it"]
 fn library_sweep() {
     common::assert_alone("faults::library_sweep");
-    use vkcrystal::host::headless::{Context, HeadlessRenderer, Precision, RenderOptions};
+    use vkcrystal::host::headless::{Context, HeadlessOptions, HeadlessRenderer};
+    use vkcrystal::host::target::Precision;
     use vkcrystal::vk::{fault, vk};
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         width: 40,
         height: 40,
         precision: Precision::Float16,

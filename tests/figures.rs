@@ -4,7 +4,7 @@
 use crate::common;
 
 use vkcrystal::core::push::View;
-use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
 use vkcrystal::tools::figures::figures;
 
 #[test]
@@ -61,7 +61,7 @@ fn figures_writes_every_figure_and_the_contact_sheet() {
 /// Renders every panel of every figure at 96x96 with a transparent background.
 fn panels() -> Vec<(u32, Vec<image::RgbaImage>)> {
     common::with_context(|ctx| {
-        let options = RenderOptions {
+        let options = HeadlessOptions {
             width: 96,
             height: 96,
             transparent_background: true,
@@ -75,7 +75,7 @@ fn panels() -> Vec<(u32, Vec<image::RgbaImage>)> {
                     .panels
                     .iter()
                     .map(|p| {
-                        let o = RenderOptions {
+                        let o = HeadlessOptions {
                             view: p.view,
                             ..options
                         };

@@ -5,17 +5,17 @@
 
 use crate::common;
 
+use crate::common::gem_reference::{render_reference, Light, Pinhole, Scene, Sphere};
 use glam::Vec3;
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
 use vkcrystal::core::color::linear_to_srgb;
 use vkcrystal::core::environment::Environment;
-use vkcrystal::core::optics::{
-    render_reference, ExactSurface, Light, Pinhole, Scene, Shape, Sphere, Surface,
-};
+use vkcrystal::core::optics::{ExactSurface, Shape, Surface};
 use vkcrystal::core::params::{EnvironmentSource, Optics};
 use vkcrystal::core::renderer::STUDIO_WIDTH;
-use vkcrystal::host::headless::{HeadlessRenderer, Precision, RenderOptions};
+use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
+use vkcrystal::host::target::Precision;
 use vkcrystal::CrystalParams;
 
 /// The orbit camera of `params` as the reference renderer's pinhole.
@@ -72,7 +72,7 @@ fn reference(
 /// reference's grid of rays) into a half-float target, box-filtered in linear light and then
 /// encoded as the reference is.
 fn gpu(params: &CrystalParams, size: u32, factor: u32) -> RgbaImage {
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         supersample: factor,
         precision: Precision::Float16,
         ..common::small(size)
@@ -106,7 +106,7 @@ fn uniform_hdr(dir: &Path, radiance: f32) -> PathBuf {
 fn furnace_a_gem_in_a_uniform_environment_disappears() {
     let dir = common::scratch_dir("gem", "furnace");
     let path = uniform_hdr(&dir, 0.5);
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         precision: Precision::Float16,
         ..common::small(48)
     };

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
 
 /// Resident memory of this process, in KiB.
 fn rss_kib() -> u64 {
@@ -32,7 +32,7 @@ fn ten_thousand_frames() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(10_000);
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         width: 32,
         height: 32,
         ..Default::default()
@@ -139,7 +139,7 @@ fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
 /// is what the first held, allocation for allocation; once it is gone, nothing of it is left.
 #[test]
 fn a_renderer_recreated_forty_times_holds_the_same_gpu_memory() {
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         width: 32,
         height: 32,
         ..Default::default()

@@ -4,8 +4,8 @@ use crate::common;
 
 use glam::{Vec3, Vec4};
 use vkcrystal::core::camera::OrbitCamera;
-use vkcrystal::core::push::crystal_radius;
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::core::params::crystal_radius;
+use vkcrystal::host::headless::HeadlessOptions;
 use vkcrystal::{CrystalParams, Geometry, View};
 
 fn check(geometry: Geometry, sets: &[&str]) {
@@ -14,7 +14,7 @@ fn check(geometry: Geometry, sets: &[&str]) {
     for s in sets {
         params.apply_assignment(s).unwrap();
     }
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         view: View::Noise,
         samples: 1,
         geometry,

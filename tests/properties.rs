@@ -3,7 +3,7 @@
 use crate::common;
 
 use image::RgbaImage;
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::host::headless::HeadlessOptions;
 use vkcrystal::{CrystalParams, Geometry};
 
 fn with(params: &CrystalParams, sets: &[&str]) -> CrystalParams {
@@ -14,8 +14,8 @@ fn with(params: &CrystalParams, sets: &[&str]) -> CrystalParams {
     p
 }
 
-fn transparent(size: u32) -> RenderOptions {
-    RenderOptions {
+fn transparent(size: u32) -> HeadlessOptions {
+    HeadlessOptions {
         transparent_background: true,
         ..common::small(size)
     }
@@ -204,7 +204,7 @@ fn the_light_lights_the_side_it_points_to() {
 fn mesh_and_tessellated_paths_agree() {
     let params = CrystalParams::default();
     let tess = common::small(1280);
-    let mesh = RenderOptions {
+    let mesh = HeadlessOptions {
         geometry: Geometry::Mesh,
         ..tess
     };
@@ -252,7 +252,7 @@ fn every_view_renders_without_validation_messages() {
             [Geometry::Tessellated, Geometry::Mesh].map(|geometry| {
                 (
                     params.clone(),
-                    RenderOptions {
+                    HeadlessOptions {
                         view,
                         geometry,
                         samples: 1,

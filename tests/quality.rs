@@ -9,7 +9,7 @@
 
 use crate::common;
 
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::host::headless::HeadlessOptions;
 use vkcrystal::{CrystalParams, Quality};
 
 /// The largest mean FLIP allowed between the two qualities. The default's creases and contours
@@ -59,12 +59,12 @@ fn default_quality_matches_reference_within_flip_bound() {
     let mut failures = Vec::new();
     for preset in PRESETS {
         let params: CrystalParams = vkcrystal::core::presets::builtin(preset).unwrap().params;
-        let fast = RenderOptions {
+        let fast = HeadlessOptions {
             width: 1280,
             height: 720,
             ..Default::default()
         };
-        let reference = RenderOptions {
+        let reference = HeadlessOptions {
             quality: Quality::Reference,
             ..fast
         };
@@ -87,13 +87,13 @@ fn default_quality_matches_reference_within_flip_bound() {
 #[test]
 fn supersampled_tiles_match_one_large_render() {
     let params: CrystalParams = vkcrystal::core::presets::builtin("seed").unwrap().params;
-    let tiled = RenderOptions {
+    let tiled = HeadlessOptions {
         width: 600,
         height: 400,
         supersample: 4,
         ..Default::default()
     };
-    let whole = RenderOptions {
+    let whole = HeadlessOptions {
         width: 2400,
         height: 1600,
         ..Default::default()
@@ -139,13 +139,13 @@ fn supersampled_tiles_match_one_large_render() {
 #[test]
 fn supersampled_transparent_background_has_straight_alpha() {
     let params: CrystalParams = vkcrystal::core::presets::builtin("seed").unwrap().params;
-    let plain = RenderOptions {
+    let plain = HeadlessOptions {
         width: 256,
         height: 256,
         transparent_background: true,
         ..Default::default()
     };
-    let supersampled = RenderOptions {
+    let supersampled = HeadlessOptions {
         supersample: 2,
         ..plain
     };

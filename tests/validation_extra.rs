@@ -4,7 +4,7 @@
 //! its reason).
 
 use vkcrystal::core::options::Geometry;
-use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{Context, HeadlessOptions, HeadlessRenderer};
 use vkcrystal::vk::{vk, InstanceOptions};
 
 /// Every report-model preset and one gem preset (the gem pipelines take lavapipe seconds each
@@ -35,7 +35,7 @@ fn render_every_preset(feature: vk::ValidationFeatureEnableEXT) {
     let device = std::sync::Arc::downgrade(&ctx.device);
     let mut rendered = 0;
     for geometry in [Geometry::Tessellated, Geometry::Mesh] {
-        let options = RenderOptions {
+        let options = HeadlessOptions {
             width: 64,
             height: 64,
             geometry,

@@ -30,7 +30,7 @@ mod embed;
 pub use embed::*;
 
 use vkcrystal::core::params::CrystalParams;
-use vkcrystal::host::headless::RenderOptions;
+use vkcrystal::host::headless::HeadlessOptions;
 
 /// The header's major version.
 pub const VKC_VERSION_MAJOR: u32 = 0;
@@ -255,7 +255,7 @@ pub unsafe extern "C" fn vkc_properties_set(
         params
             .apply(
                 key,
-                &vkcrystal::core::params::Value::Text(value.to_string()),
+                &vkcrystal::core::properties::Value::Text(value.to_string()),
             )
             .map_err(|e| e.at(&format!("vkc_properties_set({key}, {value})")))?;
         properties.params = params;
@@ -287,7 +287,7 @@ pub unsafe extern "C" fn vkc_properties_get(
         let value = properties.params.get(key).ok_or_else(|| {
             Failure(
                 VkcResult::VKC_ERROR_BAD_INPUT,
-                vkcrystal::core::params::unknown_key_message(key),
+                vkcrystal::core::properties::unknown_key_message(key),
             )
         })?;
         if !length.is_null() {
@@ -347,7 +347,7 @@ pub struct VkcHeadlessOptions {
 
 impl Default for VkcHeadlessOptions {
     fn default() -> Self {
-        let render = RenderOptions::default();
+        let render = HeadlessOptions::default();
         VkcHeadlessOptions {
             struct_size: std::mem::size_of::<VkcHeadlessOptions>() as u32,
             width: render.width,
@@ -408,7 +408,7 @@ unsafe fn read_options<T: Copy + Default>(options: *const T, function: &str) -> 
 /// object) fails it after teardown, as GPU memory left at teardown always does.
 fn render_checked(
     params: &CrystalParams,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     validation: bool,
 ) -> Result<Vec<u8>, Failure> {
     use vkcrystal::host::headless::{Context, HeadlessRenderer};
@@ -480,13 +480,13 @@ pub unsafe extern "C" fn vkc_render_rgba8(
                 options.width, options.height
             )));
         }
-        let render = RenderOptions {
+        let render = HeadlessOptions {
             width: options.width,
             height: options.height,
             samples: options.samples,
             supersample: options.supersample,
             transparent_background: options.transparent_background != 0,
-            ..RenderOptions::default()
+            ..HeadlessOptions::default()
         };
         vkcrystal::host::headless::check_environment(&properties.params)?;
         let image = render_checked(&properties.params, &render, options.validation != 0)?;

@@ -95,7 +95,7 @@ fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
     // headless render too.
     let emerald = vkcrystal::core::presets::builtin("emerald").unwrap().params;
     let orbit = vkcrystal::core::camera::OrbitCamera::from_params(&emerald);
-    let radius = vkcrystal::core::push::crystal_radius(&emerald);
+    let radius = vkcrystal::core::params::crystal_radius(&emerald);
     let distance = orbit.position().length();
     let near = (distance - radius).max(0.01 * distance).max(1e-3);
     let view = vkcrystal::glam::Mat4::look_at_rh(
@@ -129,7 +129,7 @@ fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
     assert_eq!(frame.dimensions(), (2 * size + 16, size));
     for (i, preset) in ["amethyst", "emerald"].into_iter().enumerate() {
         let params = vkcrystal::core::presets::builtin(preset).unwrap().params;
-        let options = vkcrystal::host::headless::RenderOptions {
+        let options = vkcrystal::host::headless::HeadlessOptions {
             width: size,
             height: size,
             samples: 1,
@@ -216,7 +216,7 @@ fn a_c_host_renders_what_the_rust_crate_renders() {
         .params;
     params.apply_assignment("displacement=0.3").unwrap();
     params.apply_assignment("base_color=#8040ff").unwrap();
-    let options = vkcrystal::host::headless::RenderOptions {
+    let options = vkcrystal::host::headless::HeadlessOptions {
         width: 96,
         height: 64,
         ..Default::default()

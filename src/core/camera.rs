@@ -200,7 +200,7 @@ impl Placement {
         Self {
             object_to_clip: orbit.view_proj_depth(
                 aspect,
-                crate::core::push::crystal_radius(params),
+                crate::core::params::crystal_radius(params),
                 reverse_z,
             ),
             eye: orbit.position(),

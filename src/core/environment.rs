@@ -183,9 +183,10 @@ impl Environment {
     /// naming the file: missing or unreadable, not an image, not 2:1, a NaN or negative
     /// texel.
     #[cfg(feature = "headless")]
-    pub fn load(path: &std::path::Path) -> Result<Self, crate::Error> {
-        let bad =
-            |why: String| crate::Error::Input(format!("environment {}: {why}", path.display()));
+    pub fn load(path: &std::path::Path) -> Result<Self, crate::error::Error> {
+        let bad = |why: String| {
+            crate::error::Error::Input(format!("environment {}: {why}", path.display()))
+        };
         let extension = path
             .extension()
             .and_then(|e| e.to_str())
@@ -212,7 +213,7 @@ impl Environment {
     /// height), then each texel's red and green as half floats in the first word, blue in the
     /// second, row-major from the top row.
     pub fn gpu_words(&self) -> Vec<[u32; 2]> {
-        use crate::core::push::pack_half2x16;
+        use crate::core::pack::pack_half2x16;
         let mut words = Vec::with_capacity(self.texels.len() + 1);
         words.push([self.width, self.height]);
         words.extend(
@@ -226,7 +227,7 @@ impl Environment {
     /// The map with every texel rounded to half precision as [`Environment::gpu_words`]
     /// stores it (for comparing the CPU reference with a GPU render texel for texel).
     pub fn rounded_to_half(&self) -> Self {
-        let round = |v: f32| half_to_f32(crate::core::push::f16_bits(v));
+        let round = |v: f32| half_to_f32(crate::core::pack::f16_bits(v));
         Self {
             width: self.width,
             height: self.height,

@@ -4,9 +4,9 @@
 //! needs no TOML parser.
 
 use crate::core::color::Srgb8;
-use crate::core::params::{
-    ColorMode, CrystalParams, EnvironmentSource, Kind, Optics, ParamError, Value, PROPERTIES,
-};
+use crate::core::params::{ColorMode, CrystalParams, EnvironmentSource, Optics};
+use crate::core::properties::{Kind, Value, PROPERTIES};
+use crate::error::ParamError;
 use std::path::Path;
 
 /// The built-in presets: name and TOML text. `seed` comes first and is the default.

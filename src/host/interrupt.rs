@@ -29,10 +29,10 @@ pub fn clear() {
     flag().store(false, Ordering::SeqCst);
 }
 
-/// [`crate::Error::Interrupted`] when an interruption was asked for.
-pub fn check() -> Result<(), crate::Error> {
+/// [`crate::error::Error::Interrupted`] when an interruption was asked for.
+pub fn check() -> Result<(), crate::error::Error> {
     if requested() {
-        Err(crate::Error::Interrupted)
+        Err(crate::error::Error::Interrupted)
     } else {
         Ok(())
     }

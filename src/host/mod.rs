@@ -4,13 +4,13 @@
 //! and rendering scope they share.
 
 #[cfg(feature = "capture")]
-pub mod capture;
+pub mod frame_capture;
 #[cfg(feature = "headless")]
 pub mod headless;
 pub mod interrupt;
 #[cfg(feature = "headless")]
 pub mod output;
-#[cfg(any(feature = "headless", feature = "viewer"))]
-pub(crate) mod target;
+#[cfg(feature = "headless")]
+pub mod target;
 #[cfg(feature = "viewer")]
 pub mod viewer;

@@ -7,8 +7,8 @@
 //! was and no temporary file behind (the temporary file is removed on every error path; only
 //! a kill between its creation and the rename can leave one, named `.NAME.XXXXXX.tmp`).
 
-use super::headless::Precision;
 use crate::error::Error;
+use crate::host::target::Precision;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

@@ -1,15 +1,56 @@
-//! The attachments the in-crate hosts (headless, viewer) render the crystal into, and the
-//! start of their rendering scope. A foreign host brings its own.
+//! The attachments the in-crate hosts (headless, viewer) render the crystal into: their
+//! formats, the colour precision a file asks for ([`Precision`]), and the start of their
+//! rendering scope. A foreign host brings its own.
 
 use crate::core::options::TargetFormat;
 use crate::error::Error;
 use crate::vk::{vk, Device, Image, ImageDesc, Recorder};
 use std::sync::Arc;
 
+/// The colour format of 8-bit offscreen renders: blending in linear light, sRGB bytes out.
+pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
+/// The colour format of 8-bit renders of the data views ([`View::is_data`](crate::View::is_data)): the same bytes
+/// as [`COLOR_FORMAT`] (the shaders encode them), but MSAA and blending average the values
+/// as stored, so an edge pixel holds the mean normal (or F1) of what it covers.
+pub const DATA_COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+/// The colour format of [`Precision::Float16`] renders: linear light, unclamped.
+pub const FLOAT_COLOR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+
+/// What the colour target holds, chosen by what the output needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// sRGB-encoded bytes ([`COLOR_FORMAT`]): 8-bit files.
+    #[default]
+    Srgb8,
+    /// Linear half floats ([`FLOAT_COLOR_FORMAT`]), highlights above 1.0 kept: 16-bit and
+    /// floating-point files.
+    Float16,
+}
+
+impl Precision {
+    /// The colour format of the target.
+    pub fn format(self) -> vk::Format {
+        match self {
+            Precision::Srgb8 => COLOR_FORMAT,
+            Precision::Float16 => FLOAT_COLOR_FORMAT,
+        }
+    }
+
+    /// Bytes per pixel of the target.
+    pub(crate) fn bytes(self) -> usize {
+        match self {
+            Precision::Srgb8 => 4,
+            Precision::Float16 => 8,
+        }
+    }
+}
+/// The depth format of offscreen renders.
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
 /// Creates the transient attachments [`begin_crystal_rendering`] renders into for `format`:
 /// the multisampled colour image (none with one sample) and the depth image, named after
 /// `label`.
-pub fn transient_attachments(
+pub(crate) fn transient_attachments(
     device: &Arc<Device>,
     label: &str,
     extent: vk::Extent2D,
@@ -50,7 +91,7 @@ pub fn transient_attachments(
 /// UNDEFINED and begins dynamic rendering into them, resolving into `target` (or rendering
 /// straight into it without MSAA), cleared to `clear` (linear RGBA) and depth 1. The host has
 /// already put `target` in COLOR_ATTACHMENT_OPTIMAL.
-pub fn begin_crystal_rendering(
+pub(crate) fn begin_crystal_rendering(
     rec: &mut Recorder<'_>,
     extent: vk::Extent2D,
     msaa: Option<&Image>,

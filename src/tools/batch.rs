@@ -8,10 +8,12 @@
 //! Everything a batch could refuse (a bad value, an unknown placeholder, two jobs writing one
 //! file) is found by [`plan`] before any Vulkan work.
 
-use crate::core::params::{CrystalParams, Value};
+use crate::core::params::CrystalParams;
+use crate::core::properties::Value;
 use crate::error::Error;
-use crate::host::headless::{HeadlessRenderer, Precision, RenderOptions};
+use crate::host::headless::{HeadlessOptions, HeadlessRenderer};
 use crate::host::output::{self, ImageSpec, Pixels};
+use crate::host::target::Precision;
 use crate::vk::Device;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -142,7 +144,7 @@ pub fn parse_grid(text: &str) -> Result<(String, Vec<String>), Error> {
     if crate::core::properties::property(key).is_none() {
         return Err(Error::Input(format!(
             "--grid {text}: {}",
-            crate::core::params::unknown_key_message(key)
+            crate::core::properties::unknown_key_message(key)
         )));
     }
     let range = |inclusive: bool, (a, b): (&str, &str)| -> Result<Vec<String>, Error> {
@@ -438,7 +440,7 @@ impl BatchReport {
 /// are skipped. Stops between jobs when interrupted ([`crate::host::interrupt`]).
 pub fn run(
     device: &Arc<Device>,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     spec: &ImageSpec,
     jobs: &[Job],
     encoders: usize,
@@ -460,14 +462,14 @@ pub fn run(
 /// `batch --capture-job` captures one job's frame there.
 pub fn run_with(
     device: &Arc<Device>,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     spec: &ImageSpec,
     jobs: &[Job],
     encoders: usize,
     mut written: impl FnMut(&Job, usize, usize),
     mut around_render: impl FnMut(&Job, bool) -> Result<(), Error>,
 ) -> Result<BatchReport, Error> {
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         precision: spec.precision(),
         ..*options
     };

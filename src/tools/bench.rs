@@ -4,7 +4,7 @@
 use crate::core::options::Shading;
 use crate::core::params::CrystalParams;
 use crate::error::Error;
-use crate::host::headless::{HeadlessRenderer, RenderOptions};
+use crate::host::headless::{HeadlessOptions, HeadlessRenderer};
 use crate::vk::{vk, Device, QueryPool};
 use std::fmt;
 use std::sync::Arc;
@@ -206,7 +206,7 @@ pub(crate) struct Variant {
 impl Variant {
     pub(crate) fn new(
         device: &Arc<Device>,
-        options: &RenderOptions,
+        options: &HeadlessOptions,
         shading: Shading,
         name: &str,
     ) -> Result<Self, Error> {
@@ -233,7 +233,7 @@ impl Variant {
     pub(crate) fn statistics(
         &mut self,
         params: &CrystalParams,
-        options: &RenderOptions,
+        options: &HeadlessOptions,
     ) -> Result<Option<Statistics>, Error> {
         let device = self.renderer.device().clone();
         if !device.info().pipeline_statistics {
@@ -264,7 +264,7 @@ impl Variant {
     pub(crate) fn frame(
         &mut self,
         params: &CrystalParams,
-        options: &RenderOptions,
+        options: &HeadlessOptions,
         timed: bool,
     ) -> Result<(), Error> {
         let queries = self.queries.as_ref();
@@ -307,7 +307,7 @@ impl Variant {
 pub fn run(
     device: &Arc<Device>,
     params: &CrystalParams,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     frames: u32,
     gem: Option<&CrystalParams>,
 ) -> Result<BenchReport, Error> {
@@ -321,7 +321,7 @@ pub fn run(
 pub fn run_with(
     device: &Arc<Device>,
     params: &CrystalParams,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     frames: u32,
     gem: Option<&CrystalParams>,
     mut around_round: impl FnMut(u32, bool) -> Result<(), Error>,

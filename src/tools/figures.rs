@@ -10,7 +10,7 @@
 use crate::core::params::{ColorMode, CrystalParams};
 use crate::core::push::View;
 use crate::error::Error;
-use crate::host::headless::{HeadlessRenderer, RenderOptions};
+use crate::host::headless::{HeadlessOptions, HeadlessRenderer};
 use crate::host::output::{self, ImageSpec, Pixels};
 use crate::vk::Device;
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
@@ -365,7 +365,7 @@ pub fn render(
     dir: &Path,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Vec<PathBuf>, Error> {
-    let options = RenderOptions {
+    let options = HeadlessOptions {
         width: size,
         height: size,
         samples,
@@ -381,7 +381,7 @@ pub fn render(
         let mut panels = Vec::new();
         for panel in &figure.panels {
             crate::host::interrupt::check()?;
-            let o = RenderOptions {
+            let o = HeadlessOptions {
                 view: panel.view,
                 ..options
             };

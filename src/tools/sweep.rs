@@ -2,9 +2,10 @@
 //! triangle count against camera distance, written as a CSV and a PNG plot.
 
 use crate::core::options::Shading;
-use crate::core::params::{CrystalParams, Value};
+use crate::core::params::CrystalParams;
+use crate::core::properties::Value;
 use crate::error::Error;
-use crate::host::headless::RenderOptions;
+use crate::host::headless::HeadlessOptions;
 use crate::tools::bench::{median, Variant, WARMUP_FRAMES};
 use crate::vk::Device;
 use plotters::coord::types::RangedCoordf64;
@@ -39,7 +40,7 @@ pub struct SweepPoint {
 fn measure(
     device: &Arc<Device>,
     params: &CrystalParams,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     frames: u32,
     sweep: &'static str,
 ) -> Result<SweepPoint, Error> {
@@ -70,7 +71,7 @@ fn measure(
 pub fn run(
     device: &Arc<Device>,
     params: &CrystalParams,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     frames: u32,
 ) -> Result<Vec<SweepPoint>, Error> {
     run_with_progress(device, params, options, frames, |_, _| {})
@@ -80,7 +81,7 @@ pub fn run(
 pub fn run_with_progress(
     device: &Arc<Device>,
     params: &CrystalParams,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     frames: u32,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Vec<SweepPoint>, Error> {
@@ -106,7 +107,7 @@ pub fn run_with_progress(
         );
     }
     for (w, h) in sizes {
-        let o = RenderOptions {
+        let o = HeadlessOptions {
             width: w,
             height: h,
             ..*options

@@ -5,7 +5,7 @@
 
 use crate::core::params::CrystalParams;
 use crate::error::Error;
-use crate::host::headless::{HeadlessRenderer, RenderOptions};
+use crate::host::headless::{HeadlessOptions, HeadlessRenderer};
 use crate::host::output::{self, ImageSpec, Pixels};
 use crate::vk::Device;
 use std::path::{Path, PathBuf};
@@ -87,7 +87,7 @@ pub fn frame_params(base: &CrystalParams, turn: &Turntable, i: u32) -> CrystalPa
 /// Renders the turntable, calling `progress(done, total)` after each frame.
 pub fn run(
     device: &Arc<Device>,
-    options: &RenderOptions,
+    options: &HeadlessOptions,
     base: &CrystalParams,
     turn: &Turntable,
     out: &TurntableOutput,

@@ -92,9 +92,27 @@ pub struct DescriptorSet {
     pool: vk::DescriptorPool,
     raw: vk::DescriptorSet,
     _layout: Arc<DescriptorSetLayout>,
+    /// The storage buffer the set points at, where it owns it (dropped after the pool).
+    _buffer: Option<Buffer>,
 }
 
 impl DescriptorSet {
+    /// A set of a buffer layout (see [`DescriptorSetLayout::environment`]) pointing at all of
+    /// `buffer`, a storage buffer that the set keeps as long as it lives.
+    pub fn with_storage_buffer(
+        device: &Arc<Device>,
+        name: &str,
+        layout: &Arc<DescriptorSetLayout>,
+        buffer: Buffer,
+    ) -> VkResult<Self> {
+        // SAFETY: the contract concerns images only; the set owns the buffer it points at.
+        let mut set = unsafe {
+            Self::environment(device, name, layout, SetContents::StorageBuffer(&buffer))?
+        };
+        set._buffer = Some(buffer);
+        Ok(set)
+    }
+
     /// A set of `layout` (see [`DescriptorSetLayout::environment`]: an image layout for
     /// [`SetContents::Image`], else a buffer layout) pointing at `contents`.
     ///
@@ -177,6 +195,7 @@ impl DescriptorSet {
             pool,
             raw,
             _layout: layout.clone(),
+            _buffer: None,
         })
     }
 

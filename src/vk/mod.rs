@@ -7,7 +7,7 @@
 //! `descriptor` (the environment's descriptor set layout and sets),
 //! `commands` (command pools, the recorder), `sync` (fences, semaphores), `query`
 //! (timestamps, pipeline statistics), `swapchain` (window
-//! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `capture`
+//! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `renderdoc`
 //! (RenderDoc's in-application API, feature `capture`), `debug`
 //! (validation messages through `log` and counters).
 //!
@@ -33,8 +33,6 @@
 )]
 
 mod cache;
-#[cfg(feature = "capture")]
-mod capture;
 mod commands;
 mod debug;
 mod descriptor;
@@ -45,6 +43,8 @@ mod instance;
 mod memory;
 mod pipeline;
 mod query;
+#[cfg(feature = "capture")]
+mod renderdoc;
 #[cfg(feature = "window")]
 mod swapchain;
 mod sync;
@@ -55,12 +55,12 @@ mod sync;
 // keep.
 pub use ash::vk;
 pub use cache::default_cache_path;
-#[cfg(feature = "capture")]
-pub use capture::{CaptureError, RenderDoc};
 pub use debug::{MessageCounts, EXPECTED_MESSAGES};
 pub use device::{Device, DeviceFeatures, DeviceInfo, DEFAULT_WAIT_TIMEOUT};
 pub use instance::{Instance, InstanceOptions};
 pub use memory::{GpuMemory, MemoryReport, ALLOCATION_PREFIX};
+#[cfg(feature = "capture")]
+pub use renderdoc::{CaptureError, RenderDoc, INSTALL_ADVICE};
 
 pub(crate) use commands::{Attachment, CommandPool, Recorder};
 pub(crate) use descriptor::{DescriptorSet, DescriptorSetLayout, SetContents};

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, OnceLock};
 use vkcrystal::core::camera::{OrbitCamera, Placement};
 use vkcrystal::core::mesh::{CrystalMesh, ShadedMesh};
-use vkcrystal::host::headless::{HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
 use vkcrystal::{CrystalParams, Geometry, Quality};
 
 /// The detail of the ground-truth mesh: 20 x 256² grid triangles (about 1.5 million after the
@@ -312,7 +312,7 @@ pub fn exact_shaded(params: &CrystalParams, sizes: &[u32]) -> Vec<RgbaImage> {
     let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
     let render = |size: u32| {
         super::with_context(|ctx| {
-            let options = RenderOptions {
+            let options = HeadlessOptions {
                 width: size,
                 height: size,
                 geometry: Geometry::Mesh,

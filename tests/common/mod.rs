@@ -3,12 +3,13 @@
 #![allow(dead_code)]
 
 pub mod exact;
+pub mod gem_reference;
 
 use image::RgbaImage;
 use std::io::Read;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
-use vkcrystal::host::headless::{Context, HeadlessRenderer, RenderOptions};
+use vkcrystal::host::headless::{Context, HeadlessOptions, HeadlessRenderer};
 use vkcrystal::CrystalParams;
 
 /// A context with the validation layer on. Panics (fails the test) without a device: tests
@@ -61,7 +62,7 @@ pub fn with_context<T>(f: impl FnOnce(&Context) -> T) -> T {
 
 /// Renders several (params, options) pairs on one device, with one renderer for each run of
 /// jobs of the same options.
-pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
+pub fn render_all(jobs: &[(CrystalParams, HeadlessOptions)]) -> Vec<RgbaImage> {
     with_context(|ctx| {
         let mut current: Option<(String, HeadlessRenderer)> = None;
         jobs.iter()
@@ -83,13 +84,13 @@ pub fn render_all(jobs: &[(CrystalParams, RenderOptions)]) -> Vec<RgbaImage> {
 }
 
 /// Renders one image.
-pub fn render(params: &CrystalParams, options: &RenderOptions) -> RgbaImage {
+pub fn render(params: &CrystalParams, options: &HeadlessOptions) -> RgbaImage {
     render_all(&[(params.clone(), *options)]).remove(0)
 }
 
 /// Small options for tests.
-pub fn small(size: u32) -> RenderOptions {
-    RenderOptions {
+pub fn small(size: u32) -> HeadlessOptions {
+    HeadlessOptions {
         width: size,
         height: size,
         ..Default::default()

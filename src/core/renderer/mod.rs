@@ -1,6 +1,10 @@
 //! The core: the crystal's pipelines and the recording of one crystal into a command buffer
 //! the host owns.
 //!
+//! `frame`: [`Frame`], one draw's input; `pipelines`: the pipelines, made per pass key;
+//! `environments`: a gem's environment on the GPU; `meshes`: the mesh path's icosphere
+//! levels; `record`: the push constants and the recording into the host's command buffer.
+//!
 //! # Design
 //!
 //! - **The host owns everything that runs**: the command buffers, the attachments, the queue,
@@ -22,106 +26,29 @@
 //!   frame against the device (tessellation level, wireframe support, viewport size) and return
 //!   an [`Error`] without touching the command buffer.
 
-use crate::core::camera::{Camera, Placement};
-use crate::core::environment::Environment;
+use crate::core::camera::Camera;
 use crate::core::geometry;
 use crate::core::options::{
     AllocatorChoice, Geometry, HostDevice, RenderMode, RendererOptions, Shading, TargetFormat,
 };
-use crate::core::params::{CrystalParams, EnvironmentSource};
 use crate::core::push::{BackgroundPush, PushConstants, View};
+use crate::core::spirv;
 use crate::error::Error;
-use crate::spirv;
-use crate::vk::{
-    vk, Buffer, DescriptorSet, DescriptorSetLayout, Device, Pipeline, PipelineLayout, Recorder,
-    SetContents, ShaderModule,
-};
+use crate::vk::{vk, Buffer, DescriptorSetLayout, Device, Pipeline, PipelineLayout, ShaderModule};
 use std::sync::Arc;
 
+mod environments;
+mod frame;
+mod meshes;
 mod pipelines;
+mod record;
+
+use environments::GpuEnvironment;
+pub use environments::{HostEnvironment, STUDIO_WIDTH};
+pub use frame::{Frame, Tile};
+use meshes::MeshBuffers;
 use pipelines::{full_screen_pipeline, PassKey, Passes};
-
-/// One frame's input to [`CrystalRenderer::cmd_draw`].
-#[derive(Debug, Clone, Copy)]
-pub struct Frame<'a> {
-    /// The properties.
-    pub params: &'a CrystalParams,
-    /// Where in the target to draw (viewport and scissor), in pixels.
-    pub area: vk::Rect2D,
-    /// The orbit camera of the properties, or the host's camera and model transform.
-    pub camera: Camera,
-    /// What to show.
-    pub view: View,
-    /// Which geometry path; None: the device's best ([`Geometry::for_device`]: tessellated
-    /// where the host enabled `tessellationShader`, else the mesh path).
-    pub geometry: Option<Geometry>,
-    /// Draw the sky gradient first, over the whole area (false: what the host drew, or its
-    /// clear colour, stays behind the crystal).
-    pub background: bool,
-    /// Draw only one tile of a larger image into `area` (None: the whole image is `area`).
-    pub tile: Option<Tile>,
-}
-
-/// One tile of an image larger than the frame's area: the crystal, its tessellation and the
-/// sky gradient are placed as in the whole image, and `area` shows the rectangle of it that
-/// starts at `origin` and has the area's size. Tiles of one image put side by side give the
-/// image one render of the whole would give, up to the rasterizer's rounding along triangle
-/// edges (how `--supersample` renders images larger than the target it holds at once).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Tile {
-    /// The whole image, in pixels.
-    pub full: vk::Extent2D,
-    /// The tile's top-left pixel in the whole image.
-    pub origin: vk::Offset2D,
-}
-
-impl Tile {
-    /// The clip-space transform from the whole image to a tile of `size` pixels: scales and
-    /// shifts x and y so that the tile's rectangle becomes the whole of clip space.
-    pub fn clip_transform(&self, size: vk::Extent2D) -> glam::Mat4 {
-        let axis = |full: u32, origin: i32, size: u32| {
-            let scale = full as f32 / size.max(1) as f32;
-            (
-                scale,
-                scale - 2.0 * origin as f32 / size.max(1) as f32 - 1.0,
-            )
-        };
-        let (sx, tx) = axis(self.full.width, self.origin.x, size.width);
-        let (sy, ty) = axis(self.full.height, self.origin.y, size.height);
-        glam::Mat4::from_cols(
-            glam::Vec4::new(sx, 0.0, 0.0, 0.0),
-            glam::Vec4::new(0.0, sy, 0.0, 0.0),
-            glam::Vec4::Z,
-            glam::Vec4::new(tx, ty, 0.0, 1.0),
-        )
-    }
-
-    /// The tile's rows as a part of the whole image's height: (first, count) / height, for the
-    /// sky gradient.
-    fn rows(&self, height: u32) -> [f32; 2] {
-        let full = self.full.height.max(1) as f32;
-        [self.origin.y as f32 / full, height as f32 / full]
-    }
-}
-
-impl<'a> Frame<'a> {
-    /// The shaded crystal of `params` filling `extent` (from its top-left corner), seen by the
-    /// orbit camera, over the sky gradient, on the device's best geometry path.
-    pub fn new(params: &'a CrystalParams, extent: vk::Extent2D) -> Self {
-        Self {
-            params,
-            area: vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            },
-            camera: Camera::Orbit,
-            view: View::Shaded,
-            geometry: None,
-            background: true,
-            tile: None,
-        }
-    }
-}
+pub use record::GUARD_BAND;
 
 /// The shaders' specialisation constant IDs, mirrored from
 /// `shaders/include/spec_constants.glsl` and `shaders/crystal.tesc` (a test checks them
@@ -159,43 +86,6 @@ struct Modules {
     tessellation: Option<[ShaderModule; 3]>,
 }
 
-/// The mesh path's icosphere of one level.
-struct MeshBuffers {
-    level: u32,
-    vertices: Buffer,
-    indices: Buffer,
-    index_count: u32,
-}
-
-/// An environment on the GPU: the descriptor set the gem's pipelines read it through and, for
-/// vkcrystal's own maps, the storage buffer it points at (see `gem.glsl`).
-struct GpuEnvironment {
-    /// Where the map came from: None for a host's image.
-    source: Option<EnvironmentSource>,
-    set: DescriptorSet,
-    _buffer: Option<Buffer>,
-}
-
-/// A host's own environment for gem frames: an equirectangular image (linear light, +Y up, the
-/// image's centre facing -Z, 2:1, as a file given to `environment` would be) that the host
-/// made, uploaded and keeps, read through its own sampler. A sampler with linear filtering,
-/// `addressModeU = REPEAT` and `addressModeV = CLAMP_TO_EDGE` filters it as vkcrystal filters
-/// its own maps; the shaders read mip level 0.
-#[derive(Debug, Clone, Copy)]
-pub struct HostEnvironment {
-    /// A 2D view of the image (a colour format the device can sample; the red, green and blue
-    /// channels are read).
-    pub view: vk::ImageView,
-    /// The sampler the gem's fragment stages read the view through.
-    pub sampler: vk::Sampler,
-    /// The image's layout whenever a command buffer that draws a gem with it executes:
-    /// `SHADER_READ_ONLY_OPTIMAL` (or `GENERAL`, `READ_ONLY_OPTIMAL`).
-    pub layout: vk::ImageLayout,
-}
-
-/// The width of the built-in `studio` environment the renderer makes (its height is half).
-pub const STUDIO_WIDTH: u32 = 512;
-
 /// The crystal's pipelines and geometry for one [`RendererOptions`].
 ///
 /// Made on a host's device with [`CrystalRenderer::new`]; the headless renderer and the
@@ -230,9 +120,6 @@ pub struct CrystalRenderer {
     meshes: Vec<MeshBuffers>,
 }
 
-/// How many times larger than the image the crystal's viewport is (where the device allows).
-pub const GUARD_BAND: f32 = 3.0;
-
 /// The tessellation level the mesh path allows where the device has no tessellation limit
 /// (the minimum `maxTessellationGenerationLevel` the specification guarantees).
 pub const MESH_MAX_LEVEL: u32 = 64;
@@ -253,6 +140,7 @@ impl CrystalRenderer {
     ///   `options.mode` is live during this call and each `prepare`; a pipeline cache in
     ///   `host.pipeline_cache` is live and externally synchronised during them.
     /// - An [`AllocatorChoice::Shared`] allocator was made for this device.
+    #[allow(unsafe_code)] // a contract the host holds (# Safety)
     pub unsafe fn new(
         host: &HostDevice<'_>,
         allocator: AllocatorChoice,
@@ -276,7 +164,6 @@ impl CrystalRenderer {
         };
         Self::on_device(&device, options, options.quality.shading())
     }
-
     /// Makes a renderer on vkcrystal's own device (the headless host, the viewer, the bench).
     pub(crate) fn on_device(
         device: &Arc<Device>,
@@ -430,186 +317,14 @@ impl CrystalRenderer {
             meshes: Vec::new(),
         })
     }
-
-    /// Makes `environment` the one gem frames reflect and refract (and show behind the
-    /// crystal), recorded as coming from `source`: [`CrystalRenderer::prepare`] loads
-    /// `CrystalParams::environment` itself where it differs from the current source, so a
-    /// host that has already loaded the file (to check it before any GPU work) hands it over
-    /// here. The map goes into a new buffer and descriptor set; the previous ones stay until
-    /// [`CrystalRenderer::release_unused_environments`], so frames in flight keep theirs. It
-    /// ends a host's environment image (see [`CrystalRenderer::use_host_environment`]).
-    pub fn set_environment(
-        &mut self,
-        source: EnvironmentSource,
-        environment: &Environment,
-    ) -> Result<(), Error> {
-        let words = environment.gpu_words();
-        let bytes: &[u8] = bytemuck::cast_slice(&words);
-        let limit = self.device.info().max_storage_buffer_range as usize;
-        if bytes.len() > limit {
-            return Err(Error::Input(format!(
-                "environment {source}: {}x{} texels take {} bytes, above this device's limit of \
-                 {limit} (maxStorageBufferRange): use a smaller map",
-                environment.width(),
-                environment.height(),
-                bytes.len()
-            )));
-        }
-        let name = format!("environment {source}");
-        let buffer = Buffer::with_data(
-            &self.device,
-            &name,
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            bytes,
-        )?;
-        // SAFETY: a storage buffer, kept with the set.
-        let set = unsafe {
-            DescriptorSet::environment(
-                &self.device,
-                &name,
-                &self.environment_layouts[0],
-                SetContents::StorageBuffer(&buffer),
-            )?
-        };
-        self.environments.push(GpuEnvironment {
-            source: Some(source),
-            set,
-            _buffer: Some(buffer),
-        });
-        self.host_environment = false;
-        Ok(())
-    }
-
-    /// Makes the host's own environment image the one gem frames reflect, refract and show
-    /// behind the crystal, whatever their `CrystalParams::environment` says, until
-    /// [`CrystalRenderer::use_own_environment`] or [`CrystalRenderer::set_environment`]. The
-    /// environment's rotation and intensity still come from the frame's properties. It makes a
-    /// new descriptor set; the previous environment stays until
-    /// [`CrystalRenderer::release_unused_environments`], so frames in flight keep theirs.
-    /// Call [`CrystalRenderer::prepare`] again before recording a gem frame (the image's
-    /// pipelines are made there).
-    ///
-    /// # Safety
-    /// - `environment.view` and `environment.sampler` are live handles of the renderer's
-    ///   device; the view is a 2D view of an image made with `SAMPLED` usage, in
-    ///   `environment.layout` whenever a command buffer that draws a gem with it executes.
-    /// - Both outlive every such command buffer's execution and the set's release (destroy
-    ///   them only after [`CrystalRenderer::release_unused_environments`] freed it, or after
-    ///   dropping the renderer, with no such work pending).
-    pub unsafe fn use_host_environment(
-        &mut self,
-        environment: HostEnvironment,
-    ) -> Result<(), Error> {
-        // SAFETY: forwarded from the caller's contract.
-        let set = unsafe {
-            DescriptorSet::environment(
-                &self.device,
-                "host environment",
-                &self.environment_layouts[1],
-                SetContents::Image {
-                    view: environment.view,
-                    sampler: environment.sampler,
-                    layout: environment.layout,
-                },
-            )?
-        };
-        self.environments.push(GpuEnvironment {
-            source: None,
-            set,
-            _buffer: None,
-        });
-        self.host_environment = true;
-        Ok(())
-    }
-
-    /// Ends a host's environment image: the next [`CrystalRenderer::prepare`] of a gem frame
-    /// loads the frame's `CrystalParams::environment` again (the host's set stays until
-    /// [`CrystalRenderer::release_unused_environments`]).
-    pub fn use_own_environment(&mut self) {
-        self.host_environment = false;
-    }
-
-    /// Whether gem frames read a host's environment image (see
-    /// [`CrystalRenderer::use_host_environment`]).
-    pub fn uses_host_environment(&self) -> bool {
-        self.environments.last().is_some_and(|e| e.source.is_none())
-    }
-
-    /// Frees every environment but the current one.
-    ///
-    /// # Safety
-    /// No command buffer that recorded this renderer drawing a gem with another environment
-    /// is pending execution.
-    pub unsafe fn release_unused_environments(&mut self) {
-        self.keep_current_environment();
-    }
-
-    fn keep_current_environment(&mut self) {
-        let n = self.environments.len();
-        if n > 1 {
-            self.environments.drain(..n - 1);
-        }
-    }
-
-    /// For vkcrystal's own hosts: frees every environment but the current one, after waiting
-    /// for the device if there is any to free.
-    #[cfg_attr(not(feature = "headless"), allow(dead_code))]
-    pub(crate) fn release_environments_when_idle(&mut self) -> Result<(), Error> {
-        if self.environments.len() > 1 {
-            self.device.wait_idle()?;
-            self.keep_current_environment();
-        }
-        Ok(())
-    }
-
-    /// The crystal's pipeline layout, or (`image`) the one of gems under a host's image.
-    pub(super) fn layout_of(&self, image: bool) -> &Arc<PipelineLayout> {
-        if image {
-            &self.image_layout
-        } else {
-            &self.layout
-        }
-    }
-
-    /// Where the current environment came from (None before any gem frame or
-    /// [`CrystalRenderer::set_environment`], and while a host's image is current).
-    pub fn environment_source(&self) -> Option<&EnvironmentSource> {
-        self.environments.last().and_then(|e| e.source.as_ref())
-    }
-
-    /// Makes the environment `source` current if it is not: the built-in studio, or (with the
-    /// `headless` feature, which reads image files) a file.
-    fn ensure_environment(&mut self, source: &EnvironmentSource) -> Result<(), Error> {
-        if self.host_environment || self.environment_source() == Some(source) {
-            return Ok(());
-        }
-        let environment = match source {
-            EnvironmentSource::Studio => Environment::studio(STUDIO_WIDTH),
-            #[cfg(feature = "headless")]
-            EnvironmentSource::File(path) => Environment::load(path)?,
-            #[cfg(not(feature = "headless"))]
-            EnvironmentSource::File(path) => {
-                return Err(Error::Usage(format!(
-                    "environment {}: reading image files needs vkcrystal's `headless` \
-                     feature; load the map yourself and give it with \
-                     CrystalRenderer::set_environment",
-                    path.display()
-                )))
-            }
-        };
-        self.set_environment(source.clone(), &environment)
-    }
-
     /// What the renderer was made for.
     pub fn options(&self) -> &RendererOptions {
         &self.options
     }
-
     /// The target format the pipelines were made for.
     pub fn format(&self) -> TargetFormat {
         self.options.format
     }
-
     /// vkcrystal's GPU memory on this renderer's device: its live allocations (named, with
     /// their sizes), the peak, and, read after the renderer is dropped, what its teardown
     /// found still allocated (a leak; empty when all is well). Keep the handle past the
@@ -629,12 +344,10 @@ impl CrystalRenderer {
     pub fn gpu_memory(&self) -> Arc<crate::vk::GpuMemory> {
         self.device.gpu_memory()
     }
-
     /// What the device offers (as far as vkcrystal uses it).
     pub fn device_info(&self) -> &crate::vk::DeviceInfo {
         self.device.info()
     }
-
     /// The highest tessellation level `geometry` allows on this device.
     pub fn max_level(&self, geometry: Geometry) -> u32 {
         match geometry {
@@ -645,18 +358,16 @@ impl CrystalRenderer {
             },
         }
     }
-
     /// The geometry path `frame` draws: its own, or where it names none the device's best
     /// ([`Geometry::for_device`]).
     pub fn geometry(&self, frame: &Frame<'_>) -> Geometry {
         frame.geometry.unwrap_or_else(|| {
-            Geometry::for_device(&crate::DeviceFeatures {
+            Geometry::for_device(&crate::vk::DeviceFeatures {
                 tessellation: self.modules.tessellation.is_some(),
                 ..Default::default()
             })
         })
     }
-
     /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
     /// view, area.
     pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
@@ -726,7 +437,6 @@ impl CrystalRenderer {
         }
         Ok(())
     }
-
     /// Makes the pipelines the frame's geometry, view and colour mode need, the first time they
     /// are needed (a pipeline per combination in use: see `crystal_fragment.glsl`), and for the
     /// mesh path the icosphere of the frame's level. Call it outside recording; it records
@@ -757,274 +467,6 @@ impl CrystalRenderer {
         }
         let mesh = geometry::icosphere(level);
         self.add_mesh("icosphere", level, &mesh.positions, &mesh.indices)
-    }
-
-    /// Uploads a mesh path mesh for `level` (its buffers named after `what`).
-    fn add_mesh(
-        &mut self,
-        what: &str,
-        level: u32,
-        points: &[[f32; 3]],
-        indices: &[u32],
-    ) -> Result<(), Error> {
-        let vertices = Buffer::with_data(
-            &self.device,
-            &format!("{what} level {level} vertices"),
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-            bytemuck::cast_slice(points),
-        )?;
-        let index_buffer = Buffer::with_data(
-            &self.device,
-            &format!("{what} level {level} indices"),
-            vk::BufferUsageFlags::INDEX_BUFFER,
-            bytemuck::cast_slice(indices),
-        )?;
-        self.meshes.push(MeshBuffers {
-            level,
-            vertices,
-            indices: index_buffer,
-            index_count: indices.len() as u32,
-        });
-        Ok(())
-    }
-
-    /// Makes the mesh path draw `indices` (a triangle list, counter-clockwise seen from
-    /// outside) over `sphere_points` (points of the unit sphere, displaced and, in the default
-    /// quality, snapped onto the creases as the icosphere's are) wherever a frame asks for it
-    /// at `level`, instead of the icosphere of that level: a host's own sphere mesh, or
-    /// `core::mesh`'s exact crease-cut mesh (`CrystalMesh::sphere_points`), which the
-    /// reference quality (no snapping) then draws as it is. The level still sets the snap
-    /// radius of the default quality. Fails if the level already has a mesh (free it first
-    /// with [`CrystalRenderer::release_unused_meshes`]) or if an index is out of range.
-    /// vkcrystal's own hosts free the meshes of the levels they are not drawing: through
-    /// `host::headless::HeadlessRenderer::renderer_mut` (feature `headless`), give the mesh
-    /// of the level the next render draws.
-    pub fn use_mesh(
-        &mut self,
-        level: u32,
-        sphere_points: &[[f32; 3]],
-        indices: &[u32],
-    ) -> Result<(), Error> {
-        if self.meshes.iter().any(|m| m.level == level) {
-            return Err(Error::Usage(format!(
-                "CrystalRenderer::use_mesh: level {level} already has a mesh"
-            )));
-        }
-        if indices.is_empty()
-            || indices.len() % 3 != 0
-            || indices.iter().any(|&i| i as usize >= sphere_points.len())
-            || sphere_points
-                .iter()
-                .any(|p| p.iter().any(|c| !c.is_finite()))
-        {
-            return Err(Error::Input(format!(
-                "CrystalRenderer::use_mesh: {} indices over {} points must be whole triangles \
-                 of finite points",
-                indices.len(),
-                sphere_points.len()
-            )));
-        }
-        self.add_mesh("host mesh", level, sphere_points, indices)
-    }
-
-    /// Frees the mesh path's icosphere of every level but `keep` (a level the mesh path
-    /// draws at keeps its buffers until then, so that frames in flight stay valid).
-    ///
-    /// # Safety
-    /// No command buffer that recorded this renderer drawing the mesh path at another level is
-    /// pending execution.
-    pub unsafe fn release_unused_meshes(&mut self, keep: Option<u32>) {
-        self.keep_only_mesh(keep);
-    }
-
-    fn keep_only_mesh(&mut self, keep: Option<u32>) {
-        self.meshes.retain(|m| Some(m.level) == keep);
-    }
-
-    /// For vkcrystal's own hosts (nothing else submits to their device): frees the mesh
-    /// path's icosphere of every level but `keep`, after waiting for the device if there is
-    /// any to free. This keeps the viewer's memory flat while its tessellation slider moves.
-    #[cfg_attr(not(feature = "headless"), allow(dead_code))]
-    pub(crate) fn release_meshes_when_idle(&mut self, keep: Option<u32>) -> Result<(), Error> {
-        if self.meshes.iter().all(|m| Some(m.level) == keep) {
-            return Ok(());
-        }
-        self.device.wait_idle()?;
-        self.keep_only_mesh(keep);
-        Ok(())
-    }
-
-    /// The guard band factor for `area`: as close to [`GUARD_BAND`] as the device's viewport
-    /// limits allow around it, at least 1.
-    fn guard_band(&self, area: vk::Rect2D) -> f32 {
-        let info = self.device.info();
-        let [lo, hi] = info.viewport_bounds;
-        let fits = |offset: i32, size: u32, max: u32| {
-            let g = GUARD_BAND.min(max as f32 / size.max(1) as f32);
-            let half = (g - 1.0) * size as f32 * 0.5;
-            let start = offset as f32 - half;
-            if start >= lo && start + g * size as f32 <= hi {
-                g
-            } else {
-                1.0
-            }
-        };
-        fits(area.offset.x, area.extent.width, info.max_viewport[0])
-            .min(fits(
-                area.offset.y,
-                area.extent.height,
-                info.max_viewport[1],
-            ))
-            .max(1.0)
-    }
-
-    /// The push constants the frame's crystal is drawn with.
-    pub fn push_constants(&self, frame: &Frame<'_>) -> PushConstants {
-        self.push_constants_with(frame, self.guard_band(frame.area))
-    }
-
-    fn push_constants_with(&self, frame: &Frame<'_>, guard: f32) -> PushConstants {
-        let (w, h) = (frame.area.extent.width, frame.area.extent.height);
-        let whole = frame.tile.map_or(frame.area.extent, |t| t.full);
-        let aspect = whole.width as f32 / whole.height.max(1) as f32;
-        let mut placement = Placement::of(
-            &frame.camera,
-            frame.params,
-            aspect,
-            self.options.reverse_z(),
-        );
-        if let Some(tile) = &frame.tile {
-            placement.object_to_clip =
-                tile.clip_transform(frame.area.extent) * placement.object_to_clip;
-        }
-        PushConstants::placed(frame.params, &placement, (w, h), frame.view, guard)
-    }
-
-    /// Records the frame into `cmd`: viewport, scissor, cull mode, pipelines, push constants
-    /// and draws (the sky gradient first if `frame.background`, then the crystal's back faces
-    /// and front faces), inside the host's rendering scope. It leaves the viewport and
-    /// scissor set to `frame.area` and the last pipeline bound. Nothing is recorded when it
-    /// returns an error (call [`CrystalRenderer::prepare`] for the frame first).
-    ///
-    /// # Safety
-    /// - `cmd` is a command buffer of the renderer's device in the recording state, inside a
-    ///   dynamic rendering scope (or the render pass subpass) whose attachments match
-    ///   [`CrystalRenderer::options`], and `frame.area` lies within its render area.
-    /// - The renderer outlives the execution of `cmd` (do not drop it, or call
-    ///   [`CrystalRenderer::release_unused_meshes`], until the host has waited for it).
-    /// - `cmd` is not used from another thread during the call.
-    pub unsafe fn cmd_draw(&self, cmd: vk::CommandBuffer, frame: &Frame<'_>) -> Result<(), Error> {
-        // SAFETY: forwarded from the caller's contract.
-        let mut rec = unsafe { Recorder::from_raw(&self.device, cmd) };
-        self.record(&mut rec, frame)
-    }
-
-    /// Records the frame through a recorder of vkcrystal's own hosts (see
-    /// [`CrystalRenderer::cmd_draw`]).
-    pub(crate) fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
-        self.check(frame)?;
-        let geometry = self.geometry(frame);
-        let image = self.uses_host_environment();
-        let key = PassKey::of(frame, geometry, self.shading, image);
-        let Some(passes) = self.passes.iter().find(|p| p.key == key) else {
-            return Err(Error::Usage(
-                "CrystalRenderer::prepare was not called for this frame's geometry, view and \
-                 colour mode"
-                    .into(),
-            ));
-        };
-        let mesh = match geometry {
-            Geometry::Tessellated => None,
-            Geometry::Mesh => {
-                let level = frame.params.tessellation;
-                let Some(mesh) = self.meshes.iter().find(|m| m.level == level) else {
-                    return Err(Error::Usage(format!(
-                        "CrystalRenderer::prepare was not called for the mesh path at level \
-                         {level}"
-                    )));
-                };
-                Some(mesh)
-            }
-        };
-        let guard = self.guard_band(frame.area);
-        let push = self.push_constants_with(frame, guard);
-        let environment_background = self.environment_background[usize::from(image)].as_ref();
-        let layout = self.layout_of(key.image);
-        let environment = if key.gem {
-            let (Some(environment), true) = (
-                self.environments.last(),
-                environment_background.is_some() || !frame.background,
-            ) else {
-                return Err(Error::Usage(
-                    "CrystalRenderer::prepare was not called for this gem frame".into(),
-                ));
-            };
-            Some(environment)
-        } else {
-            None
-        };
-
-        rec.begin_label("vkcrystal");
-        if let (Some(environment), true) = (environment, frame.background) {
-            rec.begin_label("environment");
-            rec.set_guard_band_viewport(frame.area, guard);
-            rec.bind_pipeline(environment_background.expect("checked"));
-            rec.bind_descriptor_set(layout, &environment.set);
-            rec.push_constants(layout, push.bytes());
-            rec.draw(3);
-            rec.end_label();
-        } else if frame.background {
-            rec.begin_label("background");
-            rec.set_viewport_scissor(frame.area);
-            rec.bind_pipeline(&self.background);
-            rec.push_constants(
-                &self.background_layout,
-                bytemuck::bytes_of(&BackgroundPush::new(
-                    frame.params,
-                    frame
-                        .tile
-                        .map_or([0.0, 1.0], |t| t.rows(frame.area.extent.height)),
-                )),
-            );
-            rec.draw(3);
-            rec.end_label();
-        }
-
-        // A guard band keeps triangles that cross the area's edges out of the clipper.
-        rec.set_guard_band_viewport(frame.area, guard);
-        let draw_geometry = |rec: &mut Recorder<'_>| match mesh {
-            None => {
-                rec.bind_vertex_buffer(&self.patches);
-                rec.draw(geometry::ICOSAHEDRON_FACES.len() as u32 * 3);
-            }
-            Some(mesh) => {
-                rec.bind_vertex_buffer(&mesh.vertices);
-                rec.bind_index_buffer(&mesh.indices);
-                rec.draw_indexed(mesh.index_count);
-            }
-        };
-        if let Some(prepass) = &passes.depth_prepass {
-            rec.begin_label("gem depth pre-pass");
-            rec.bind_pipeline(prepass);
-            rec.push_constants(layout, push.bytes());
-            rec.set_cull_mode(vk::CullModeFlags::BACK);
-            draw_geometry(rec);
-            rec.end_label();
-        }
-        rec.bind_pipeline(&passes.pipeline);
-        if let Some(environment) = environment {
-            rec.bind_descriptor_set(layout, &environment.set);
-        }
-        rec.push_constants(layout, push.bytes());
-        for (label, cull_mode) in passes.draws {
-            rec.begin_label(label);
-            rec.set_cull_mode(*cull_mode);
-            draw_geometry(rec);
-            rec.end_label();
-        }
-        rec.set_viewport_scissor(frame.area);
-        rec.end_label();
-        Ok(())
     }
 }
 

@@ -162,7 +162,7 @@ impl Viewer {
 
         // A RenderDoc capture brackets the frame's recording, submission and present.
         let frame_capture = match self.capture_next.take() {
-            Some(path) => match crate::host::capture::FrameCapture::new(&path) {
+            Some(path) => match crate::host::frame_capture::FrameCapture::new(&path) {
                 Ok(c) => {
                     c.start("vkcrystal view");
                     Some(c)

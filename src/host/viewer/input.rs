@@ -74,9 +74,10 @@ impl Viewer {
                 };
                 let d =
                     (self.params.camera_distance as f64 * 1.1f64.powf(-steps)).clamp(1.05, 1000.0);
-                let _ = self
-                    .params
-                    .apply("camera_distance", &crate::core::params::Value::Number(d));
+                let _ = self.params.apply(
+                    "camera_distance",
+                    &crate::core::properties::Value::Number(d),
+                );
                 self.render_scale.input(Instant::now());
             }
             _ => {}
@@ -167,7 +168,7 @@ impl Viewer {
     }
 
     pub(super) fn orbit(&mut self, dx: f32, dy: f32) {
-        use crate::core::params::Value;
+        use crate::core::properties::Value;
         let yaw = (self.params.camera_yaw - dx * 0.4 + 540.0).rem_euclid(360.0) - 180.0;
         let pitch = (self.params.camera_pitch + dy * 0.4).clamp(-89.0, 89.0);
         let _ = self.params.apply("camera_yaw", &Value::Number(yaw as f64));
@@ -183,7 +184,7 @@ impl Viewer {
         let pitch = glam::Quat::from_axis_angle(right, (-dy * 0.5).to_radians());
         let n = (pitch * yaw * d).normalize();
         let value =
-            crate::core::params::Value::List(n.to_array().iter().map(|&c| c as f64).collect());
+            crate::core::properties::Value::List(n.to_array().iter().map(|&c| c as f64).collect());
         let _ = self.params.apply("light_direction", &value);
     }
 

@@ -4,21 +4,21 @@
 //! This module holds the options, the entry point and the `Viewer`'s state with its setup
 //! and swapchain recreation; the rest is split by concern: `app` (winit's callbacks), `input`
 //! (mouse, keys, the resize storm), `frame` (recording and presenting one frame), `gui` (the
-//! egui panel around [`panel`]'s widgets), `capture` (screenshots), `reload` (the watched
+//! egui panel around [`panel`]'s widgets), `screenshot` (screenshots), `reload` (the watched
 //! preset file), `scale` (the render scale while the user interacts).
 
 mod app;
-mod capture;
 mod frame;
 mod gui;
 mod input;
 pub mod panel;
 mod reload;
 mod scale;
+mod screenshot;
 
 use app::App;
-use capture::timestamped_name;
 use reload::watch_file;
+use screenshot::timestamped_name;
 
 use crate::core::options::{Geometry, RendererOptions, TargetFormat};
 use crate::core::params::CrystalParams;
@@ -315,7 +315,7 @@ impl Viewer {
         let presenting = swapchain.present_mode();
         let format = TargetFormat::new(
             swapchain.format(),
-            crate::host::headless::DEPTH_FORMAT,
+            crate::host::target::DEPTH_FORMAT,
             samples,
         );
         let renderer = CrystalRenderer::on_device(

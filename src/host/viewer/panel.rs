@@ -2,7 +2,8 @@
 //! Every edit goes through [`CrystalParams::apply`], the same path as presets and `--set`.
 
 use crate::core::color::Srgb8;
-use crate::core::params::{ColorMode, CrystalParams, Kind, Optics, Property, Value, PROPERTIES};
+use crate::core::params::{ColorMode, CrystalParams, Optics};
+use crate::core::properties::{Kind, Property, Value, PROPERTIES};
 
 /// The widget a property gets, derived from its row of the table.
 #[derive(Debug, Clone, Copy, PartialEq)]

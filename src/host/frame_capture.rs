@@ -12,11 +12,6 @@ use crate::host::output;
 use crate::vk::{CaptureError, RenderDoc};
 use std::path::{Path, PathBuf};
 
-/// What to install where RenderDoc's library is missing.
-pub const INSTALL_ADVICE: &str = "install RenderDoc's library: on Debian and Ubuntu \
-     apt-get install librenderdoc (and renderdoc for its UI, python3-renderdoc for scripts); \
-     elsewhere RenderDoc from its website, with librenderdoc.so on the library path";
-
 /// A capture of one frame, to be written to one file.
 pub struct FrameCapture {
     renderdoc: RenderDoc,

@@ -22,6 +22,11 @@ use renderdoc_sys::RENDERDOC_API_1_6_0 as Api;
 use std::ffi::{CStr, CString};
 use std::path::{Path, PathBuf};
 
+/// What to install where RenderDoc's library is missing.
+pub const INSTALL_ADVICE: &str = "install RenderDoc's library: on Debian and Ubuntu \
+     apt-get install librenderdoc (and renderdoc for its UI, python3-renderdoc for scripts); \
+     elsewhere RenderDoc from its website, with librenderdoc.so on the library path";
+
 /// The library's file name, as the dynamic linker looks it up.
 #[cfg(unix)]
 pub const LIBRARY: &str = "librenderdoc.so";
