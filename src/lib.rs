@@ -106,7 +106,9 @@
 //! report's figures (feature `batch`) and mesh files (feature `export`); [`vk`] the Vulkan
 //! layer, of which what a program that lets vkcrystal make its own instance and device needs
 //! is public ([`vk::Instance`], [`vk::InstanceOptions`], [`vk::Device`], [`vk::DeviceInfo`],
-//! [`vk::MessageCounts`]); an embedding host needs none of it.
+//! [`vk::MessageCounts`]); an embedding host needs none of it. Each layer imports only from
+//! those below it (`vk` < the error type < `core` < `host` < `tools`), and unsafe code lives
+//! in `vk`: the repository's `ARCHITECTURE.md` draws the layers and the data flow.
 //!
 //! The crystal as geometry instead of tessellation stages, for a host's own vertex buffers
 //! (no GPU needed): [`core::mesh::CrystalMesh`], the exact displaced surface cut along its

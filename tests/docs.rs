@@ -284,6 +284,14 @@ fn every_command_the_docs_show_runs() {
         std::fs::write(dir.join("studio.hdr"), &hdr).unwrap();
         dir
     };
+    // Mesa's shader cache stays the one the rest of the suite shares (HOME and XDG_CACHE_HOME
+    // above would give the docs' commands one of their own, where every pipeline, the gems'
+    // among them, would be compiled again). Mesa appends `mesa_shader_cache` to each of these.
+    let mesa_cache = std::env::var_os("MESA_SHADER_CACHE_DIR")
+        .or_else(|| std::env::var_os("XDG_CACHE_HOME"))
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(|| scratch.join("cache"));
     let mut seen = std::collections::HashSet::new();
     let bin = Path::new(env!("CARGO_BIN_EXE_vkcrystal")).parent().unwrap();
     let path = format!(
@@ -310,6 +318,7 @@ fn every_command_the_docs_show_runs() {
             .env("PATH", &path)
             .env("HOME", &dir)
             .env("XDG_CACHE_HOME", scratch.join("cache"))
+            .env("MESA_SHADER_CACHE_DIR", &mesa_cache)
             .env("RUST_BACKTRACE", "0");
         if let Some(x) = &display {
             command.env("DISPLAY", &x.display);
@@ -331,4 +340,92 @@ fn every_command_the_docs_show_runs() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A heading's anchor as GitHub makes it: lower case, spaces to hyphens, punctuation but
+/// hyphens and underscores dropped.
+fn anchor_of(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => Some('-'),
+            c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The relative links of a Markdown text (`[text](target)`, outside code blocks and spans).
+fn links_of(text: &str) -> Vec<(usize, String)> {
+    let mut links = Vec::new();
+    let mut in_block = false;
+    for (n, line) in text.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            in_block = !in_block;
+            continue;
+        }
+        if in_block {
+            continue;
+        }
+        // Code spans hold no links.
+        let prose: String = line.split('`').step_by(2).collect::<Vec<_>>().join(" ");
+        let mut rest = prose.as_str();
+        while let Some(i) = rest.find("](") {
+            let after = &rest[i + 2..];
+            let Some(end) = after.find(')') else { break };
+            let target = &after[..end];
+            if !target.contains("://") && !target.starts_with("mailto:") {
+                links.push((n + 1, target.to_string()));
+            }
+            rest = &after[end..];
+        }
+    }
+    links
+}
+
+/// Every link between the README, ARCHITECTURE.md and the guide names a file that exists, and
+/// a heading of it where it names one.
+#[test]
+fn every_link_in_the_docs_resolves() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut docs = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
+    files(&root.join("docs"), &mut docs);
+    docs.retain(|p| p.extension().is_some_and(|e| e == "md"));
+    let headings = |path: &Path| -> Vec<String> {
+        std::fs::read_to_string(path)
+            .unwrap_or_default()
+            .lines()
+            .filter_map(|l| l.strip_prefix('#'))
+            .map(|l| anchor_of(l.trim_start_matches('#')))
+            .collect()
+    };
+    let mut broken = Vec::new();
+    let mut count = 0;
+    for doc in &docs {
+        let text = std::fs::read_to_string(doc).unwrap();
+        for (line, target) in links_of(&text) {
+            count += 1;
+            let (file, anchor) = match target.split_once('#') {
+                Some((f, a)) => (f, Some(a)),
+                None => (target.as_str(), None),
+            };
+            let path = if file.is_empty() {
+                doc.clone()
+            } else {
+                doc.parent().unwrap().join(file)
+            };
+            let origin = format!("{}:{line}", doc.strip_prefix(root).unwrap().display());
+            if !path.exists() {
+                broken.push(format!("{origin}: {target}: no such file"));
+            } else if let Some(anchor) = anchor {
+                if !headings(&path).iter().any(|h| h == anchor) {
+                    broken.push(format!("{origin}: {target}: no such heading"));
+                }
+            }
+        }
+    }
+    assert!(count > 40, "only {count} links found");
+    assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }

@@ -1,7 +1,7 @@
 //! The base geometry: icosahedron patches for tessellation and a CPU-subdivided icosphere for
 //! the mesh path. Both put vertices on the unit sphere; the shaders displace them.
 
-use std::collections::HashMap;
+use crate::core::fast_map::FastMap;
 
 /// The 12 vertices of the unit icosahedron.
 pub fn icosahedron_vertices() -> [[f32; 3]; 12] {
@@ -82,7 +82,7 @@ pub fn icosphere(level: u32) -> Mesh {
     let n = level.max(1);
     let corners = icosahedron_vertices();
     let mut positions = Vec::new();
-    let mut lookup: HashMap<Vec<(u32, u32)>, u32> = HashMap::new();
+    let mut lookup: FastMap<Vec<(u32, u32)>, u32> = FastMap::default();
     let mut indices = Vec::with_capacity(ICOSAHEDRON_FACES.len() * (n * n * 3) as usize);
 
     let mut vertex = |face: [u32; 3], weights: [u32; 3]| -> u32 {

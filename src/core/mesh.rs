@@ -31,11 +31,11 @@
 //! it for a given mesh.
 
 use crate::core::color::{hue_color, Srgb8};
+use crate::core::fast_map::{self, FastMap};
 use crate::core::geometry;
 use crate::core::noise;
 use crate::core::params::{ColorMode, CrystalParams};
 use glam::Vec3;
-use std::collections::HashMap;
 
 /// The default `detail`: grid segments per icosahedron edge (20 · 128² = 327,680 grid
 /// triangles; 417,000 to 516,000 after the ridge cuts for the built-in presets).
@@ -134,10 +134,10 @@ struct Builder {
     sphere_points: Vec<[f32; 3]>,
     edge: Vec<f32>,
     facets: Vec<Facet>,
-    facet_ids: HashMap<([i32; 3], [i32; 3]), u32>,
+    facet_ids: FastMap<([i32; 3], [i32; 3]), u32>,
     /// The facet of each grid point (cut points are on two and get none).
     point_facet: Vec<u32>,
-    cuts: HashMap<(u32, u32), u32>,
+    cuts: FastMap<(u32, u32), u32>,
 }
 
 fn v3(a: [f32; 3]) -> Vec3 {
@@ -287,9 +287,9 @@ impl CrystalMesh {
             sphere_points: Vec::with_capacity(grid.positions.len() * 5 / 4),
             edge: Vec::with_capacity(grid.positions.len() * 5 / 4),
             facets: Vec::new(),
-            facet_ids: HashMap::new(),
+            facet_ids: FastMap::default(),
             point_facet: Vec::with_capacity(grid.positions.len() * 5 / 4),
-            cuts: HashMap::new(),
+            cuts: FastMap::default(),
         };
         let noise = parallel_map(&grid.positions, |&u| b.noise(u));
         for (&u, v) in grid.positions.iter().zip(&noise) {
@@ -380,7 +380,7 @@ impl CrystalMesh {
     /// One vertex per (point, facet) with the facet's normal: sharp ridges in any renderer.
     pub fn shaded(&self) -> ShadedMesh {
         let mut out = ShadedMesh::default();
-        let mut ids: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.points.len() * 3 / 2);
+        let mut ids: FastMap<(u32, u32), u32> = fast_map::with_capacity(self.points.len() * 3 / 2);
         out.indices.reserve(self.triangles.len() * 3);
         for (t, &f) in self.triangles.iter().zip(&self.triangle_facets) {
             for &p in t {
@@ -427,8 +427,8 @@ impl CrystalMesh {
     /// directed edge appears exactly once and its reverse exactly once, every point is used,
     /// and no triangle repeats a point or has (numerically) zero area.
     pub fn check_closed(&self) -> Result<(), String> {
-        let mut directed: HashMap<(u32, u32), u32> =
-            HashMap::with_capacity(self.triangles.len() * 3);
+        let mut directed: FastMap<(u32, u32), u32> =
+            fast_map::with_capacity(self.triangles.len() * 3);
         let mut used = vec![false; self.points.len()];
         for (i, t) in self.triangles.iter().enumerate() {
             if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {

@@ -3,9 +3,10 @@
 //! `environment`'s file reader, behind `headless`); none records anything but into a command
 //! buffer the host owns. From the bottom up (`tests/layers.rs` holds the order):
 //!
-//! - [`color`], [`noise`], [`geometry`], [`pack`], [`spirv`]: sRGB, the Voronoi noise (CPU
-//!   mirrors of `shaders/include/color.glsl`, `hash.glsl` and `voronoi.glsl`), the icosahedron
-//!   patches and the CPU icosphere, the GLSL packing built-ins, the compiled shaders;
+//! - [`color`], [`noise`], `fast_map`, [`pack`], [`spirv`]: sRGB, the Voronoi noise (CPU
+//!   mirrors of `shaders/include/color.glsl`, `hash.glsl` and `voronoi.glsl`), the mesh
+//!   builders' hash map, the GLSL packing built-ins, the compiled shaders; then [`geometry`],
+//!   the icosahedron patches and the CPU icosphere;
 //! - [`params`]: [`params::CrystalParams`] and its enums, the `seed` defaults;
 //!   [`environment`]: the gem's environment maps (the built-in `studio`, files), the CPU mirror
 //!   of the map and its lookup in `gem.glsl`;
@@ -29,6 +30,7 @@ pub mod color;
 #[cfg(test)]
 mod creases;
 pub mod environment;
+mod fast_map;
 pub mod geometry;
 pub mod mesh;
 pub mod noise;

@@ -77,30 +77,34 @@ pub fn voronoi(x: [f32; 3], seed: u32) -> Voronoi {
             o[2] as f32 + h[2] - local[2],
         ]
     };
-    let offsets =
-        || (-1..=1).flat_map(|k| (-1..=1).flat_map(move |j| (-1..=1).map(move |i| [i, j, k])));
+    // The 27 cells' offsets and feature points, each hashed once for both searches (the same
+    // values the GLSL computes in each of its two loops).
+    let offsets: [[i32; 3]; 27] = std::array::from_fn(|n| {
+        let n = n as i32;
+        [n % 3 - 1, n / 3 % 3 - 1, n / 9 - 1]
+    });
+    let points = offsets.map(to_point);
 
     let mut best_d2 = 1e30f32;
-    let mut best_offset = [0; 3];
-    let mut best_vec = [0.0f32; 3];
-    for o in offsets() {
-        let p = to_point(o);
-        let d2 = dot(p, p);
+    let mut best = 0;
+    for (n, p) in points.iter().enumerate() {
+        let d2 = dot(*p, *p);
         if d2 < best_d2 {
             best_d2 = d2;
-            best_offset = o;
-            best_vec = p;
+            best = n;
         }
     }
+    let best_offset = offsets[best];
+    let best_vec = points[best];
 
     let mut edge = 1e30f32;
     let mut facet_normal = [0.0, 0.0, 1.0];
     let mut across = best_offset;
-    for o in offsets() {
-        if o == best_offset {
+    for (o, p) in offsets.iter().zip(&points) {
+        if *o == best_offset {
             continue;
         }
-        let p = to_point(o);
+        let p = *p;
         let between = sub(p, best_vec);
         let len = dot(between, between).sqrt();
         let mid = [
@@ -112,7 +116,7 @@ pub fn voronoi(x: [f32; 3], seed: u32) -> Voronoi {
         if d < edge {
             edge = d;
             facet_normal = between.map(|c| c / len);
-            across = o;
+            across = *o;
         }
     }
 

@@ -1,6 +1,14 @@
-//! Tools built on the headless host: the benchmark and its sweep (feature `bench`; they use
-//! shader variants, the flat baseline and the reference fragments on the default geometry,
-//! that are not part of the core's public API), batch renders (feature `batch`) and mesh export (feature `export`).
+//! What vkcrystal makes on top of its hosts, each behind a feature:
+//!
+//! - `bench` (feature `bench`): timed rounds of the crystal against a flat baseline (with shader
+//!   variants, the flat fragment stage and the reference quality, that the core's public API
+//!   does not offer) on the headless host; `sweep`, the same over tessellation, size and
+//!   distance, with a CSV and a plot;
+//! - `batch`, `turntable`, `figures` (feature `batch`): many images on one headless renderer
+//!   (jobs files, grids, shards), animations of a full turn, the report's figures and the
+//!   property strips, labelled;
+//! - `export` (feature `export`): the crystal as a mesh file (glTF, OBJ, STL, PLY) from
+//!   [`crate::core::mesh`]; it draws nothing and needs no device.
 
 #[cfg(feature = "batch")]
 pub mod batch;

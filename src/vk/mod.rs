@@ -1,10 +1,12 @@
-//! The Vulkan layer: every `unsafe` line of the crate lives under this module.
+//! The Vulkan layer: every raw Vulkan call and `unsafe` block of the crate lives under this
+//! module (`lib.rs` denies unsafe code elsewhere; the renderer's `unsafe fn`s only forward a
+//! host's contract here).
 //!
 //! A module per concept: `instance` (loader, instance, debug messenger), `device` (physical
-//! device choice, logical device, queue, allocator; or a host's device, referred to, never
-//! waited on or destroyed), `memory` (buffers and images from gpu-allocator), `pipeline`
+//! device choice, logical device, queue, allocator, bounded waits and the memory ledger; or a
+//! host's device, referred to, never waited on or destroyed), `memory` (buffers and images from gpu-allocator), `pipeline`
 //! (shader modules, layouts, graphics pipelines for dynamic rendering or a render pass),
-//! `descriptor` (the environment's descriptor set layout and sets),
+//! `descriptor` (the environment's descriptor set layout and sets), `fault` (fault points),
 //! `commands` (command pools, the recorder), `sync` (fences, semaphores), `query`
 //! (timestamps, pipeline statistics), `swapchain` (window
 //! surfaces and swapchains, feature `window`), `cache` (the pipeline cache file), `renderdoc`

@@ -7,7 +7,7 @@ use crate::core::params::CrystalParams;
 use crate::core::push::View;
 use crate::vk::vk;
 
-/// One frame's input to [`CrystalRenderer::cmd_draw`].
+/// One frame's input to [`CrystalRenderer::cmd_draw`](super::CrystalRenderer::cmd_draw).
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
     /// The properties.
