@@ -98,8 +98,8 @@ mod both_geometries_are_the_exact_surface_for_every_preset {
 }
 
 /// The measure itself: the exact mesh drawn with 4 samples per pixel (as MSAA places them)
-/// agrees with the 16-sample ground truth on all but the pixels 4 samples cannot resolve,
-/// and the old geometry's error is plain against it.
+/// agrees with the 16-sample ground truth on all but the pixels 4 samples cannot resolve: the
+/// floor under the bounds above.
 #[test]
 fn the_measure_sees_four_samples_of_exact_geometry_as_nearly_right() {
     let params: CrystalParams = vkcrystal::core::presets::builtin("seed").unwrap().params;
