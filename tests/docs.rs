@@ -357,18 +357,24 @@ fn anchor_of(heading: &str) -> String {
         .collect()
 }
 
-/// The relative links of a Markdown text (`[text](target)`, outside code blocks and spans).
-fn links_of(text: &str) -> Vec<(usize, String)> {
-    let mut links = Vec::new();
+/// The lines of a Markdown text outside its fenced code blocks, numbered from 1.
+fn prose_lines(text: &str) -> Vec<(usize, &str)> {
     let mut in_block = false;
+    let mut prose = Vec::new();
     for (n, line) in text.lines().enumerate() {
         if line.trim_start().starts_with("```") {
             in_block = !in_block;
-            continue;
+        } else if !in_block {
+            prose.push((n + 1, line));
         }
-        if in_block {
-            continue;
-        }
+    }
+    prose
+}
+
+/// The relative links of a Markdown text (`[text](target)`, outside code blocks and spans).
+fn links_of(text: &str) -> Vec<(usize, String)> {
+    let mut links = Vec::new();
+    for (n, line) in prose_lines(text) {
         // Code spans hold no links.
         let prose: String = line.split('`').step_by(2).collect::<Vec<_>>().join(" ");
         let mut rest = prose.as_str();
@@ -377,7 +383,7 @@ fn links_of(text: &str) -> Vec<(usize, String)> {
             let Some(end) = after.find(')') else { break };
             let target = &after[..end];
             if !target.contains("://") && !target.starts_with("mailto:") {
-                links.push((n + 1, target.to_string()));
+                links.push((n, target.to_string()));
             }
             rest = &after[end..];
         }
@@ -393,11 +399,12 @@ fn every_link_in_the_docs_resolves() {
     let mut docs = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
     files(&root.join("docs"), &mut docs);
     docs.retain(|p| p.extension().is_some_and(|e| e == "md"));
+    // A `#` line inside a code block (a shell comment) is not a heading.
     let headings = |path: &Path| -> Vec<String> {
-        std::fs::read_to_string(path)
-            .unwrap_or_default()
-            .lines()
-            .filter_map(|l| l.strip_prefix('#'))
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        prose_lines(&text)
+            .into_iter()
+            .filter_map(|(_, l)| l.strip_prefix('#'))
             .map(|l| anchor_of(l.trim_start_matches('#')))
             .collect()
     };
