@@ -15,6 +15,7 @@ const FLOORS: &[&[&str]] = &[
     &["vk"],
     &["error"],
     &[
+        "core::bvh",
         "core::color",
         "core::fast_map",
         "core::noise",

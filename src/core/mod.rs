@@ -3,7 +3,8 @@
 //! `environment`'s file reader, behind `headless`); none records anything but into a command
 //! buffer the host owns. From the bottom up (`tests/layers.rs` holds the order):
 //!
-//! - [`color`], [`noise`], `fast_map`, [`pack`], [`spirv`]: sRGB, the Voronoi noise (CPU
+//! - [`bvh`], [`color`], [`noise`], `fast_map`, [`pack`], [`spirv`]: the ray tree over a
+//!   triangle mesh (CPU mirror of `shaders/include/bvh.glsl`), sRGB, the Voronoi noise (CPU
 //!   mirrors of `shaders/include/color.glsl`, `hash.glsl` and `voronoi.glsl`), the mesh
 //!   builders' hash map, the GLSL packing built-ins, the compiled shaders; then [`geometry`],
 //!   the icosahedron patches and the CPU icosphere;
@@ -25,6 +26,7 @@
 //! `creases` (the CPU mirror of `creases.glsl`, vertices snapped onto the ridges and valleys)
 //! is built for the library's unit tests only.
 
+pub mod bvh;
 pub mod camera;
 pub mod color;
 #[cfg(test)]

@@ -15,10 +15,30 @@
 //!   segment, up to `bounces` segments; what is left after the last one leaves along its
 //!   direction unrefracted, so no energy is lost (under a uniform environment with no
 //!   absorption the crystal disappears: the furnace test);
-//! - a ray that leaves is looked up in the environment, never traced into another spike it may
-//!   cross (an approximation: the spikes are convex, and a ray leaving one through a valley
-//!   towards its neighbour is rare and short-lived).
+//! - a ray that leaves is traced on: where it meets the crystal again (another spike) it
+//!   enters there, split by Fresnel again; only a ray that leaves for good reads the
+//!   environment.
+//!
+//! After the first hit (the exact surface, from the raster pass on the GPU or [`ExactSurface`]
+//! here), rays meet the crystal's exact crease-cut mesh ([`crate::core::mesh`], what `export`
+//! writes) at [`GEM_MESH_DETAIL`] through a [`Bvh`], each triangle carrying its facet's bisector
+//! normal, so that the normal at a hit is the exact surface's ([`GemGeometry::normal_at`]), as the
+//! exported mesh's vertex normals give it to other renderers.
+//!
+//! # The tree of paths
+//!
+//! Every hit splits a path in two: reflected (share `R`) and transmitted (`1 - R`). The path goes
+//! on with the larger share; the smaller waits on a stack of [`GEM_STACK`] branches, or, where
+//! its share of the view ray (the product of its Fresnel factors, the same for every channel)
+//! is below [`GEM_CUT`] or the stack is full, leaves along its direction at once. A branch that
+//! has met the surface `bounces` times, or any once the pixel's paths have traced
+//! [`gem_segment_budget`] segments, also leaves along its direction: every share of the light
+//! ends in the environment, so under a uniform environment without absorption the crystal
+//! disappears (the furnace test). Deterministic: no random numbers. [`trace_gem`] is the CPU
+//! mirror of `gem_trace` in `shaders/include/gem.glsl`.
 
+use crate::core::bvh::{Bvh, BvhStats, Side};
+use crate::core::mesh::CrystalMesh;
 use crate::core::noise::voronoi;
 use crate::core::params::CrystalParams;
 use glam::Vec3;
@@ -286,6 +306,280 @@ pub fn sphere_span(origin: Vec3, dir: Vec3, radius: f32) -> Option<(f32, f32)> {
     })
 }
 
+/// The detail (grid segments per icosahedron edge, [`crate::core::mesh`]) of the mesh that a
+/// gem's rays meet after the first hit.
+pub const GEM_MESH_DETAIL: u32 = 64;
+/// The branches of a pixel's tree of paths that wait while one is followed.
+pub const GEM_STACK: usize = 4;
+/// The share of the view ray below which a branch is not traced but leaves along its direction.
+pub const GEM_CUT: f32 = 1.0 / 256.0;
+/// A ray's distance (object units) before it can meet the surface it starts on again.
+pub const GEM_RAY_OFFSET: f32 = 1e-4;
+
+/// The most segments one view ray's tree of paths traces (per channel where they part): twice
+/// the bounces and two more, so that the reflected view ray and the transmitted path are both
+/// followed as far as `bounces` on most pixels.
+pub fn gem_segment_budget(bounces: u32) -> u32 {
+    2 * bounces + 2
+}
+
+/// The crystal as a gem's rays meet it after the first hit: its crease-cut mesh in a [`Bvh`],
+/// each triangle's payload its facet's bisector normal (noise space).
+#[derive(Debug, Clone)]
+pub struct GemGeometry {
+    /// The tree (its GPU words are what the gem's shaders read).
+    pub bvh: Bvh,
+    /// The shape the mesh was built from.
+    pub shape: Shape,
+}
+
+impl GemGeometry {
+    /// The mesh of `params` at `detail` in a tree. Fails on a bad detail.
+    pub fn build(params: &CrystalParams, detail: u32) -> Result<Self, String> {
+        let mesh = CrystalMesh::build(params, detail)?;
+        let v = |i: u32| Vec3::from(mesh.points[i as usize]);
+        let triangles: Vec<([Vec3; 3], Vec3)> = mesh
+            .triangles
+            .iter()
+            .zip(&mesh.triangle_facets)
+            .map(|(t, &f)| {
+                (
+                    [v(t[0]), v(t[1]), v(t[2])],
+                    Vec3::from(mesh.facets[f as usize].normal),
+                )
+            })
+            .collect();
+        Ok(Self {
+            bvh: Bvh::build(&triangles)?,
+            shape: Shape::of(params),
+        })
+    }
+
+    /// The tree's size and shape.
+    pub fn stats(&self) -> BvhStats {
+        self.bvh.stats()
+    }
+
+    /// The outward unit normal of the exact surface at `q` on triangle `triangle` (its facet's
+    /// surface, as `Shape::normal` and the GPU's `gem_normal`).
+    pub fn normal_at(&self, q: Vec3, triangle: u32) -> Vec3 {
+        let n = self.bvh.triangles()[triangle as usize].payload;
+        let rho = q.length();
+        let u = q / rho;
+        let lift = self.shape.displacement * self.shape.cell_density / rho;
+        (u + lift * (n - n.dot(u) * u)).normalize()
+    }
+
+    /// Where the ray from `origin` along unit `dir` next meets the surface, leaving it (from
+    /// `inside`) or entering it: (t, the outward unit normal there).
+    pub fn next_hit(&self, origin: Vec3, dir: Vec3, inside: bool) -> Option<(f32, Vec3)> {
+        let side = if inside {
+            Side::Leaving
+        } else {
+            Side::Entering
+        };
+        let hit = self
+            .bvh
+            .closest(origin, dir, GEM_RAY_OFFSET, f32::INFINITY, side)?;
+        Some((hit.t, self.normal_at(origin + hit.t * dir, hit.triangle)))
+    }
+}
+
+/// The directional light's highlight on a gem: reflected off the first surface by the Fresnel
+/// factor, a Phong lobe of `power` about the light's direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GemHighlight {
+    /// Towards the light (unit).
+    pub dir: Vec3,
+    /// The highlight's radiance scale (linear).
+    pub color: Vec3,
+    /// Phong exponent.
+    pub power: f32,
+}
+
+/// One branch of a tree of paths: where it starts, its direction, its share of the view ray
+/// (Fresnel factors only), its throughput per channel (with absorption), which side of the
+/// surface it is on and how often it has met the surface.
+#[derive(Debug, Clone, Copy)]
+struct Branch {
+    origin: Vec3,
+    dir: Vec3,
+    weight: f32,
+    throughput: Vec3,
+    inside: bool,
+    depth: u32,
+}
+
+/// The normal `n` turned, where it faces away from the ray `dir` (a normal of the exact surface
+/// at a point of a chord, or from a pixel's footprint at a contour), until the ray grazes it.
+fn facing(n: Vec3, dir: Vec3) -> Vec3 {
+    let f = -dir.dot(n);
+    if f < 1e-3 {
+        (n + (f - 1e-3) * dir).normalize()
+    } else {
+        n
+    }
+}
+
+/// The radiance (in the channels of `mask`) that a view ray `dir` meeting the crystal at `p`,
+/// outward unit normal `n`, carries back with the index `ior`: the reflection, the highlight and
+/// the tree of paths through and around the crystal (see the module's documentation).
+/// `environment` gives the radiance towards a direction. The CPU mirror of `gem_trace`.
+#[allow(clippy::too_many_arguments)]
+pub fn trace_gem(
+    geometry: &GemGeometry,
+    optics: &GemOptics,
+    ior: f32,
+    p: Vec3,
+    dir: Vec3,
+    n: Vec3,
+    environment: &dyn Fn(Vec3) -> Vec3,
+    highlight: Option<&GemHighlight>,
+    mask: Vec3,
+) -> Vec3 {
+    let n = facing(n, dir);
+    let r = fresnel_dielectric(-dir.dot(n), 1.0 / ior);
+    let mirror = reflect(dir, n);
+    let mut radiance = Vec3::ZERO;
+    if let Some(h) = highlight {
+        radiance += r * h.color * mirror.dot(h.dir).max(0.0).powf(h.power);
+    }
+    let reflected = Branch {
+        origin: p,
+        dir: mirror,
+        weight: r,
+        throughput: Vec3::splat(r),
+        inside: false,
+        depth: 0,
+    };
+    let transmitted = refract(dir, n, 1.0 / ior).map(|d| Branch {
+        origin: p,
+        dir: d,
+        weight: 1.0 - r,
+        throughput: Vec3::splat(1.0 - r),
+        inside: true,
+        depth: 0,
+    });
+    let mut stack: [Option<Branch>; GEM_STACK] = [None; GEM_STACK];
+    let mut top = 0;
+    let leave = |b: &Branch, radiance: &mut Vec3| {
+        *radiance += b.throughput * environment(b.dir);
+    };
+    // Of two branches, the one followed (the larger share; the transmitted on a tie) and the
+    // one that waits (or leaves now).
+    let split = |a: Branch,
+                 b: Option<Branch>,
+                 radiance: &mut Vec3,
+                 stack: &mut [Option<Branch>; GEM_STACK],
+                 top: &mut usize|
+     -> Branch {
+        let Some(b) = b else { return a };
+        let (go, wait) = if b.weight >= a.weight { (b, a) } else { (a, b) };
+        if wait.weight >= GEM_CUT && *top < GEM_STACK {
+            stack[*top] = Some(wait);
+            *top += 1;
+        } else if wait.weight > 0.0 {
+            leave(&wait, radiance);
+        }
+        go
+    };
+    let mut current = split(reflected, transmitted, &mut radiance, &mut stack, &mut top);
+    let budget = gem_segment_budget(optics.bounces);
+    let mut segments = 0;
+    loop {
+        let hit = if current.depth < optics.bounces && segments < budget {
+            segments += 1;
+            geometry.next_hit(current.origin, current.dir, current.inside)
+        } else {
+            None
+        };
+        match hit {
+            None => {
+                radiance += current.throughput * environment(current.dir);
+                if top == 0 {
+                    break;
+                }
+                top -= 1;
+                current = stack[top].take().expect("a branch waits there");
+            }
+            Some((t, m)) => {
+                let mut throughput = current.throughput;
+                if current.inside {
+                    throughput *=
+                        transmittance(optics.absorption_color, optics.absorption_distance, t);
+                }
+                let at = current.origin + t * current.dir;
+                let (normal, eta) = if current.inside {
+                    (-m, ior)
+                } else {
+                    (m, 1.0 / ior)
+                };
+                let normal = facing(normal, current.dir);
+                let r = fresnel_dielectric(-current.dir.dot(normal), eta);
+                let next = |dir: Vec3, share: f32, inside: bool| Branch {
+                    origin: at,
+                    dir,
+                    weight: current.weight * share,
+                    throughput: throughput * share,
+                    inside,
+                    depth: current.depth + 1,
+                };
+                let reflected = next(reflect(current.dir, normal), r, current.inside);
+                let transmitted = refract(current.dir, normal, eta)
+                    .filter(|_| r < 1.0)
+                    .map(|d| next(d, 1.0 - r, !current.inside));
+                current = split(reflected, transmitted, &mut radiance, &mut stack, &mut top);
+            }
+        }
+    }
+    radiance * mask
+}
+
+/// The gem's colour of a view ray `dir` meeting the crystal at `p` (outward unit normal `n`):
+/// one path for the three channels, or with dispersion each channel its own index
+/// ([`channel_iors`]). The CPU mirror of `gem_color`.
+pub fn gem_color(
+    geometry: &GemGeometry,
+    optics: &GemOptics,
+    p: Vec3,
+    dir: Vec3,
+    n: Vec3,
+    environment: &dyn Fn(Vec3) -> Vec3,
+    highlight: Option<&GemHighlight>,
+) -> Vec3 {
+    if optics.abbe.is_none() {
+        return trace_gem(
+            geometry,
+            optics,
+            optics.ior,
+            p,
+            dir,
+            n,
+            environment,
+            highlight,
+            Vec3::ONE,
+        );
+    }
+    let iors = channel_iors(optics.ior, optics.abbe);
+    (0..3)
+        .map(|c| {
+            let mut mask = Vec3::ZERO;
+            mask[c] = 1.0;
+            trace_gem(
+                geometry,
+                optics,
+                iors[c],
+                p,
+                dir,
+                n,
+                environment,
+                highlight,
+                mask,
+            )
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -364,5 +658,115 @@ mod tests {
         let [tr, tg, tb] = channel_iors(1.5, Some(20.0)).map(|n| refract(d, Vec3::Y, 1.0 / n));
         let (tr, tg, tb) = (tr.unwrap(), tg.unwrap(), tb.unwrap());
         assert!(tr.x > tg.x && tg.x > tb.x, "blue bends most");
+    }
+
+    fn seed_geometry(detail: u32) -> (CrystalParams, GemGeometry) {
+        let params = CrystalParams::default();
+        let g = GemGeometry::build(&params, detail).unwrap();
+        (params, g)
+    }
+
+    /// Rays from points inside the crystal and from outside it: the tree's nearest hit is the
+    /// brute force's, and every ray from inside leaves (the mesh is closed).
+    #[test]
+    fn the_crystals_tree_meets_rays_as_every_triangle_does() {
+        let (_, g) = seed_geometry(64);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let mut unit = || loop {
+            let v = Vec3::new(next(), next(), next());
+            if v.length() > 0.1 && v.length() <= 1.0 {
+                break v.normalize();
+            }
+        };
+        for i in 0..400 {
+            let inside = i % 2 == 0;
+            let origin = if inside { unit() * 0.95 } else { unit() * 2.5 };
+            let dir = if inside {
+                unit()
+            } else {
+                (-origin + unit() * 1.2).normalize()
+            };
+            let side = if inside {
+                Side::Leaving
+            } else {
+                Side::Entering
+            };
+            let fast = g
+                .bvh
+                .closest(origin, dir, GEM_RAY_OFFSET, f32::INFINITY, side);
+            let slow = g
+                .bvh
+                .brute_force(origin, dir, GEM_RAY_OFFSET, f32::INFINITY, side);
+            assert_eq!(fast.map(|h| h.t), slow.map(|h| h.t), "ray {i}");
+            if inside {
+                let hit = fast.expect("a ray from inside leaves");
+                let face = g.bvh.triangles()[hit.triangle as usize].face_normal();
+                assert!(
+                    face.dot(dir) > 0.0,
+                    "ray {i} leaves along the outward normal"
+                );
+                let (t, m) = g.next_hit(origin, dir, true).unwrap();
+                assert!(m.is_finite());
+                let q = origin + t * dir;
+                assert!(
+                    g.shape.field(q).abs() < 0.01,
+                    "ray {i}: the hit is on the surface"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn under_a_uniform_environment_the_tree_of_paths_keeps_every_share() {
+        let (params, g) = seed_geometry(12);
+        let env = |_: Vec3| Vec3::new(0.25, 0.5, 1.0);
+        let surface = ExactSurface::new(g.shape);
+        for ior in [1.0, 1.5, 2.417] {
+            for bounces in [0, 1, 4, 8] {
+                let optics = GemOptics {
+                    ior,
+                    bounces,
+                    abbe: Some(30.0),
+                    ..params.gem_optics()
+                };
+                for k in 0..40 {
+                    let a = k as f32 * 0.37;
+                    let eye = Vec3::new(3.0 * a.cos(), 0.8 * a.sin(), 3.0 * a.sin());
+                    let dir = (Vec3::new(0.02 * k as f32 - 0.4, 0.1, 0.0) - eye).normalize();
+                    let Some((t, n)) = surface.enter(eye, dir) else {
+                        continue;
+                    };
+                    let c = gem_color(&g, &optics, eye + t * dir, dir, n, &env, None);
+                    let err = (c - env(dir)).abs().max_element();
+                    assert!(err < 1e-4, "ior {ior} bounces {bounces} ray {k}: {c} {err}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn at_ior_one_a_view_ray_passes_straight_through() {
+        let (params, g) = seed_geometry(12);
+        let optics = GemOptics {
+            ior: 1.0,
+            ..params.gem_optics()
+        };
+        // An environment that tells directions apart.
+        let env = |d: Vec3| Vec3::new(d.x.max(0.0), d.y.max(0.0), d.z.max(0.0)) + 0.1;
+        let dir = Vec3::new(0.1, -0.05, -1.0).normalize();
+        let eye = Vec3::new(0.0, 0.2, 3.0);
+        let (t, n) = ExactSurface::new(g.shape).enter(eye, dir).unwrap();
+        let c = gem_color(&g, &optics, eye + t * dir, dir, n, &env, None);
+        assert!(
+            (c - env(dir)).abs().max_element() < 1e-5,
+            "{c} {}",
+            env(dir)
+        );
     }
 }
