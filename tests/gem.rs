@@ -11,7 +11,7 @@ use image::RgbaImage;
 use std::path::{Path, PathBuf};
 use vkcrystal::core::color::linear_to_srgb;
 use vkcrystal::core::environment::Environment;
-use vkcrystal::core::optics::{ExactSurface, Shape, Surface};
+use vkcrystal::core::optics::{ExactSurface, GemGeometry, Shape, Surface, GEM_MESH_DETAIL};
 use vkcrystal::core::params::{EnvironmentSource, Optics};
 use vkcrystal::core::renderer::STUDIO_WIDTH;
 use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
@@ -53,12 +53,14 @@ fn encode(width: u32, pixels: impl Iterator<Item = Vec3>) -> RgbaImage {
 fn reference(
     params: &CrystalParams,
     env: &Environment,
-    surface: &dyn Surface,
+    first: &dyn Surface,
+    rest: &dyn Surface,
     size: u32,
     factor: u32,
 ) -> RgbaImage {
     let scene = Scene {
-        surface,
+        first,
+        rest,
         optics: params.gem_optics(),
         env,
         rotation: params.environment_rotation.to_radians(),
@@ -151,7 +153,7 @@ fn at_ior_one_the_gem_is_invisible() {
     // The environment alone: the reference's rays, all of them missing a crystal of nothing.
     let env = Environment::studio(STUDIO_WIDTH).rounded_to_half();
     let none = Sphere { radius: 0.0 };
-    let cpu = reference(&params, &env, &none, size, 2);
+    let cpu = reference(&params, &env, &none, &none, size, 2);
     let (map, mean) = common::flip(&cpu, &gpu);
     eprintln!("ior 1 against the environment alone: mean FLIP {mean:.4}");
     if mean > 0.01 {
@@ -179,7 +181,8 @@ fn a_ball_lens_matches_the_closed_form_sphere() {
     let size = 64;
     let gpu = gpu(&params, size, 3);
     let env = Environment::studio(STUDIO_WIDTH).rounded_to_half();
-    let cpu = reference(&params, &env, &Sphere { radius: 1.0 }, size, 3);
+    let sphere = Sphere { radius: 1.0 };
+    let cpu = reference(&params, &env, &sphere, &sphere, size, 3);
     let (map, mean) = common::flip(&cpu, &gpu);
     eprintln!("ball lens against the closed-form sphere: mean FLIP {mean:.4}");
     if mean > 0.02 {
@@ -207,7 +210,8 @@ fn every_gem_preset_matches_the_cpu_reference() {
         let params = gem_preset(name);
         let gpu = gpu(&params, size, 2);
         let surface = ExactSurface::new(Shape::of(&params));
-        let cpu = reference(&params, &env, &surface, size, 2);
+        let geometry = GemGeometry::build(&params, GEM_MESH_DETAIL).unwrap();
+        let cpu = reference(&params, &env, &surface, &geometry, size, 2);
         let (map, mean) = common::flip(&cpu, &gpu);
         eprintln!("{name}: mean FLIP against the CPU reference {mean:.4}");
         if mean > MAX_FLIP_VS_CPU_REFERENCE {

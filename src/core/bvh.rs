@@ -555,9 +555,9 @@ impl Bvh {
                     max: v3(n[3]),
                 },
             ];
-            let mut entry = [None, None];
+            // Both boxes against the nearest hit before either leaf is tested (as bvh.glsl).
+            let mut entry = boxes.map(|b| b.entry(origin, inv_dir, t_min, t_best));
             for c in 0..2 {
-                entry[c] = boxes[c].entry(origin, inv_dir, t_min, t_best);
                 if entry[c].is_some() && refs[c] & LEAF != 0 {
                     let first = refs[c] & 0x00ff_ffff;
                     let count = (refs[c] >> 24) & 0x7f;

@@ -385,6 +385,16 @@ impl GemGeometry {
     }
 }
 
+impl Surface for GemGeometry {
+    fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        self.next_hit(origin, dir, false)
+    }
+
+    fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        self.next_hit(origin, dir, true)
+    }
+}
+
 /// The directional light's highlight on a gem: reflected off the first surface by the Fresnel
 /// factor, a Phong lobe of `power` about the light's direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -423,11 +433,12 @@ fn facing(n: Vec3, dir: Vec3) -> Vec3 {
 
 /// The radiance (in the channels of `mask`) that a view ray `dir` meeting the crystal at `p`,
 /// outward unit normal `n`, carries back with the index `ior`: the reflection, the highlight and
-/// the tree of paths through and around the crystal (see the module's documentation).
+/// the tree of paths through and around the crystal (see the module's documentation), whose
+/// rays meet `surface` (a [`GemGeometry`] as on the GPU, or for checks a closed form).
 /// `environment` gives the radiance towards a direction. The CPU mirror of `gem_trace`.
 #[allow(clippy::too_many_arguments)]
 pub fn trace_gem(
-    geometry: &GemGeometry,
+    surface: &dyn Surface,
     optics: &GemOptics,
     ior: f32,
     p: Vec3,
@@ -489,7 +500,11 @@ pub fn trace_gem(
     loop {
         let hit = if current.depth < optics.bounces && segments < budget {
             segments += 1;
-            geometry.next_hit(current.origin, current.dir, current.inside)
+            if current.inside {
+                surface.leave(current.origin, current.dir)
+            } else {
+                surface.enter(current.origin, current.dir)
+            }
         } else {
             None
         };
@@ -539,7 +554,7 @@ pub fn trace_gem(
 /// one path for the three channels, or with dispersion each channel its own index
 /// ([`channel_iors`]). The CPU mirror of `gem_color`.
 pub fn gem_color(
-    geometry: &GemGeometry,
+    surface: &dyn Surface,
     optics: &GemOptics,
     p: Vec3,
     dir: Vec3,
@@ -549,7 +564,7 @@ pub fn gem_color(
 ) -> Vec3 {
     if optics.abbe.is_none() {
         return trace_gem(
-            geometry,
+            surface,
             optics,
             optics.ior,
             p,
@@ -566,7 +581,7 @@ pub fn gem_color(
             let mut mask = Vec3::ZERO;
             mask[c] = 1.0;
             trace_gem(
-                geometry,
+                surface,
                 optics,
                 iors[c],
                 p,
@@ -724,7 +739,8 @@ mod tests {
 
     #[test]
     fn under_a_uniform_environment_the_tree_of_paths_keeps_every_share() {
-        let (params, g) = seed_geometry(12);
+        let (params, g) = seed_geometry(64);
+        eprintln!("{:?}", g.stats());
         let env = |_: Vec3| Vec3::new(0.25, 0.5, 1.0);
         let surface = ExactSurface::new(g.shape);
         for ior in [1.0, 1.5, 2.417] {
@@ -735,10 +751,10 @@ mod tests {
                     abbe: Some(30.0),
                     ..params.gem_optics()
                 };
-                for k in 0..40 {
-                    let a = k as f32 * 0.37;
+                for k in 0..400 {
+                    let a = k as f32 * 0.037;
                     let eye = Vec3::new(3.0 * a.cos(), 0.8 * a.sin(), 3.0 * a.sin());
-                    let dir = (Vec3::new(0.02 * k as f32 - 0.4, 0.1, 0.0) - eye).normalize();
+                    let dir = (Vec3::new(0.002 * k as f32 - 0.4, 0.1, 0.0) - eye).normalize();
                     let Some((t, n)) = surface.enter(eye, dir) else {
                         continue;
                     };

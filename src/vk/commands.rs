@@ -296,16 +296,21 @@ impl<'a> Recorder<'a> {
         };
     }
 
-    /// Binds `set` as descriptor set 0 of `layout` for graphics pipelines.
-    pub fn bind_descriptor_set(&mut self, layout: &PipelineLayout, set: &super::DescriptorSet) {
-        // SAFETY: a recording command buffer; the set is live and of the layout's set 0 (the
-        // renderer makes both from one set layout) and outlives the execution.
+    /// Binds `set` as descriptor set `index` of `layout` for graphics pipelines.
+    pub fn bind_descriptor_set(
+        &mut self,
+        layout: &PipelineLayout,
+        index: u32,
+        set: &super::DescriptorSet,
+    ) {
+        // SAFETY: a recording command buffer; the set is live and of the layout's set `index`
+        // (the renderer makes both from one set layout) and outlives the execution.
         unsafe {
             self.device.raw.cmd_bind_descriptor_sets(
                 self.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
                 layout.raw(),
-                0,
+                index,
                 &[set.raw()],
                 &[],
             )

@@ -1,8 +1,9 @@
-//! Descriptor set layouts and sets: the crystal's one set, the environment the gem's fragment
-//! stages read: a storage buffer at binding 0 (vkcrystal's own maps) or a combined image
+//! Descriptor set layouts and sets: the gem's two sets. Set 0, the environment the gem's
+//! fragment stages read: a storage buffer at binding 0 (vkcrystal's own maps) or a combined image
 //! sampler at binding 1 (a host's image view and sampler), each in a layout of its own (a set
 //! with an unwritten binding is valid where no pipeline reads it, but lavapipe's
 //! vkCmdBindDescriptorSets reads every binding and crashes on an unwritten storage buffer).
+//! Set 1, the crystal's ray tree: a storage buffer at binding 0.
 //!
 //! A [`DescriptorSet`] owns a pool of its own holding just that set, written once when it is
 //! made and never updated: a new environment is a new set (and buffer), so command buffers in
@@ -48,6 +49,16 @@ impl DescriptorSetLayout {
             device: device.clone(),
             raw,
         })
+    }
+
+    /// A read-only storage buffer at binding 0, seen by `stages` (the layout of
+    /// [`DescriptorSet::with_storage_buffer`]: a gem's ray tree).
+    pub fn storage_buffer(
+        device: &Arc<Device>,
+        name: &str,
+        stages: vk::ShaderStageFlags,
+    ) -> VkResult<Self> {
+        Self::environment(device, name, stages, false)
     }
 
     /// The handle.

@@ -1,15 +1,16 @@
-//! The gem model's reference renderer on the CPU: a scene (a surface, the optics, an
-//! environment, a light), each view ray traced through it channel by channel with the formulas
-//! of `vkcrystal::core::optics`, and small images of it (slow, exact): what the GPU's gem
-//! shading is checked against (`gem::`, `embed::`). Its own checks (a furnace, the gem
-//! invisible at ior 1, a ball lens against the closed-form sphere, total internal reflection)
-//! run here.
+//! The gem model's reference renderer on the CPU: a scene (the surface a view ray first meets,
+//! the surface the tree of paths meets after it, the optics, an environment, a light), each
+//! view ray traced through it channel by channel with `vkcrystal::core::optics` (`trace_gem`,
+//! the CPU mirror of the GPU's `gem.glsl`), and small images of it: what the GPU's gem shading
+//! is checked against (`gem::`). Its own checks (a furnace, the gem invisible at ior 1, a ball
+//! lens of the crystal's mesh against the closed-form sphere, total internal reflection) run
+//! here.
 
 use glam::Vec3;
 use vkcrystal::core::environment::Environment;
 use vkcrystal::core::optics::{
-    channel_iors, fresnel_dielectric, reflect, refract, sphere_span, transmittance, ExactSurface,
-    GemOptics, Shape, Surface,
+    channel_iors, fresnel_dielectric, sphere_span, trace_gem, ExactSurface, GemGeometry,
+    GemHighlight, GemOptics, Shape, Surface, GEM_RAY_OFFSET,
 };
 use vkcrystal::CrystalParams;
 
@@ -21,8 +22,9 @@ pub struct Sphere {
 
 impl Surface for Sphere {
     fn enter(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
+        // A ray that leaves the sphere starts on it: the sphere is convex, nothing to meet.
         let (t, _) = sphere_span(origin, dir, self.radius)?;
-        (t > 0.0).then(|| (t, (origin + t * dir) / self.radius))
+        (t > GEM_RAY_OFFSET).then(|| (t, (origin + t * dir) / self.radius))
     }
 
     fn leave(&self, origin: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
@@ -34,21 +36,17 @@ impl Surface for Sphere {
 
 /// What lights a gem besides its environment: the directional light's highlight (reflected
 /// off the first surface by the Fresnel factor, a Phong lobe of `power`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Light {
-    /// Towards the light (unit).
-    pub dir: Vec3,
-    /// Radiance scale of the highlight (linear).
-    pub color: Vec3,
-    /// Phong exponent.
-    pub power: f32,
-}
+pub type Light = GemHighlight;
 
-/// What a gem is seen in: its surface, its optics, the environment (turned by `rotation`
-/// radians about +Y) and the light.
+/// What a gem is seen in: the surface a view ray first meets (the exact surface, as the GPU's
+/// raster pass finds it, or a closed form), the one the paths meet after that (the crystal's
+/// mesh in its ray tree, as on the GPU, or the same closed form), its optics, the environment
+/// (turned by `rotation` radians about +Y) and the light.
 pub struct Scene<'a> {
-    /// How rays meet the crystal.
-    pub surface: &'a dyn Surface,
+    /// Where view rays first meet the crystal.
+    pub first: &'a dyn Surface,
+    /// What the tree of paths meets after the first hit.
+    pub rest: &'a dyn Surface,
     /// The optics.
     pub optics: GemOptics,
     /// The environment.
@@ -61,44 +59,25 @@ pub struct Scene<'a> {
 
 impl Scene<'_> {
     /// The radiance one channel of a view ray carries back, with that channel's `ior`: the
-    /// reflection, the light's highlight and everything refracted through the crystal. None
-    /// where the ray misses the crystal.
+    /// reflection, the light's highlight and the tree of paths through and around the crystal.
+    /// None where the ray misses the crystal.
     pub fn trace_channel(&self, ior: f32, origin: Vec3, dir: Vec3, channel: usize) -> Option<f32> {
-        let (surface, env, rotation, optics) =
-            (self.surface, self.env, self.rotation, &self.optics);
-        let light = self.light.as_ref();
-        let (t, n) = surface.enter(origin, dir)?;
-        let p = origin + t * dir;
-        let cos_i = -dir.dot(n);
-        let r = fresnel_dielectric(cos_i, 1.0 / ior);
-        let mirror = reflect(dir, n);
-        let mut radiance = r * env.radiance(mirror, rotation)[channel];
-        if let Some(l) = light {
-            radiance += r * l.color[channel] * mirror.dot(l.dir).max(0.0).powf(l.power);
-        }
-        let Some(mut d) = refract(dir, n, 1.0 / ior) else {
-            return Some(radiance);
-        };
-        let mut at = p;
-        let mut throughput = 1.0 - r;
-        for _ in 0..optics.bounces {
-            let Some((t, n)) = surface.leave(at, d) else {
-                break;
-            };
-            throughput *=
-                transmittance(optics.absorption_color, optics.absorption_distance, t)[channel];
-            at += t * d;
-            // Inside, meeting the surface from within: the normal on the ray's side is -n.
-            let cos_i = d.dot(n);
-            let r = fresnel_dielectric(cos_i, ior);
-            if let Some(out) = refract(d, -n, ior) {
-                radiance += throughput * (1.0 - r) * env.radiance(out, rotation)[channel];
-            }
-            throughput *= r;
-            d = reflect(d, -n);
-        }
-        // What is left leaves along its direction.
-        Some(radiance + throughput * env.radiance(d, rotation)[channel])
+        let (t, n) = self.first.enter(origin, dir)?;
+        let mut mask = Vec3::ZERO;
+        mask[channel] = 1.0;
+        let env = |d: Vec3| self.env.radiance(d, self.rotation);
+        let c = trace_gem(
+            self.rest,
+            &self.optics,
+            ior,
+            origin + t * dir,
+            dir,
+            n,
+            &env,
+            self.light.as_ref(),
+            mask,
+        );
+        Some(c[channel])
     }
 }
 
@@ -195,12 +174,18 @@ fn seed_shape() -> Shape {
     Shape::of(&CrystalParams::default())
 }
 
+/// The seed crystal's mesh in its ray tree, coarse (the checks below hold at any detail).
+fn seed_geometry() -> GemGeometry {
+    GemGeometry::build(&CrystalParams::default(), 16).unwrap()
+}
+
 /// Under a uniform white environment with no absorption and no light the gem vanishes,
 /// whatever its index: every ray's energy comes back.
 #[test]
 fn furnace_the_gem_equals_a_uniform_environment() {
     let env = Environment::uniform([1.0; 3]);
     let surface = ExactSurface::new(seed_shape());
+    let geometry = seed_geometry();
     for ior in [1.3, 1.544, 2.417] {
         let optics = GemOptics {
             ior,
@@ -209,7 +194,8 @@ fn furnace_the_gem_equals_a_uniform_environment() {
             ..GemOptics::default()
         };
         let scene = Scene {
-            surface: &surface,
+            first: &surface,
+            rest: &geometry,
             optics,
             env: &env,
             rotation: 0.0,
@@ -228,12 +214,14 @@ fn furnace_the_gem_equals_a_uniform_environment() {
 fn at_ior_one_the_gem_is_invisible() {
     let env = Environment::studio(64);
     let surface = ExactSurface::new(seed_shape());
+    let geometry = seed_geometry();
     let optics = GemOptics {
         ior: 1.0,
         ..GemOptics::default()
     };
     let scene = Scene {
-        surface: &surface,
+        first: &surface,
+        rest: &geometry,
         optics,
         env: &env,
         rotation: 0.3,
@@ -247,15 +235,18 @@ fn at_ior_one_the_gem_is_invisible() {
     }
 }
 
-/// With no displacement the crystal is the unit sphere: stepping on the noise gives the
+/// With no displacement the crystal is the unit sphere: the exact surface's first hit and the
+/// paths through the crystal's mesh (its ray tree, the exact normal at each hit) give the
 /// closed-form sphere's image (a ball lens).
 #[test]
 fn a_ball_lens_matches_the_closed_form_sphere() {
     let env = Environment::studio(128);
-    let flat = Shape {
+    let params = CrystalParams {
         displacement: 0.0,
-        ..seed_shape()
+        ..CrystalParams::default()
     };
+    let flat = Shape::of(&params);
+    let mesh = GemGeometry::build(&params, vkcrystal::core::optics::GEM_MESH_DETAIL).unwrap();
     let optics = GemOptics {
         ior: 1.5,
         bounces: 3,
@@ -268,9 +259,10 @@ fn a_ball_lens_matches_the_closed_form_sphere() {
         color: Vec3::splat(4.0),
         power: 60.0,
     };
-    let render = |surface: &dyn Surface| {
+    let render = |first: &dyn Surface, rest: &dyn Surface| {
         let scene = Scene {
-            surface,
+            first,
+            rest,
             optics,
             env: &env,
             rotation: 0.0,
@@ -278,9 +270,10 @@ fn a_ball_lens_matches_the_closed_form_sphere() {
         };
         render_reference(&scene, &camera(), 16, 16, 1).0
     };
-    let stepped = render(&ExactSurface::new(flat));
-    let closed = render(&Sphere { radius: 1.0 });
-    let worst = stepped
+    let sphere = Sphere { radius: 1.0 };
+    let meshed = render(&ExactSurface::new(flat), &mesh);
+    let closed = render(&sphere, &sphere);
+    let worst = meshed
         .iter()
         .zip(&closed)
         .map(|(a, b)| (*a - *b).abs().max_element() / b.max_element().max(0.05))
@@ -304,7 +297,8 @@ fn total_internal_reflection_traps_light_in_a_high_index_sphere() {
     let dir = Vec3::NEG_Z;
     let origin = Vec3::new(0.7, 0.0, 5.0);
     let scene = Scene {
-        surface: &sphere,
+        first: &sphere,
+        rest: &sphere,
         optics,
         env: &env,
         rotation: 0.0,

@@ -131,26 +131,28 @@ impl CrystalRenderer {
     pub fn uses_host_environment(&self) -> bool {
         self.environments.last().is_some_and(|e| e.source.is_none())
     }
-    /// Frees every environment but the current one.
+    /// Frees every environment and gem ray tree (see [`CrystalRenderer::prepare`]) but the
+    /// current ones.
     ///
     /// # Safety
-    /// No command buffer that recorded this renderer drawing a gem with another environment
-    /// is pending execution.
+    /// No command buffer that recorded this renderer drawing a gem with another environment or
+    /// of another shape is pending execution.
     #[allow(unsafe_code)] // a contract the host holds (# Safety)
     pub unsafe fn release_unused_environments(&mut self) {
         self.keep_current_environment();
     }
     pub(super) fn keep_current_environment(&mut self) {
+        self.keep_current_ray_tree();
         let n = self.environments.len();
         if n > 1 {
             self.environments.drain(..n - 1);
         }
     }
-    /// For vkcrystal's own hosts: frees every environment but the current one, after waiting
-    /// for the device if there is any to free.
+    /// For vkcrystal's own hosts: frees every environment and ray tree but the current ones,
+    /// after waiting for the device if there is any to free.
     #[cfg_attr(not(feature = "headless"), allow(dead_code))]
     pub(crate) fn release_environments_when_idle(&mut self) -> Result<(), Error> {
-        if self.environments.len() > 1 {
+        if self.environments.len() > 1 || self.ray_trees.len() > 1 {
             self.device.wait_idle()?;
             self.keep_current_environment();
         }

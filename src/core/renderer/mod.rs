@@ -41,11 +41,13 @@ mod environments;
 mod frame;
 mod meshes;
 mod pipelines;
+mod ray_trees;
 mod record;
 
 use environments::GpuEnvironment;
 pub use environments::{HostEnvironment, STUDIO_WIDTH};
 pub use frame::{Frame, Tile};
+pub use ray_trees::RayTreeInfo;
 use meshes::MeshBuffers;
 use pipelines::{full_screen_pipeline, PassKey, Passes};
 pub use record::GUARD_BAND;
@@ -109,6 +111,11 @@ pub struct CrystalRenderer {
     environment_background: [Option<Pipeline>; 2],
     /// Set 0 of `layout` and of `image_layout`.
     environment_layouts: [Arc<DescriptorSetLayout>; 2],
+    /// Set 1 of both: the gem's ray tree.
+    ray_tree_layout: Arc<DescriptorSetLayout>,
+    /// The ray trees built, the current one last (the others stay until released with the
+    /// environments, for frames in flight).
+    ray_trees: Vec<ray_trees::GpuRayTree>,
     /// The environments uploaded, the current one last (the others stay until released, for
     /// frames in flight).
     environments: Vec<GpuEnvironment>,
@@ -203,8 +210,8 @@ impl CrystalRenderer {
             stages |= vk::ShaderStageFlags::TESSELLATION_CONTROL
                 | vk::ShaderStageFlags::TESSELLATION_EVALUATION;
         }
-        // Set 0: the environment the gem's fragment stages read (the report's model reads no
-        // descriptor, so its pipelines need no set bound).
+        // Set 0: the environment the gem's fragment stages read; set 1: the crystal's ray tree
+        // (the report's model reads no descriptor, so its pipelines need no set bound).
         let environment_layouts = [
             Arc::new(DescriptorSetLayout::environment(
                 device,
@@ -219,19 +226,24 @@ impl CrystalRenderer {
                 true,
             )?),
         ];
+        let ray_tree_layout = Arc::new(DescriptorSetLayout::storage_buffer(
+            device,
+            "gem ray tree set layout",
+            vk::ShaderStageFlags::FRAGMENT,
+        )?);
         let layout = Arc::new(PipelineLayout::new(
             device,
             "crystal pipeline layout",
             stages,
             std::mem::size_of::<PushConstants>() as u32,
-            std::slice::from_ref(&environment_layouts[0]),
+            &[environment_layouts[0].clone(), ray_tree_layout.clone()],
         )?);
         let image_layout = Arc::new(PipelineLayout::new(
             device,
             "crystal pipeline layout (host environment image)",
             stages,
             std::mem::size_of::<PushConstants>() as u32,
-            std::slice::from_ref(&environment_layouts[1]),
+            &[environment_layouts[1].clone(), ray_tree_layout.clone()],
         )?);
         let background_layout = Arc::new(PipelineLayout::new(
             device,
@@ -311,6 +323,8 @@ impl CrystalRenderer {
             background,
             environment_background: [None, None],
             environment_layouts,
+            ray_tree_layout,
+            ray_trees: Vec::new(),
             environments: Vec::new(),
             host_environment: false,
             patches,
@@ -439,7 +453,9 @@ impl CrystalRenderer {
     }
     /// Makes the pipelines the frame's geometry, view and colour mode need, the first time they
     /// are needed (a pipeline per combination in use: see `crystal_fragment.glsl`), and for the
-    /// mesh path the icosphere of the frame's level. Call it outside recording; it records
+    /// mesh path the icosphere of the frame's level; for a gem, its environment and the ray tree
+    /// of its shape (built on the CPU when the shape's properties change: about a second).
+    /// Call it outside recording; it records
     /// nothing and waits for nothing: what frames in flight use is never replaced (see
     /// [`CrystalRenderer::release_unused_meshes`]).
     pub fn prepare(&mut self, frame: &Frame<'_>) -> Result<(), Error> {
@@ -447,6 +463,7 @@ impl CrystalRenderer {
         let geometry = self.geometry(frame);
         if PassKey::of(frame, geometry, self.shading, false).gem {
             self.ensure_environment(&frame.params.environment)?;
+            self.ensure_ray_tree(frame.params)?;
         }
         let image = self.uses_host_environment();
         let key = PassKey::of(frame, geometry, self.shading, image);

@@ -121,12 +121,25 @@ impl CrystalRenderer {
             None
         };
 
+        // The gem's ray tree, of this frame's shape.
+        let ray_tree = if key.gem {
+            let shape = crate::core::optics::Shape::of(frame.params);
+            let tree = self.ray_trees.last().filter(|t| t.shape == shape);
+            Some(tree.ok_or_else(|| {
+                Error::Usage(
+                    "CrystalRenderer::prepare was not called for this gem frame's shape".into(),
+                )
+            })?)
+        } else {
+            None
+        };
+
         rec.begin_label("vkcrystal");
         if let (Some(environment), true) = (environment, frame.background) {
             rec.begin_label("environment");
             rec.set_guard_band_viewport(frame.area, guard);
             rec.bind_pipeline(environment_background.expect("checked"));
-            rec.bind_descriptor_set(layout, &environment.set);
+            rec.bind_descriptor_set(layout, 0, &environment.set);
             rec.push_constants(layout, push.bytes());
             rec.draw(3);
             rec.end_label();
@@ -170,7 +183,10 @@ impl CrystalRenderer {
         }
         rec.bind_pipeline(&passes.pipeline);
         if let Some(environment) = environment {
-            rec.bind_descriptor_set(layout, &environment.set);
+            rec.bind_descriptor_set(layout, 0, &environment.set);
+        }
+        if let Some(ray_tree) = ray_tree {
+            rec.bind_descriptor_set(layout, 1, &ray_tree.set);
         }
         rec.push_constants(layout, push.bytes());
         for (label, cull_mode) in passes.draws {

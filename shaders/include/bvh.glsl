@@ -1,0 +1,124 @@
+// The ray tree over the crystal's mesh that a gem's rays meet after the first hit: the words
+// `src/core/bvh.rs` flattens (`Bvh::gpu_words`: a header, nodes of two child boxes, triangles
+// as v0, e1, e2 with a payload in their w), walked nearest child first. The GPU mirror of
+// `Bvh::closest`; `tests/gem.rs` checks the GPU's images against the CPU's.
+#ifndef BVH_GLSL
+#define BVH_GLSL
+
+layout(std430, set = 1, binding = 0) readonly buffer GemBvh {
+    vec4 words[];
+} gem_bvh;
+
+const uint BVH_LEAF = 0x80000000u;
+// bvh::MAX_DEPTH: no tree is deeper, so the stack never holds more.
+const int BVH_MAX_DEPTH = 40;
+const float BVH_EDGE_SLACK = 1e-6;
+// Which crossings a ray takes (bvh::Side).
+const int BVH_ANY = 0;
+const int BVH_ENTERING = 1;
+const int BVH_LEAVING = 2;
+
+vec3 bvh_inverse_direction(vec3 d) {
+    vec3 safe = mix(mix(vec3(1e-12), vec3(-1e-12), lessThan(d, vec3(0.0))), d,
+                    greaterThan(abs(d), vec3(1e-12)));
+    return 1.0 / safe;
+}
+
+// Where the ray enters the box within (t_min, t_max); 1e30 where it does not.
+float bvh_box_entry(vec3 lo, vec3 hi, vec3 o, vec3 inv, float t_min, float t_max) {
+    vec3 t0 = (lo - o) * inv;
+    vec3 t1 = (hi - o) * inv;
+    vec3 a = min(t0, t1);
+    vec3 b = max(t0, t1);
+    float near = max(max(max(a.x, a.y), a.z), t_min);
+    float far = min(min(min(b.x, b.y), b.z), t_max);
+    return near <= far ? near : 1e30;
+}
+
+// Möller-Trumbore for the triangle at word `w`, from `side`: the distance, or t_best as it was.
+float bvh_triangle_hit(uint w, vec3 o, vec3 d, float t_min, float t_best, int side) {
+    vec3 v0 = gem_bvh.words[w].xyz;
+    vec3 e1 = gem_bvh.words[w + 1u].xyz;
+    vec3 e2 = gem_bvh.words[w + 2u].xyz;
+    vec3 p = cross(d, e2);
+    float det = dot(e1, p);
+    bool facing = side == BVH_ENTERING ? det > 1e-20
+                : (side == BVH_LEAVING ? det < -1e-20 : abs(det) > 1e-20);
+    if (!facing) {
+        return t_best;
+    }
+    float inv = 1.0 / det;
+    vec3 s = o - v0;
+    float u = dot(s, p) * inv;
+    vec3 q = cross(s, e1);
+    float v = dot(d, q) * inv;
+    float t = dot(e2, q) * inv;
+    bool inside = u >= -BVH_EDGE_SLACK && u <= 1.0 + BVH_EDGE_SLACK && v >= -BVH_EDGE_SLACK
+               && u + v <= 1.0 + BVH_EDGE_SLACK;
+    return inside && t > t_min && t < t_best ? t : t_best;
+}
+
+// The payload of triangle `triangle` (the gem: its facet's bisector normal).
+vec3 bvh_payload(uint triangle) {
+    uint w = floatBitsToUint(gem_bvh.words[0].y) + 3u * triangle;
+    return vec3(gem_bvh.words[w].w, gem_bvh.words[w + 1u].w, gem_bvh.words[w + 2u].w);
+}
+
+// The nearest triangle the ray o + t d meets from `side` for t in (t_min, t_max): its distance
+// and index; false where there is none.
+bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t_hit,
+                 out uint triangle) {
+    vec3 inv = bvh_inverse_direction(d);
+    uint first_triangle = floatBitsToUint(gem_bvh.words[0].y);
+    float t_best = t_max;
+    triangle = 0xffffffffu;
+    uint stack[BVH_MAX_DEPTH];
+    int top = 0;
+    uint node = 0u;
+    for (;;) {
+        uint base = 1u + 4u * node;
+        vec4 w0 = gem_bvh.words[base];
+        vec4 w1 = gem_bvh.words[base + 1u];
+        vec4 w2 = gem_bvh.words[base + 2u];
+        vec4 w3 = gem_bvh.words[base + 3u];
+        uint refs[2] = uint[2](floatBitsToUint(w0.w), floatBitsToUint(w1.w));
+        float entry[2] = float[2](bvh_box_entry(w0.xyz, w1.xyz, o, inv, t_min, t_best),
+                                  bvh_box_entry(w2.xyz, w3.xyz, o, inv, t_min, t_best));
+        for (int c = 0; c < 2; ++c) {
+            if (entry[c] < 1e30 && (refs[c] & BVH_LEAF) != 0u) {
+                uint first = refs[c] & 0x00ffffffu;
+                uint count = (refs[c] >> 24) & 0x7fu;
+                for (uint i = first; i < first + count; ++i) {
+                    float t = bvh_triangle_hit(first_triangle + 3u * i, o, d, t_min, t_best, side);
+                    if (t < t_best) {
+                        t_best = t;
+                        triangle = i;
+                    }
+                }
+                entry[c] = 1e30;
+            }
+        }
+        bool hit0 = entry[0] < 1e30;
+        bool hit1 = entry[1] < 1e30;
+        if (hit0 && hit1) {
+            bool left_first = entry[0] <= entry[1];
+            stack[top] = left_first ? refs[1] : refs[0];
+            top += 1;
+            node = left_first ? refs[0] : refs[1];
+        } else if (hit0) {
+            node = refs[0];
+        } else if (hit1) {
+            node = refs[1];
+        } else {
+            if (top == 0) {
+                break;
+            }
+            top -= 1;
+            node = stack[top];
+        }
+    }
+    t_hit = t_best;
+    return triangle != 0xffffffffu;
+}
+
+#endif
