@@ -11,7 +11,9 @@ use image::RgbaImage;
 use std::path::{Path, PathBuf};
 use vkcrystal::core::color::linear_to_srgb;
 use vkcrystal::core::environment::Environment;
-use vkcrystal::core::optics::{ExactSurface, GemGeometry, Shape, Surface, GEM_MESH_DETAIL};
+use vkcrystal::core::optics::{
+    ExactSurface, GemGeometry, PathLimits, Shape, Surface, GEM_MESH_DETAIL,
+};
 use vkcrystal::core::params::{EnvironmentSource, Optics};
 use vkcrystal::core::renderer::STUDIO_WIDTH;
 use vkcrystal::host::headless::{HeadlessOptions, HeadlessRenderer};
@@ -58,6 +60,19 @@ fn reference(
     size: u32,
     factor: u32,
 ) -> RgbaImage {
+    reference_within(params, env, first, rest, size, factor, None)
+}
+
+/// [`reference`] with the tree of paths followed within `limits` (None: the GPU's).
+fn reference_within(
+    params: &CrystalParams,
+    env: &Environment,
+    first: &dyn Surface,
+    rest: &dyn Surface,
+    size: u32,
+    factor: u32,
+    limits: Option<PathLimits>,
+) -> RgbaImage {
     let scene = Scene {
         first,
         rest,
@@ -65,6 +80,7 @@ fn reference(
         env,
         rotation: params.environment_rotation.to_radians(),
         light: light(params),
+        limits,
     };
     let (pixels, _) = render_reference(&scene, &pinhole(params), size, size, factor);
     encode(size, pixels.into_iter())
@@ -199,6 +215,42 @@ fn a_ball_lens_matches_the_closed_form_sphere() {
 /// against itself at 2x2 and 3x3 samples differs by 0.16 (glass) to 0.21 (diamond), while the
 /// GPU differs from it by about 0.10; an inner ray that misses exits measured 0.15 to 0.26.
 const MAX_FLIP_VS_CPU_REFERENCE: f32 = 0.13;
+
+/// What the GPU's limits on the tree of paths drop (`bounces` meetings a branch, four times as
+/// many segments and two more in all, eight waiting branches, a cut at 1/256 of the view ray):
+/// the CPU model within them against the same model followed through 64 meetings, 4,096
+/// segments, 64 waiting branches and a cut at 1e-6, for the spikiest presets at 32 bounces
+/// (measured 0.014 for glass, 0.044 for diamond; at the presets' 4 bounces 0.12 and 0.15).
+#[test]
+fn the_tree_of_paths_keeps_what_matters_at_32_bounces() {
+    let size = 48;
+    let env = Environment::studio(STUDIO_WIDTH).rounded_to_half();
+    let wide = PathLimits {
+        depth: 64,
+        segments: 4096,
+        stack: 64,
+        cut: 1e-6,
+    };
+    let mut failures = Vec::new();
+    for name in ["glass", "diamond"] {
+        let params = CrystalParams {
+            bounces: 32,
+            dispersion: 0.0,
+            ..gem_preset(name)
+        };
+        let surface = ExactSurface::new(Shape::of(&params));
+        let geometry = GemGeometry::build(&params, GEM_MESH_DETAIL).unwrap();
+        let kept = reference_within(&params, &env, &surface, &geometry, size, 1, None);
+        let all = reference_within(&params, &env, &surface, &geometry, size, 1, Some(wide));
+        let (map, mean) = common::flip(&all, &kept);
+        eprintln!("{name}: mean FLIP of the GPU's limits against wide ones {mean:.4}");
+        if mean > 0.05 {
+            common::save_failure(&format!("gem-limits-{name}"), &kept, &map);
+            failures.push(format!("{name}: {mean:.4}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("; "));
+}
 
 /// Every gem preset against the CPU reference of the whole model on the exact surface.
 #[test]

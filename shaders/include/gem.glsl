@@ -23,12 +23,12 @@
 #include "bvh.glsl"
 
 // optics::GEM_STACK, GEM_CUT, GEM_RAY_OFFSET.
-const int GEM_STACK = 4;
+const int GEM_STACK = 8;
 const float GEM_CUT = 1.0 / 256.0;
 const float GEM_RAY_OFFSET = 1e-4;
 
 // optics::gem_segment_budget.
-uint gem_segment_budget(uint bounces) { return 2u * bounces + 2u; }
+uint gem_segment_budget(uint bounces) { return 4u * bounces + 2u; }
 
 // One branch of the tree of paths (optics::Branch).
 struct GemBranch {

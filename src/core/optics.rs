@@ -61,7 +61,7 @@ pub struct GemOptics {
     /// The distance (object units, the sphere's radius is 1) over which white becomes
     /// `absorption_color`.
     pub absorption_distance: f32,
-    /// Internal segments followed (0–8).
+    /// Surface meetings each branch of the tree of paths is followed through (0–64).
     pub bounces: u32,
 }
 
@@ -310,17 +310,43 @@ pub fn sphere_span(origin: Vec3, dir: Vec3, radius: f32) -> Option<(f32, f32)> {
 /// gem's rays meet after the first hit.
 pub const GEM_MESH_DETAIL: u32 = 64;
 /// The branches of a pixel's tree of paths that wait while one is followed.
-pub const GEM_STACK: usize = 4;
+pub const GEM_STACK: usize = 8;
 /// The share of the view ray below which a branch is not traced but leaves along its direction.
 pub const GEM_CUT: f32 = 1.0 / 256.0;
 /// A ray's distance (object units) before it can meet the surface it starts on again.
 pub const GEM_RAY_OFFSET: f32 = 1e-4;
 
-/// The most segments one view ray's tree of paths traces (per channel where they part): twice
-/// the bounces and two more, so that the reflected view ray and the transmitted path are both
-/// followed as far as `bounces` on most pixels.
+/// The most segments one view ray's tree of paths traces (per channel where they part): four
+/// times the bounces and two more, so that on most pixels the strongest path and the three or
+/// so branches that matter beside it are each followed as far as `bounces` meetings.
 pub fn gem_segment_budget(bounces: u32) -> u32 {
-    2 * bounces + 2
+    4 * bounces + 2
+}
+
+/// How far a tree of paths is followed: [`PathLimits::of`] is what the GPU does; wider limits
+/// measure what those drop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathLimits {
+    /// Surface meetings a branch is followed through (`bounces`).
+    pub depth: u32,
+    /// Segments traced in all, per view ray and channel.
+    pub segments: u32,
+    /// Branches that may wait.
+    pub stack: usize,
+    /// The share of the view ray below which a branch is not traced.
+    pub cut: f32,
+}
+
+impl PathLimits {
+    /// The GPU's limits for `bounces`: [`GEM_STACK`], [`GEM_CUT`], [`gem_segment_budget`].
+    pub fn of(bounces: u32) -> Self {
+        Self {
+            depth: bounces,
+            segments: gem_segment_budget(bounces),
+            stack: GEM_STACK,
+            cut: GEM_CUT,
+        }
+    }
 }
 
 /// The crystal as a gem's rays meet it after the first hit: its crease-cut mesh in a [`Bvh`],
@@ -448,6 +474,35 @@ pub fn trace_gem(
     highlight: Option<&GemHighlight>,
     mask: Vec3,
 ) -> Vec3 {
+    let limits = PathLimits::of(optics.bounces);
+    trace_gem_within(
+        surface,
+        optics,
+        ior,
+        p,
+        dir,
+        n,
+        environment,
+        highlight,
+        mask,
+        &limits,
+    )
+}
+
+/// [`trace_gem`] within other limits than the GPU's.
+#[allow(clippy::too_many_arguments)]
+pub fn trace_gem_within(
+    surface: &dyn Surface,
+    optics: &GemOptics,
+    ior: f32,
+    p: Vec3,
+    dir: Vec3,
+    n: Vec3,
+    environment: &dyn Fn(Vec3) -> Vec3,
+    highlight: Option<&GemHighlight>,
+    mask: Vec3,
+    limits: &PathLimits,
+) -> Vec3 {
     let n = facing(n, dir);
     let r = fresnel_dielectric(-dir.dot(n), 1.0 / ior);
     let mirror = reflect(dir, n);
@@ -471,34 +526,26 @@ pub fn trace_gem(
         inside: true,
         depth: 0,
     });
-    let mut stack: [Option<Branch>; GEM_STACK] = [None; GEM_STACK];
-    let mut top = 0;
+    let mut stack: Vec<Branch> = Vec::with_capacity(limits.stack);
     let leave = |b: &Branch, radiance: &mut Vec3| {
         *radiance += b.throughput * environment(b.dir);
     };
     // Of two branches, the one followed (the larger share; the transmitted on a tie) and the
     // one that waits (or leaves now).
-    let split = |a: Branch,
-                 b: Option<Branch>,
-                 radiance: &mut Vec3,
-                 stack: &mut [Option<Branch>; GEM_STACK],
-                 top: &mut usize|
-     -> Branch {
+    let split = |a: Branch, b: Option<Branch>, radiance: &mut Vec3, stack: &mut Vec<Branch>| {
         let Some(b) = b else { return a };
         let (go, wait) = if b.weight >= a.weight { (b, a) } else { (a, b) };
-        if wait.weight >= GEM_CUT && *top < GEM_STACK {
-            stack[*top] = Some(wait);
-            *top += 1;
+        if wait.weight >= limits.cut && stack.len() < limits.stack {
+            stack.push(wait);
         } else if wait.weight > 0.0 {
             leave(&wait, radiance);
         }
         go
     };
-    let mut current = split(reflected, transmitted, &mut radiance, &mut stack, &mut top);
-    let budget = gem_segment_budget(optics.bounces);
+    let mut current = split(reflected, transmitted, &mut radiance, &mut stack);
     let mut segments = 0;
     loop {
-        let hit = if current.depth < optics.bounces && segments < budget {
+        let hit = if current.depth < limits.depth && segments < limits.segments {
             segments += 1;
             if current.inside {
                 surface.leave(current.origin, current.dir)
@@ -511,11 +558,10 @@ pub fn trace_gem(
         match hit {
             None => {
                 radiance += current.throughput * environment(current.dir);
-                if top == 0 {
+                let Some(next) = stack.pop() else {
                     break;
-                }
-                top -= 1;
-                current = stack[top].take().expect("a branch waits there");
+                };
+                current = next;
             }
             Some((t, m)) => {
                 let mut throughput = current.throughput;
@@ -543,7 +589,7 @@ pub fn trace_gem(
                 let transmitted = refract(current.dir, normal, eta)
                     .filter(|_| r < 1.0)
                     .map(|d| next(d, 1.0 - r, !current.inside));
-                current = split(reflected, transmitted, &mut radiance, &mut stack, &mut top);
+                current = split(reflected, transmitted, &mut radiance, &mut stack);
             }
         }
     }

@@ -145,7 +145,7 @@ pub struct CrystalParams {
     pub absorption_color: Srgb8,
     /// The distance over which white becomes `absorption_color`, sphere radii.
     pub absorption_distance: f32,
-    /// Internal segments followed.
+    /// Surface meetings each branch of a gem's tree of paths is followed through.
     pub bounces: u32,
 }
 

@@ -422,9 +422,10 @@ pub const PROPERTIES: &[Property] = &[
         bounces,
         Int,
         None,
-        Kind::Int { min: 0, max: 8 },
-        "gem: internal segments followed; what is left after the last leaves unrefracted",
-        "segments",
+        Kind::Int { min: 0, max: 64 },
+        "gem: surface meetings each branch of the tree of paths is followed through (spiky \
+         crystals need 24 to 32 to approach a path tracer); what is left leaves along its direction",
+        "meetings",
     ),
 ];
 

@@ -9,8 +9,8 @@
 use glam::Vec3;
 use vkcrystal::core::environment::Environment;
 use vkcrystal::core::optics::{
-    channel_iors, fresnel_dielectric, sphere_span, trace_gem, ExactSurface, GemGeometry,
-    GemHighlight, GemOptics, Shape, Surface, GEM_RAY_OFFSET,
+    channel_iors, fresnel_dielectric, sphere_span, trace_gem_within, ExactSurface, GemGeometry,
+    GemHighlight, GemOptics, PathLimits, Shape, Surface, GEM_RAY_OFFSET,
 };
 use vkcrystal::CrystalParams;
 
@@ -55,6 +55,8 @@ pub struct Scene<'a> {
     pub rotation: f32,
     /// The directional light's highlight, if any.
     pub light: Option<Light>,
+    /// How far the tree of paths is followed: None for the GPU's limits.
+    pub limits: Option<PathLimits>,
 }
 
 impl Scene<'_> {
@@ -66,7 +68,10 @@ impl Scene<'_> {
         let mut mask = Vec3::ZERO;
         mask[channel] = 1.0;
         let env = |d: Vec3| self.env.radiance(d, self.rotation);
-        let c = trace_gem(
+        let limits = self
+            .limits
+            .unwrap_or_else(|| PathLimits::of(self.optics.bounces));
+        let c = trace_gem_within(
             self.rest,
             &self.optics,
             ior,
@@ -76,6 +81,7 @@ impl Scene<'_> {
             &env,
             self.light.as_ref(),
             mask,
+            &limits,
         );
         Some(c[channel])
     }
@@ -200,6 +206,7 @@ fn furnace_the_gem_equals_a_uniform_environment() {
             env: &env,
             rotation: 0.0,
             light: None,
+            limits: None,
         };
         let (image, coverage) = render_reference(&scene, &camera(), 12, 12, 1);
         assert!(coverage.iter().filter(|c| **c > 0.0).count() > 40);
@@ -226,6 +233,7 @@ fn at_ior_one_the_gem_is_invisible() {
         env: &env,
         rotation: 0.3,
         light: None,
+        limits: None,
     };
     let (image, _) = render_reference(&scene, &camera(), 10, 10, 1);
     for (i, p) in image.iter().enumerate() {
@@ -267,6 +275,7 @@ fn a_ball_lens_matches_the_closed_form_sphere() {
             env: &env,
             rotation: 0.0,
             light: Some(light),
+            limits: None,
         };
         render_reference(&scene, &camera(), 16, 16, 1).0
     };
@@ -303,6 +312,7 @@ fn total_internal_reflection_traps_light_in_a_high_index_sphere() {
         env: &env,
         rotation: 0.0,
         light: None,
+        limits: None,
     };
     let v = scene.trace_channel(2.417, origin, dir, 0).unwrap();
     assert!(v > 0.0 && v < 1.0, "{v}");

@@ -38,14 +38,17 @@ CAMERA = {"camera_distance": 3.4, "camera_yaw": 25.0, "camera_pitch": 18.0, "fov
 # Cases: (name, preset, extra properties).
 CASES = [
     ("ball, glass (displacement 0: a convex sphere)", "glass",
-     {"absorption_color": "#ffffff", "bounces": 8, "displacement": 0.0}),
-    ("ball, diamond", "diamond", {"dispersion": "off", "bounces": 8, "displacement": 0.0}),
+     {"absorption_color": "#ffffff", "displacement": 0.0}),
+    ("ball, diamond", "diamond", {"dispersion": "off", "displacement": 0.0}),
     ("shallow, glass (displacement 0.1)", "glass",
-     {"absorption_color": "#ffffff", "bounces": 8, "displacement": 0.1}),
+     {"absorption_color": "#ffffff", "displacement": 0.1}),
     ("medium, glass (displacement 0.25)", "glass",
-     {"absorption_color": "#ffffff", "bounces": 8, "displacement": 0.25}),
-    ("glass", "glass", {"absorption_color": "#ffffff", "bounces": 8}),
-    ("diamond", "diamond", {"dispersion": "off", "bounces": 8}),
+     {"absorption_color": "#ffffff", "displacement": 0.25}),
+    ("glass", "glass", {"absorption_color": "#ffffff"}),
+    ("diamond", "diamond", {"dispersion": "off"}),
+    ("quartz", "quartz", {"dispersion": "off"}),
+    ("ruby's shape (no absorption)", "ruby",
+     {"dispersion": "off", "absorption_color": "#ffffff"}),
     ("glass, ior 1 (the environment alone)", "glass", {"absorption_color": "#ffffff", "ior": 1.0}),
 ]
 
@@ -104,6 +107,12 @@ def main():
     p.add_argument("--spp", type=int, default=512)
     p.add_argument("--detail", type=int, default=128)
     p.add_argument("--only", help="run the cases whose name starts with this")
+    p.add_argument("--bounces", type=int, default=32,
+                   help="vkcrystal's surface meetings per branch of the tree of paths")
+    p.add_argument("--supersample", type=int, default=2,
+                   help="vkcrystal's shading samples per pixel along each axis")
+    p.add_argument("--reuse", action="store_true",
+                   help="reuse Mitsuba's images (and meshes) from an earlier run into --out")
     args = p.parse_args()
     os.makedirs(args.out, exist_ok=True)
     env_path = os.path.join(args.out, "environment.exr")
@@ -115,21 +124,26 @@ def main():
             continue
         props = dict(CAMERA)
         props.update(extra)
-        props.update({"environment": env_path, "specular_strength": 0.0})
+        props.update({"environment": env_path, "specular_strength": 0.0,
+                      "bounces": args.bounces})
         sets = []
         for k, v in props.items():
             sets += ["--set", f"{k}={v}"]
         slug = "-".join(w for w in name.replace(",", "").split()[:2])
         ours_path = os.path.join(args.out, f"{slug}-vkcrystal.exr")
         run([args.vkcrystal, "render", "--preset", preset, *sets, "--width", str(args.size),
-             "--height", str(args.size), "--supersample", "2", "-o", ours_path])
+             "--height", str(args.size), "--supersample", str(args.supersample), "-o", ours_path])
         mesh_path = os.path.join(args.out, f"{slug}.ply")
+        theirs_path = os.path.join(args.out, f"{slug}-mitsuba.exr")
+        if args.reuse and os.path.exists(theirs_path):
+            compare(name, slug, np.array(mi.Bitmap(theirs_path))[..., :3], ours_path, args)
+            continue
         shape_sets = []
         for k, v in extra.items():
             shape_sets += ["--set", f"{k}={v}"]
         run([args.vkcrystal, "export", "--preset", preset, *shape_sets, "--detail", str(args.detail),
              "-o", mesh_path])
-        ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417}[preset]))
+        ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417, "quartz": 1.544, "ruby": 1.77}[preset]))
         scene = mi.load_dict({
             "type": "scene",
             "integrator": {"type": "path", "max_depth": 64, "rr_depth": 64},
@@ -149,12 +163,18 @@ def main():
                     "bsdf": {"type": "dielectric", "int_ior": max(ior, 1.0 + 1e-4), "ext_ior": 1.0}},
         })
         theirs = np.array(mi.render(scene))[..., :3]
-        ours = np.array(mi.Bitmap(ours_path))[..., :3]
-        a, b = to_srgb8(theirs), to_srgb8(ours)
-        error_map, mean, _ = flip.evaluate(a.astype(np.float32), b.astype(np.float32), "LDR")
-        print(f"{name}: mean FLIP {mean:.4f} (vkcrystal against Mitsuba 3, {args.spp} spp)")
-        strip = np.concatenate([a, b, error_map[..., :3] if error_map.ndim == 3 else np.repeat(error_map[..., None], 3, -1)], 1)
-        mi.Bitmap((strip * 255).round().astype(np.uint8)).write(os.path.join(args.out, f"{slug}.png"))
+        mi.Bitmap(theirs.astype(np.float32)).write(theirs_path)
+        compare(name, slug, theirs, ours_path, args)
+
+
+def compare(name, slug, theirs, ours_path, args):
+    """Prints the mean FLIP of ours against theirs and writes both and the map side by side."""
+    ours = np.array(mi.Bitmap(ours_path))[..., :3]
+    a, b = to_srgb8(theirs), to_srgb8(ours)
+    error_map, mean, _ = flip.evaluate(a.astype(np.float32), b.astype(np.float32), "LDR")
+    print(f"{name}: mean FLIP {mean:.4f} (vkcrystal against Mitsuba 3, {args.spp} spp)", flush=True)
+    strip = np.concatenate([a, b, error_map[..., :3] if error_map.ndim == 3 else np.repeat(error_map[..., None], 3, -1)], 1)
+    mi.Bitmap((strip * 255).round().astype(np.uint8)).write(os.path.join(args.out, f"{slug}.png"))
 
 
 if __name__ == "__main__":

@@ -47,9 +47,9 @@ mod record;
 use environments::GpuEnvironment;
 pub use environments::{HostEnvironment, STUDIO_WIDTH};
 pub use frame::{Frame, Tile};
-pub use ray_trees::RayTreeInfo;
 use meshes::MeshBuffers;
 use pipelines::{full_screen_pipeline, PassKey, Passes};
+pub use ray_trees::RayTreeInfo;
 pub use record::GUARD_BAND;
 
 /// The shaders' specialisation constant IDs, mirrored from
