@@ -1,8 +1,4 @@
 #version 450
-// `optics = "gem"` under a host's own environment image (see crystal_gem.frag and
-// include/gem.glsl).
-layout(early_fragment_tests) in;
-#define EXACT_NOISE 0
-#define GEM 1
+// `optics = "gem"` under a host's own environment image (see crystal_gem.frag).
 #define ENVIRONMENT_IMAGE 1
-#include "crystal_fragment.glsl"
+#include "gem_pixel.glsl"

@@ -210,11 +210,11 @@ fn a_ball_lens_matches_the_closed_form_sphere() {
 }
 
 /// The largest mean FLIP allowed between a gem preset's GPU render and the CPU reference at
-/// 40x40, both 2x2 samples per pixel on the same grid. Facets a few pixels wide and paths that
-/// part at every internal reflection make the comparison sampling-bound: the CPU reference
-/// against itself at 2x2 and 3x3 samples differs by 0.16 (glass) to 0.21 (diamond), while the
-/// GPU differs from it by about 0.10; an inner ray that misses exits measured 0.15 to 0.26.
-const MAX_FLIP_VS_CPU_REFERENCE: f32 = 0.13;
+/// 40x40, both 2x2 samples per pixel on the same grid (measured 0.026 for ruby to 0.034 for
+/// diamond). The two first hits differ by rounding (the GPU refines its ray's hit on the mesh
+/// onto the exact facet, the CPU sphere-traces the exact field), and paths that part at every
+/// meeting carry such differences into whole pixels here and there.
+const MAX_FLIP_VS_CPU_REFERENCE: f32 = 0.05;
 
 /// What the GPU's limits on the tree of paths drop (`bounces` meetings a branch, four times as
 /// many segments and two more in all, eight waiting branches, a cut at 1/256 of the view ray):

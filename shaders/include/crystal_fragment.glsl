@@ -23,22 +23,13 @@
 //   nearest crease is a ridge whose far facet faces away (an occluding contour), the fragment
 //   does not blend across it: it covers the samples on its side of the exact ridge (the sample
 //   mask), and the surface behind, drawn by its own triangles, covers the others.
-// - GEM 1 (crystal_gem.frag, `optics = "gem"`): the same facets, creases and normals, each
-//   facet lit by the gem optics (gem.glsl) instead of the report's model: opaque, what refracts
-//   through the crystal coming back from the environment.
 // What to show and how to colour are specialisation constants (spec_constants.glsl).
-#ifndef GEM
-#define GEM 0
-#endif
 #include "push_constants.glsl"
 #include "crystal_varyings.glsl"
 #include "voronoi.glsl"
 #include "color.glsl"
 #include "lighting.glsl"
 #include "output.glsl"
-#if GEM
-#include "gem.glsl"
-#endif
 
 #include "facets.glsl"
 
@@ -48,11 +39,6 @@ vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value, vec3 surface) {
     if (VIEW == VIEW_NORMALS) {
         return vec4(srgb_to_linear(N * 0.5 + 0.5), 1.0);
     }
-#if GEM
-    // The highlight: the light's colour scaled by the specular strength.
-    vec3 light = v_light_color * unpackUnorm4x8(pc.specular_color).w;
-    return vec4(gem_color(surface, -V, N, v_light_dir, light), 1.0);
-#endif
     vec2 blend_transparency = unpackUnorm2x16(pc.blend_transparency);
     vec2 power_translucency = unpackHalf2x16(pc.power_translucency);
     float color_blend = blend_transparency.x;
@@ -86,7 +72,7 @@ vec4 shade_facet(vec3 N, vec3 V, float e, float cell_value, vec3 surface) {
     return vec4(shade_crystal(m, l, N, V), clamp(1.0 - edge * transparency, 0.0, 1.0));
 }
 
-#if !EXACT_NOISE && !GEM
+#if !EXACT_NOISE
 // Whether the facet `plane` (its edge distance e) faces away from the viewer at sphere point u:
 // the gradient of |p| - 1 - D e(k p / |p|) there, against V.
 bool facet_faces_away(vec4 plane, float e, vec3 u, vec3 V) {
@@ -110,7 +96,7 @@ int contour_mask(float to_crease, vec2 gradient) {
 
 // The fragment's colour in linear light (premultiplied by nothing; alpha separate).
 vec4 crystal_color() {
-#if !EXACT_NOISE && !GEM
+#if !EXACT_NOISE
     gl_SampleMask[0] = gl_SampleMaskIn[0];  // what the triangle covers, but at a contour
 #endif
     vec3 sphere_point = normalize(v_position);
@@ -158,7 +144,7 @@ vec4 crystal_color() {
 
     vec3 surface = sphere_point * (1.0 + pc.displacement * e);
     vec3 V = normalize(pc.camera_pos - surface);
-#if !EXACT_NOISE && !GEM
+#if !EXACT_NOISE
     if (SAMPLES == 4u && gl_FrontFacing && ridge_nearer && coverage < 1.0
         && facet_faces_away(s.ridge, e_ridge, sphere_point, V)) {
         // An occluding contour: the facet beyond the ridge faces away, so what the pixel shows
@@ -170,27 +156,6 @@ vec4 crystal_color() {
         coverage = 1.0;
     }
 #endif
-#if GEM
-    // The gem's shading is large code (a path through the crystal per colour channel): one
-    // call site for both parts of the pixel, the fragment's facet and then, where a crease
-    // crosses the pixel, the one beyond it (as below). Written out twice, it doubled what
-    // lavapipe's LLVM compiles; the loop keeps the same arithmetic.
-    vec4 color = vec4(0.0);
-    vec4 beyond = vec4(0.0);
-    [[dont_unroll]] for (int part = 0; part < (coverage < 1.0 ? 2 : 1); ++part) {
-        vec4 plane = part == 0 ? s.facet : (ridge_nearer ? s.ridge : -s.facet);
-        float e_part = part == 0 ? e : (ridge_nearer ? e_ridge : -e);
-        float value = part == 0 ? s.value : (ridge_nearer ? s.value : s.across_value);
-        vec4 shaded = shade_facet(facet_normal(plane, e_part, sphere_point, dx, dy, V), V,
-                                  e_part, value, surface);
-        if (part == 0) {
-            color = shaded;
-        } else {
-            beyond = shaded;
-        }
-    }
-    if (coverage < 1.0) {
-#else
     vec4 color =
         shade_facet(facet_normal(s.facet, e, sphere_point, dx, dy, V), V, e, s.value, surface);
     if (coverage < 1.0) {
@@ -201,7 +166,6 @@ vec4 crystal_color() {
         float value = ridge_nearer ? s.value : s.across_value;
         vec4 beyond = shade_facet(facet_normal(plane, e_beyond, sphere_point, dx, dy, V), V,
                                   e_beyond, value, surface);
-#endif
         if (VIEW == VIEW_NORMALS) {
             // Normals are data: blended as their encoded values (N * 0.5 + 0.5), as a
             // resolve or a box filter of the two parts would, not in linear light.

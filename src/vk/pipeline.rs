@@ -117,8 +117,6 @@ pub enum BlendMode {
     Opaque,
     /// Colour: source alpha over destination; alpha: "over" (premultiplied result).
     AlphaOver,
-    /// No colour written (a depth pre-pass).
-    NoColor,
 }
 
 /// Vertex input of a pipeline.
@@ -266,8 +264,6 @@ impl Pipeline {
         let attachment = match desc.blend {
             BlendMode::Opaque => vk::PipelineColorBlendAttachmentState::default()
                 .color_write_mask(vk::ColorComponentFlags::RGBA),
-            BlendMode::NoColor => vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::empty()),
             BlendMode::AlphaOver => vk::PipelineColorBlendAttachmentState::default()
                 .blend_enable(true)
                 .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)

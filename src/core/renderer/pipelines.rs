@@ -60,9 +60,6 @@ pub(super) struct Passes {
     /// One pipeline for every draw of the key (the cull mode is dynamic): one set of shaders
     /// for the driver to compile.
     pub(super) pipeline: Pipeline,
-    /// A depth-only pipeline drawn first with the same geometry (the gem: each pixel is then
-    /// shaded once, not once per surface the rasterizer meets).
-    pub(super) depth_prepass: Option<Pipeline>,
     /// (label, cull mode) of each draw, in order.
     pub(super) draws: &'static [(&'static str, vk::CullModeFlags)],
 }
@@ -73,8 +70,9 @@ const SHADED_DRAWS: &[(&str, vk::CullModeFlags)] = &[
     ("crystal back faces", vk::CullModeFlags::FRONT),
     ("crystal front faces", vk::CullModeFlags::BACK),
 ];
-/// A gem is opaque: its front faces alone (what refracts through comes from the environment).
-const GEM_DRAWS: &[(&str, vk::CullModeFlags)] = &[("gem front faces", vk::CullModeFlags::BACK)];
+/// A gem: one full-screen triangle, each pixel tracing its view ray (opaque: what refracts
+/// through comes from the environment).
+const GEM_DRAWS: &[(&str, vk::CullModeFlags)] = &[("gem pixels", vk::CullModeFlags::NONE)];
 const WIREFRAME_DRAWS: &[(&str, vk::CullModeFlags)] =
     &[("crystal wireframe", vk::CullModeFlags::BACK)];
 
@@ -147,7 +145,6 @@ impl CrystalRenderer {
                 key.view.name()
             )
         };
-        let mut depth_prepass = None;
         let (pipeline, draws) = if key.view == View::Wireframe {
             let wire = Pipeline::graphics(
                 &self.device,
@@ -161,47 +158,26 @@ impl CrystalRenderer {
             )?;
             (wire, WIREFRAME_DRAWS)
         } else if key.gem {
-            // With a depth attachment that may be written: depth first, then each pixel's
-            // nearest surface alone is shaded (the same stages place both passes' vertices).
-            let prepass =
-                self.options.format.depth != vk::Format::UNDEFINED && self.options.depth_write;
-            let or_equal = match self.options.depth_compare {
-                vk::CompareOp::LESS => vk::CompareOp::LESS_OR_EQUAL,
-                vk::CompareOp::GREATER => vk::CompareOp::GREATER_OR_EQUAL,
-                other => other,
-            };
+            // Each pixel traced once: a full-screen triangle (environment.vert) whose fragments
+            // find the crystal along their view rays and write the hit's depth.
+            let [vert, _, _] = &self.modules.environment;
+            let frag = &self.modules.gem_frag[usize::from(key.image)];
             let gem = Pipeline::graphics(
                 &self.device,
                 self.layout_of(key.image),
                 &GraphicsPipelineDesc {
-                    name: &name("front faces"),
+                    name: &name("pixels"),
+                    stages: &[
+                        (vk::ShaderStageFlags::VERTEX, vert),
+                        (vk::ShaderStageFlags::FRAGMENT, frag),
+                    ],
+                    vertex_input: VertexInput::None,
+                    topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+                    patch_control_points: 0,
                     blend: BlendMode::Opaque,
-                    depth_write: base.depth_write && !prepass,
-                    depth_compare: if prepass {
-                        or_equal
-                    } else {
-                        base.depth_compare
-                    },
                     ..base
                 },
             )?;
-            if prepass {
-                let depth_stages: Vec<(vk::ShaderStageFlags, &ShaderModule)> = stage_list
-                    .iter()
-                    .copied()
-                    .filter(|(stage, _)| *stage != vk::ShaderStageFlags::FRAGMENT)
-                    .collect();
-                depth_prepass = Some(Pipeline::graphics(
-                    &self.device,
-                    self.layout_of(key.image),
-                    &GraphicsPipelineDesc {
-                        name: &name("depth pre-pass"),
-                        stages: &depth_stages,
-                        blend: BlendMode::NoColor,
-                        ..base
-                    },
-                )?);
-            }
             (gem, GEM_DRAWS)
         } else {
             let shaded = Pipeline::graphics(
@@ -217,7 +193,6 @@ impl CrystalRenderer {
         Ok(Passes {
             key,
             pipeline,
-            depth_prepass,
             draws,
         })
     }

@@ -163,6 +163,8 @@ impl CrystalRenderer {
         // A guard band keeps triangles that cross the area's edges out of the clipper.
         rec.set_guard_band_viewport(frame.area, guard);
         let draw_geometry = |rec: &mut Recorder<'_>| match mesh {
+            // A gem's pixels: one full-screen triangle, no vertex buffer.
+            _ if key.gem => rec.draw(3),
             None => {
                 rec.bind_vertex_buffer(&self.patches);
                 rec.draw(geometry::ICOSAHEDRON_FACES.len() as u32 * 3);
@@ -173,14 +175,6 @@ impl CrystalRenderer {
                 rec.draw_indexed(mesh.index_count);
             }
         };
-        if let Some(prepass) = &passes.depth_prepass {
-            rec.begin_label("gem depth pre-pass");
-            rec.bind_pipeline(prepass);
-            rec.push_constants(layout, push.bytes());
-            rec.set_cull_mode(vk::CullModeFlags::BACK);
-            draw_geometry(rec);
-            rec.end_label();
-        }
         rec.bind_pipeline(&passes.pipeline);
         if let Some(environment) = environment {
             rec.bind_descriptor_set(layout, 0, &environment.set);
