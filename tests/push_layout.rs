@@ -148,10 +148,13 @@ fn fragment_specialisation_ids_match_rust() {
         default,
         "crystal.frag"
     );
-    // The gem's fragment stage colours by its optics, not by a colour mode.
+    // The gem's pixels: its optics, not a view or colour mode; the sample count for the
+    // coverage of its view rays.
     let mut gem = rust.clone();
     gem.remove("COLOR_MODE");
+    gem.remove("VIEW");
     gem.insert("GEM_DISPERSION".to_string(), spec_id::GEM_DISPERSION);
+    gem.insert("SAMPLES".to_string(), spec_id::SAMPLES);
     assert_eq!(
         spec_constants(vkcrystal::spirv::CRYSTAL_GEM_FRAG),
         gem,

@@ -4,7 +4,7 @@
 //! failing (./dev.sh spirv).
 #![cfg(feature = "shader-compiler")]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn committed_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("shaders/spirv")
@@ -105,5 +105,33 @@ fn committed_source_hash_is_current() {
         current.trim(),
         "{} is stale: the shaders changed since it was written (refresh with `./dev.sh spirv`)",
         path.display()
+    );
+}
+
+/// Every shader source is ASCII: the SPIR-V's debug information carries the source text, split
+/// into strings where the compiler likes, and a character of several bytes cut in two makes a
+/// module that SPIR-V readers (rspirv, the tests' reflection) refuse.
+#[test]
+fn shader_sources_are_ascii() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut offenders = Vec::new();
+    for dir in [root.clone(), root.join("include")] {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() || path.extension().is_some_and(|e| e == "spv") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            for (i, line) in text.lines().enumerate() {
+                if !line.is_ascii() {
+                    offenders.push(format!("{}:{}", path.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        offenders.is_empty(),
+        "non-ASCII shader source at {}",
+        offenders.join(", ")
     );
 }

@@ -407,7 +407,7 @@ pub unsafe extern "C" fn vkc_cmd_draw(
 }
 
 /// Frees the mesh path's spheres of every level but the one `frame` draws at (NULL frame:
-/// all of them), and environments no longer in use.
+/// all of them), and environments and gem ray trees no longer in use.
 ///
 /// # Safety
 /// `renderer` is NULL or live; nothing it recorded at another level, or with another

@@ -35,7 +35,7 @@ float bvh_box_entry(vec3 lo, vec3 hi, vec3 o, vec3 inv, float t_min, float t_max
     return near <= far ? near : 1e30;
 }
 
-// Möller-Trumbore for the triangle at word `w`, from `side`: the distance, or t_best as it was.
+// Moller-Trumbore for the triangle at word `w`, from `side`: the distance, or t_best as it was.
 float bvh_triangle_hit(uint w, vec3 o, vec3 d, float t_min, float t_best, int side) {
     vec3 v0 = gem_bvh.words[w].xyz;
     vec3 e1 = gem_bvh.words[w + 1u].xyz;
@@ -75,7 +75,11 @@ bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t
     uint stack[BVH_MAX_DEPTH];
     int top = 0;
     uint node = 0u;
-    for (;;) {
+    // Each node is visited at most once: the node count bounds the walk (and gives the loop a
+    // condition, which the validation layers' GPU-assisted instrumentation needs to build a
+    // control flow graph that Mesa accepts).
+    uint nodes = floatBitsToUint(gem_bvh.words[0].x);
+    for (uint visit = 0u; visit < nodes; ++visit) {
         uint base = 1u + 4u * node;
         vec4 w0 = gem_bvh.words[base];
         vec4 w1 = gem_bvh.words[base + 1u];

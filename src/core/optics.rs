@@ -19,8 +19,8 @@
 //!   enters there, split by Fresnel again; only a ray that leaves for good reads the
 //!   environment.
 //!
-//! After the first hit (the exact surface, from the raster pass on the GPU or [`ExactSurface`]
-//! here), rays meet the crystal's exact crease-cut mesh ([`crate::core::mesh`], what `export`
+//! After the first hit (on the GPU the view ray's hit on the mesh refined onto the exact surface
+//! of its facet, `gem_pixel.glsl`; here [`ExactSurface`]), rays meet the crystal's exact crease-cut mesh ([`crate::core::mesh`], what `export`
 //! writes) at [`GEM_MESH_DETAIL`] through a [`Bvh`], each triangle carrying its facet's bisector
 //! normal, so that the normal at a hit is the exact surface's ([`GemGeometry::normal_at`]), as the
 //! exported mesh's vertex normals give it to other renderers.

@@ -1,6 +1,6 @@
 //! The crystal's pipelines: one per (geometry, view, colour mode) a frame uses, each with the
 //! specialisation constants of its key and the renderer's attachments, and the draws each
-//! makes (back faces then front faces, or the wireframe).
+//! makes (back faces then front faces, the wireframe, or a gem's full-screen triangle).
 
 use super::{spec_id, CrystalRenderer, Frame};
 use crate::core::options::{Geometry, RenderMode, RendererOptions, Shading};
@@ -77,7 +77,8 @@ const WIREFRAME_DRAWS: &[(&str, vk::CullModeFlags)] =
     &[("crystal wireframe", vk::CullModeFlags::BACK)];
 
 impl CrystalRenderer {
-    /// Makes the pipelines of `key`: back faces then front faces, or the wireframe.
+    /// Makes the pipelines of `key`: back faces then front faces, the wireframe, or a gem's
+    /// pixels.
     pub(super) fn make_passes(&self, key: PassKey) -> Result<Passes, Error> {
         let frag = if key.gem {
             &self.modules.gem_frag[usize::from(key.image)]

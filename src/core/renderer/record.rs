@@ -58,8 +58,9 @@ impl CrystalRenderer {
         PushConstants::placed(frame.params, &placement, (w, h), frame.view, guard)
     }
     /// Records the frame into `cmd`: viewport, scissor, cull mode, pipelines, push constants
-    /// and draws (the sky gradient first if `frame.background`, then the crystal's back faces
-    /// and front faces), inside the host's rendering scope. It leaves the viewport and
+    /// and draws (the sky gradient, or a gem's environment, first if `frame.background`; then
+    /// the crystal's back faces and front faces, or a gem's full-screen triangle, each pixel
+    /// tracing its view ray and writing the hit's depth), inside the host's rendering scope. It leaves the viewport and
     /// scissor set to `frame.area` and the last pipeline bound. Nothing is recorded when it
     /// returns an error (call [`CrystalRenderer::prepare`] for the frame first).
     ///
