@@ -2,7 +2,7 @@
 // `1 + D (w - k u.n)` over the unit sphere (u the direction, n the facet's bisector normal in
 // noise space, w its offset, k the cell density, D the displacement). Its normal at a hit, the
 // GPU mirror of `GemGeometry::normal_at` and `Shape::normal` in `src/core/optics.rs`, and the
-// view ray's hit on the mesh refined onto it (`GemGeometry::refine`).
+// view ray's hit on the mesh refined onto it (on the CPU the first hit is `ExactSurface`'s).
 #ifndef GEM_SURFACE_GLSL
 #define GEM_SURFACE_GLSL
 
