@@ -9,7 +9,8 @@
 //! weighted by the share of the node's area its side covers), or a leaf where that is cheaper
 //! and the node holds at most [`MAX_LEAF`] triangles. A node whose centroids all coincide, or one
 //! at [`MAX_DEPTH`], is split at its median instead, so leaves never hold more than
-//! [`MAX_LEAF`] and the traversal's stack never holds more than [`MAX_DEPTH`] entries. The
+//! [`MAX_LEAF`]; a tree deeper than [`MAX_DEPTH`] (more than the traversal's stack holds) is
+//! refused. The
 //! result depends on the triangles alone (no threads, no hashing).
 //!
 //! # The layout ([`Bvh::gpu_words`])
@@ -399,6 +400,14 @@ impl Bvh {
             depth,
             ..
         } = builder;
+        // Median splits below MAX_DEPTH's SAH levels could go deeper than the walk's stack.
+        if depth > MAX_DEPTH {
+            return Err(format!(
+                "the ray tree of {} triangles is {depth} levels deep, more than the {MAX_DEPTH} \
+                 its walk holds",
+                triangles.len()
+            ));
+        }
         Ok(Self::flatten(&tree, root, order, triangles, depth))
     }
 

@@ -39,7 +39,7 @@ impl CrystalRenderer {
         }
         let start = Instant::now();
         let geometry = GemGeometry::build(params, GEM_MESH_DETAIL)
-            .map_err(|e| Error::Input(format!("the gem's ray tree: {e}")))?;
+            .map_err(|e| Error::Unsupported(format!("the gem's ray tree: {e}")))?;
         let built_in = start.elapsed();
         let words = geometry.bvh.gpu_words();
         let bytes: &[u8] = bytemuck::cast_slice(&words);
