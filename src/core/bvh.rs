@@ -803,6 +803,31 @@ mod tests {
     }
 
     #[test]
+    fn a_tree_deeper_than_the_walks_stack_is_refused() {
+        // Triangles at 2^-i along x: each SAH split takes the largest off the rest, a chain
+        // one level a triangle.
+        let chain: Vec<([Vec3; 3], Vec3)> = (0..90)
+            .map(|i| {
+                let x = 0.5f32.powi(i);
+                let s = 0.1 * x;
+                (
+                    [
+                        Vec3::new(x, 0.0, 0.0),
+                        Vec3::new(x + s, 0.0, 0.0),
+                        Vec3::new(x, s, 0.0),
+                    ],
+                    Vec3::ZERO,
+                )
+            })
+            .collect();
+        let err = Bvh::build(&chain).unwrap_err();
+        assert!(err.contains("levels deep"), "{err}");
+        // Fewer of them fit.
+        let bvh = Bvh::build(&chain[..30]).unwrap();
+        assert!(bvh.stats().depth <= MAX_DEPTH);
+    }
+
+    #[test]
     fn a_corner_that_is_not_a_number_is_refused() {
         let bad = [(
             [Vec3::ZERO, Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0)],
