@@ -80,11 +80,8 @@ impl CrystalRenderer {
     /// Makes the pipelines of `key`: back faces then front faces, the wireframe, or a gem's
     /// pixels.
     pub(super) fn make_passes(&self, key: PassKey) -> Result<Passes, Error> {
-        let frag = if key.gem {
-            &self.modules.gem_frag[usize::from(key.image)]
-        } else {
-            &self.modules.frag
-        };
+        // The raster stages (a gem's own stages are chosen below).
+        let frag = &self.modules.frag;
         let stage_list: Vec<(vk::ShaderStageFlags, &ShaderModule)> = match key.geometry {
             Geometry::Tessellated => {
                 let [vert, tesc, tese] = self.modules.tessellation.as_ref().expect("checked");
