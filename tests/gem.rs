@@ -340,3 +340,86 @@ fn bad_environment_files_are_refused_naming_them() {
         String::from_utf8_lossy(&result.stderr)
     );
 }
+
+/// A long frame is drawn in pieces (bands of rows, each its own submission): the pieces give
+/// exactly the bytes of the frame drawn at once, for a gem (with and without MSAA, and in the
+/// tiles of a supersampled render) and for the report's model, and the progress callback
+/// hears of every piece up to the whole.
+#[test]
+fn a_frame_in_pieces_is_the_frame_drawn_at_once() {
+    use std::sync::{Arc, Mutex};
+    use std::time::Duration;
+    use vkcrystal::host::headless::Pieces;
+    let diamond = gem_preset("diamond");
+    let seed = CrystalParams::default();
+    common::with_context(|ctx| {
+        let cases = [
+            ("diamond, 4 samples", &diamond, 4, 1),
+            ("diamond, 1 sample", &diamond, 1, 1),
+            ("diamond, supersampled 2x", &diamond, 4, 2),
+            ("the report's model", &seed, 4, 1),
+        ];
+        for (name, params, samples, supersample) in cases {
+            let whole_options = HeadlessOptions {
+                samples,
+                supersample,
+                pieces: Pieces::Whole,
+                ..common::small(58)
+            };
+            let mut renderer = HeadlessRenderer::new(&ctx.device, &whole_options).unwrap();
+            let whole = renderer.render(params, &whole_options).unwrap();
+            for pieces in [
+                Pieces::Rects {
+                    width: 200,
+                    height: 6,
+                },
+                Pieces::Rects {
+                    width: 20,
+                    height: 28,
+                },
+                Pieces::Timed(Duration::ZERO),
+            ] {
+                let options = HeadlessOptions {
+                    pieces,
+                    ..whole_options
+                };
+                // Something else first, so that no pixel of the target is left as it was.
+                let other = CrystalParams {
+                    background_top: vkcrystal::core::color::Srgb8::new(255, 0, 0),
+                    background_bottom: vkcrystal::core::color::Srgb8::new(0, 255, 0),
+                    ..seed.clone()
+                };
+                renderer.render(&other, &whole_options).unwrap();
+                let heard = Arc::new(Mutex::new(Vec::new()));
+                let log = heard.clone();
+                renderer.on_progress(move |done, total| log.lock().unwrap().push((done, total)));
+                let drawn = renderer.render(params, &options).unwrap();
+                let heard = heard.lock().unwrap().clone();
+                let total = (58 * supersample) as u64 * (58 * supersample) as u64;
+                // Bands of 8 rows (6 rounded up), pieces of 20x28; Timed(0): a first piece of
+                // 2048 pixels, then bands of 4 rows, for a gem, the report's model whole.
+                let traced = params.optics == Optics::Gem;
+                let least = match pieces {
+                    Pieces::Timed(_) if traced => 2,
+                    Pieces::Timed(_) => 1,
+                    _ => 8,
+                };
+                assert!(heard.len() >= least, "{name}, {pieces:?}: {heard:?}");
+                assert!(
+                    heard.windows(2).all(|w| w[0].0 < w[1].0),
+                    "{name}, {pieces:?}: {heard:?}"
+                );
+                assert_eq!(heard.last(), Some(&(total, total)), "{name}, {pieces:?}");
+                let differing = whole
+                    .pixels()
+                    .zip(drawn.pixels())
+                    .filter(|(a, b)| a != b)
+                    .count();
+                assert_eq!(
+                    differing, 0,
+                    "{name}, {pieces:?}: pixels differ from one draw"
+                );
+            }
+        }
+    });
+}

@@ -1,6 +1,7 @@
-//! Ctrl-C and SIGTERM: `render` and `bench` stop once the frame in flight ends, with exit code 130 /
-//! 143, leaving no partial and no temporary file (an existing output untouched); the viewer
-//! ends normally (exit 0). A GPU wait past its bound fails with the work's label.
+//! Ctrl-C and SIGTERM: `render` and `bench` stop once the frame in flight ends, or half a
+//! second after the signal where it has not (a gem's frame), with exit code 130 / 143, leaving
+//! no partial and no temporary file (an existing output untouched); the viewer ends normally
+//! (exit 0). A GPU wait past its bound fails with the work's label.
 
 use crate::common;
 
@@ -103,6 +104,58 @@ fn render_stops_on_sigint_and_sigterm_without_a_file() {
         assert_eq!(std::fs::read(&existing).unwrap(), b"old");
         assert_eq!(entries(&dir), vec!["kept.png".to_string()], "SIG{name}");
     }
+}
+
+/// A gem's frame is one GPU submission of most of a minute: the first signal ends the process
+/// within a second all the same (the work in flight gets half a second to stop by itself),
+/// with no file and the exit code of the signal.
+#[test]
+fn a_gem_render_stops_within_a_second_of_the_signal() {
+    for (name, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = scratch(&format!("gem-{name}"));
+        let out = dir.join("diamond.png");
+        let child = start(
+            &["render", "--preset", "diamond", "-o", out.to_str().unwrap()],
+            None,
+        );
+        // Past the start and the ray tree's build, inside the frame (1024x1024: over a minute
+        // of lavapipe on 2 cores).
+        std::thread::sleep(Duration::from_millis(4000));
+        let signalled = Instant::now();
+        signal(&child, name);
+        let (status, stderr) = finish(child, Duration::from_secs(5));
+        let took = signalled.elapsed();
+        eprintln!(
+            "SIG{name}: ended {:.2} s after the signal",
+            took.as_secs_f64()
+        );
+        assert_eq!(status, Some(code), "SIG{name}: {stderr}");
+        assert!(
+            stderr.contains("interrupted; nothing was written"),
+            "{stderr}"
+        );
+        assert!(took < Duration::from_millis(1000), "SIG{name}: {took:?}");
+        assert!(entries(&dir).is_empty(), "SIG{name}: {:?}", entries(&dir));
+    }
+}
+
+/// While the program ends at once on a signal, no file is half written: writes wait for the
+/// hold, and the hold for the write in progress.
+#[test]
+fn a_held_write_waits_and_leaves_nothing_behind() {
+    let dir = scratch("held-write");
+    let path = dir.join("file.txt");
+    let hold = vkcrystal::host::output::hold_writes();
+    let writer = {
+        let path = path.clone();
+        std::thread::spawn(move || vkcrystal::host::output::write_bytes_atomic(&path, b"new"))
+    };
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
+    drop(hold);
+    writer.join().unwrap().unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"new");
+    assert_eq!(entries(&dir), vec!["file.txt".to_string()]);
 }
 
 #[test]

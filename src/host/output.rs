@@ -227,6 +227,7 @@ pub fn check_output_path(path: &Path) -> Result<PathBuf, Error> {
         }
     }
     // The only sure test of a folder taking new files is making one.
+    let _writing = hold_writes();
     temp_in(&dir, &path).map_err(|e| {
         Error::Input(format!(
             "{}: cannot write in the folder '{}': {e}",
@@ -243,6 +244,19 @@ fn folder_of(path: &Path) -> PathBuf {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     }
+}
+
+/// Held by every temporary file's life, from its creation to its rename or removal.
+static WRITES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Waits for the temporary file being written (if any) to be renamed or removed, and keeps any
+/// other from being made while the guard lives: a program that ends at once (on a signal
+/// that the work in flight has not answered in time) takes it first, so that it leaves no
+/// temporary file behind.
+pub fn hold_writes() -> std::sync::MutexGuard<'static, ()> {
+    WRITES
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 fn temp_in(dir: &Path, target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
@@ -266,6 +280,8 @@ pub fn write_atomic(
 ) -> Result<(), Error> {
     let io = |source| Error::io(path, source);
     let dir = folder_of(path);
+    // Dropped after `tmp`: the temporary file is gone or renamed before another may start.
+    let _writing = hold_writes();
     let mut tmp = temp_in(&dir, path).map_err(io)?;
     {
         let mut out = std::io::BufWriter::new(tmp.as_file_mut());

@@ -87,13 +87,22 @@ pub(crate) fn transient_attachments(
     Ok((msaa, depth))
 }
 
+/// The whole of an image of `extent`, from its top-left pixel.
+pub(crate) fn whole(extent: vk::Extent2D) -> vk::Rect2D {
+    vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent,
+    }
+}
+
 /// Transitions the host's transient attachments (multisampled colour, if any, and depth) from
-/// UNDEFINED and begins dynamic rendering into them, resolving into `target` (or rendering
-/// straight into it without MSAA), cleared to `clear` (linear RGBA) and depth 1. The host has
-/// already put `target` in COLOR_ATTACHMENT_OPTIMAL.
+/// UNDEFINED and begins dynamic rendering into them over `area`, resolving into `target` (or
+/// rendering straight into it without MSAA), cleared to `clear` (linear RGBA) and depth 1
+/// within `area` (the rest of `target` keeps its pixels). The host has already put `target`
+/// in COLOR_ATTACHMENT_OPTIMAL.
 pub(crate) fn begin_crystal_rendering(
     rec: &mut Recorder<'_>,
-    extent: vk::Extent2D,
+    area: vk::Rect2D,
     msaa: Option<&Image>,
     target: vk::ImageView,
     depth: &Image,
@@ -146,5 +155,5 @@ pub(crate) fn begin_crystal_rendering(
             },
         }),
     };
-    rec.begin_rendering(extent, color, Some(depth));
+    rec.begin_rendering(area, color, Some(depth));
 }

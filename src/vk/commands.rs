@@ -174,10 +174,11 @@ impl<'a> Recorder<'a> {
         self.cmd
     }
 
-    /// Begins dynamic rendering over `extent` into one colour and an optional depth attachment.
+    /// Begins dynamic rendering over `area` (the render area: what a clear clears and a
+    /// resolve writes) into one colour and an optional depth attachment.
     pub fn begin_rendering(
         &mut self,
-        extent: vk::Extent2D,
+        area: vk::Rect2D,
         color: Attachment,
         depth: Option<Attachment>,
     ) {
@@ -218,10 +219,7 @@ impl<'a> Recorder<'a> {
         });
         let colors = [color_info];
         let mut info = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            })
+            .render_area(area)
             .layer_count(1)
             .color_attachments(&colors);
         if let Some(d) = depth_info.as_ref() {
@@ -264,6 +262,12 @@ impl<'a> Recorder<'a> {
             self.device.raw.cmd_set_viewport(self.cmd, 0, &[viewport]);
             self.device.raw.cmd_set_scissor(self.cmd, 0, &[area]);
         }
+    }
+
+    /// Sets the scissor alone (the viewport stays as it was).
+    pub fn set_scissor(&mut self, area: vk::Rect2D) {
+        // SAFETY: a plain state command on a recording buffer.
+        unsafe { self.device.raw.cmd_set_scissor(self.cmd, 0, &[area]) };
     }
 
     /// Binds a graphics pipeline.

@@ -53,6 +53,7 @@ pub fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> Headle
         quality: look.style.quality,
         supersample: 1,
         precision: Default::default(),
+        pieces: Default::default(),
     }
 }
 

@@ -16,9 +16,15 @@ mod progress;
 use clap::Parser;
 use cli::{Cli, Command};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 use vkcrystal::Error;
+
+/// How long the work in flight has, after the first Ctrl-C or SIGTERM, to stop by itself
+/// (long work polls the flag between GPU submissions) before the process ends at once: one
+/// submission (a gem's whole frame, on a software rasteriser) may take a minute.
+const SIGNAL_GRACE: Duration = Duration::from_millis(500);
 
 /// Routes Ctrl-C and SIGTERM to the library's interrupt flag; returns where the signal's
 /// number lands.
@@ -42,18 +48,41 @@ fn install_signal_handlers() -> Arc<AtomicUsize> {
     which
 }
 
+/// Says that the work was interrupted (once, from whichever thread comes first) and gives the
+/// exit code: 128 + the signal, as shells report it (130 for Ctrl-C, 143 for SIGTERM).
+fn interrupted(signal: &AtomicUsize) -> u8 {
+    static SAID: AtomicBool = AtomicBool::new(false);
+    if !SAID.swap(true, Ordering::SeqCst) {
+        eprintln!("vkcrystal: interrupted; nothing was written");
+    }
+    let signal = signal.load(Ordering::SeqCst);
+    128 + if signal == 0 { 2 } else { signal as u8 }
+}
+
+/// Ends the process [`SIGNAL_GRACE`] after the first signal if the work has not stopped by
+/// then, once no file is being written (a temporary file is renamed or removed first).
+fn end_late_work_on_signal(signal: Arc<AtomicUsize>) {
+    std::thread::spawn(move || {
+        while !vkcrystal::host::interrupt::requested() {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(SIGNAL_GRACE);
+        let _no_writes = vkcrystal::host::output::hold_writes();
+        std::process::exit(interrupted(&signal).into());
+    });
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let signal = install_signal_handlers();
+    // The viewer answers a signal itself, ending normally.
+    if !matches!(cli.command, Command::View(_)) {
+        end_late_work_on_signal(signal.clone());
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Error::Interrupted) => {
-            let signal = signal.load(Ordering::SeqCst);
-            eprintln!("vkcrystal: interrupted; nothing was written");
-            // 128 + the signal, as shells report it (130 for Ctrl-C, 143 for SIGTERM).
-            ExitCode::from(128 + if signal == 0 { 2 } else { signal as u8 })
-        }
+        Err(Error::Interrupted) => ExitCode::from(interrupted(&signal)),
         Err(e) => {
             eprintln!("vkcrystal: error: {e}");
             if let Some(advice) = e.advice() {

@@ -26,6 +26,12 @@ pub struct Frame<'a> {
     pub background: bool,
     /// Draw only one tile of a larger image into `area` (None: the whole image is `area`).
     pub tile: Option<Tile>,
+    /// Draw only the pixels of this rectangle of the target, which lies within `area` (the
+    /// scissor; None: the whole area). The crystal is placed as without it, so the pieces of a
+    /// frame drawn one by one, in separate submissions, give exactly the pixels of the frame
+    /// drawn at once: how the headless host traces a gem's long frame in pieces, checking for
+    /// an interruption between them.
+    pub piece: Option<vk::Rect2D>,
 }
 
 /// One tile of an image larger than the frame's area: the crystal, its tessellation and the
@@ -85,6 +91,7 @@ impl<'a> Frame<'a> {
             geometry: None,
             background: true,
             tile: None,
+            piece: None,
         }
     }
 }

@@ -428,6 +428,27 @@ impl CrystalRenderer {
                 a.offset.x, a.offset.y
             )));
         }
+        if let Some(piece) = &frame.piece {
+            let within = |start: i32, size: u32, area_start: i32, area_size: u32| {
+                start >= area_start
+                    && size > 0
+                    && start as i64 + size as i64 <= area_start as i64 + area_size as i64
+            };
+            if !within(piece.offset.x, piece.extent.width, a.offset.x, w)
+                || !within(piece.offset.y, piece.extent.height, a.offset.y, h)
+            {
+                return Err(Error::Input(format!(
+                    "the frame's piece at ({}, {}) of {}x{} pixels must be non-empty and lie \
+                     within its area at ({}, {}) of {w}x{h} pixels",
+                    piece.offset.x,
+                    piece.offset.y,
+                    piece.extent.width,
+                    piece.extent.height,
+                    a.offset.x,
+                    a.offset.y
+                )));
+            }
+        }
         if let Some(tile) = &frame.tile {
             let inside = |origin: i32, size: u32, full: u32| {
                 origin >= 0 && origin as i64 + size as i64 <= full as i64

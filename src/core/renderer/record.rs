@@ -77,6 +77,18 @@ impl CrystalRenderer {
         let mut rec = unsafe { Recorder::from_raw(&self.device, cmd) };
         self.record(&mut rec, frame)
     }
+    /// Whether `frame` traces its pixels (a gem's full-screen pass, whose pixels cost far more
+    /// than the report's model's: a host may draw it in pieces, [`Frame::piece`]).
+    pub fn traces(&self, frame: &Frame<'_>) -> bool {
+        PassKey::of(
+            frame,
+            self.geometry(frame),
+            self.shading,
+            self.uses_host_environment(),
+        )
+        .gem
+    }
+
     /// Records the frame through a recorder of vkcrystal's own hosts (see
     /// [`CrystalRenderer::cmd_draw`]).
     pub(crate) fn record(&self, rec: &mut Recorder<'_>, frame: &Frame<'_>) -> Result<(), Error> {
@@ -105,6 +117,8 @@ impl CrystalRenderer {
             }
         };
         let guard = self.guard_band(frame.area);
+        // Every draw is cut to the frame's piece (the viewport stays the area's).
+        let scissor = frame.piece.unwrap_or(frame.area);
         let push = self.push_constants_with(frame, guard);
         let environment_background = self.environment_background[usize::from(image)].as_ref();
         let layout = self.layout_of(key.image);
@@ -139,6 +153,7 @@ impl CrystalRenderer {
         if let (Some(environment), true) = (environment, frame.background) {
             rec.begin_label("environment");
             rec.set_guard_band_viewport(frame.area, guard);
+            rec.set_scissor(scissor);
             rec.bind_pipeline(environment_background.expect("checked"));
             rec.bind_descriptor_set(layout, 0, &environment.set);
             rec.push_constants(layout, push.bytes());
@@ -147,6 +162,7 @@ impl CrystalRenderer {
         } else if frame.background {
             rec.begin_label("background");
             rec.set_viewport_scissor(frame.area);
+            rec.set_scissor(scissor);
             rec.bind_pipeline(&self.background);
             rec.push_constants(
                 &self.background_layout,
@@ -163,6 +179,7 @@ impl CrystalRenderer {
 
         // A guard band keeps triangles that cross the area's edges out of the clipper.
         rec.set_guard_band_viewport(frame.area, guard);
+        rec.set_scissor(scissor);
         let draw_geometry = |rec: &mut Recorder<'_>| match mesh {
             // A gem's pixels: one full-screen triangle, no vertex buffer.
             _ if key.gem => rec.draw(3),

@@ -19,7 +19,7 @@ mod renderer;
 mod tiling;
 
 pub use context::Context;
-pub use options::{HeadlessOptions, MAX_SUPERSAMPLE, MAX_TILE};
+pub use options::{HeadlessOptions, Pieces, FIRST_PIECE_PIXELS, MAX_SUPERSAMPLE, MAX_TILE};
 pub use renderer::HeadlessRenderer;
 
 /// Reads and checks the environment file of a gem's properties (bad input naming the file:

@@ -113,25 +113,44 @@ impl OffscreenTarget {
         self.extent
     }
 
-    /// Transitions the attachments and begins rendering, cleared to `clear` (linear RGBA).
-    pub fn begin(&self, rec: &mut Recorder<'_>, clear: [f32; 4]) {
+    /// Transitions the attachments and begins rendering over `area` of the target, cleared to
+    /// `clear` (linear RGBA) there. The first piece of a frame (`first`) starts the colour image
+    /// afresh; a later piece keeps what the earlier ones resolved into it.
+    pub fn begin(&self, rec: &mut Recorder<'_>, clear: [f32; 4], area: vk::Rect2D, first: bool) {
         use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
-        // The previous frame's copy read the resolve image.
-        rec.image_barrier(
-            &self.resolve,
-            L::UNDEFINED,
-            L::COLOR_ATTACHMENT_OPTIMAL,
-            S::COPY,
-            A::TRANSFER_READ,
-            S::COLOR_ATTACHMENT_OUTPUT,
-            A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
-        );
+        if first {
+            // The previous frame's copy read the resolve image.
+            rec.image_barrier(
+                &self.resolve,
+                L::UNDEFINED,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+                S::COPY,
+                A::TRANSFER_READ,
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
+            );
+        } else {
+            // The previous piece resolved (or drew) into it: keep its pixels.
+            rec.image_barrier(
+                &self.resolve,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+                L::COLOR_ATTACHMENT_OPTIMAL,
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_WRITE,
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_WRITE | A::COLOR_ATTACHMENT_READ,
+            );
+        }
         // The rendering scope (the multisampled image resolves at its end), then the readback:
         // a capture shows the two as regions.
-        rec.begin_label("offscreen rendering and resolve");
+        rec.begin_label(if first {
+            "offscreen rendering and resolve"
+        } else {
+            "offscreen rendering and resolve: a further piece"
+        });
         crate::host::target::begin_crystal_rendering(
             rec,
-            self.extent,
+            area,
             self.color_msaa.as_ref(),
             self.resolve.view(),
             &self.depth,
@@ -139,11 +158,16 @@ impl OffscreenTarget {
         );
     }
 
+    /// Ends rendering (a piece that is not the frame's last).
+    pub fn end(&self, rec: &mut Recorder<'_>) {
+        rec.end_rendering();
+        rec.end_label();
+    }
+
     /// Ends rendering and copies the resolved image into the readback buffer.
     pub fn end_and_copy(&self, rec: &mut Recorder<'_>) {
         use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
-        rec.end_rendering();
-        rec.end_label();
+        self.end(rec);
         rec.begin_label("readback");
         rec.image_barrier(
             &self.resolve,

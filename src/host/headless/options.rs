@@ -1,9 +1,10 @@
 //! [`HeadlessOptions`]: what an offscreen render makes (size, samples, view, geometry, quality,
-//! supersampling, precision).
+//! supersampling, precision, pieces).
 
 use crate::core::options::{Geometry, Quality};
 use crate::core::push::View;
 use crate::host::target::Precision;
+use std::time::Duration;
 
 /// What to render.
 #[derive(Debug, Clone, Copy)]
@@ -27,6 +28,49 @@ pub struct HeadlessOptions {
     pub supersample: u32,
     /// What the colour target holds (see [`crate::host::output::ImageSpec::precision`]).
     pub precision: Precision,
+    /// How a frame (or a tile of a supersampled render) is cut into submissions.
+    pub pieces: Pieces,
+}
+
+/// How [`HeadlessRenderer`](super::HeadlessRenderer) cuts a frame into submissions:
+/// rectangles, band by band, each drawn with the frame's scissor cut to it
+/// ([`Frame::piece`]), submitted and waited for before the next, with a check for an
+/// interruption and a progress report between them. The pieces of a frame give exactly the
+/// pixels of the frame drawn at once.
+///
+/// [`Frame::piece`]: crate::core::renderer::Frame::piece
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pieces {
+    /// One submission a frame.
+    Whole,
+    /// Rectangles of this many pixels (each side rounded up to a multiple of 4, so that no
+    /// 4x4 block of pixels is cut), for every frame.
+    Rects {
+        /// Columns of a piece.
+        width: u32,
+        /// Rows of a piece.
+        height: u32,
+    },
+    /// A traced frame (a gem) in pieces 128 pixels wide whose bands of rows are sized for
+    /// each piece to take about this long, the first of [`FIRST_PIECE_PIXELS`] pixels; any
+    /// other frame whole.
+    Timed(Duration),
+}
+
+/// About how many pixels the first piece of a [`Pieces::Timed`] frame holds: a gem pixel at 4
+/// bounces with dispersion takes up to about 0.2 ms of one lavapipe thread, so the first
+/// piece ends within a fraction of a second before the next are sized from its time.
+pub const FIRST_PIECE_PIXELS: u32 = 2048;
+
+impl Default for Pieces {
+    /// Whole frames: on lavapipe (2 cores) a gem's frame in pieces of a quarter of a second
+    /// costs 1.3 to 1.7 times the frame at once (`vkcrystal render --preset diamond --width 512
+    /// --height 512`, pieces of 4 to 16 rows and 128 to 512 columns). With one thread
+    /// (`LP_NUM_THREADS=1`, 256x256) pieces of 64x64 pixels cost what the whole frame does
+    /// and bands of 4 rows 1.27 times.
+    fn default() -> Self {
+        Pieces::Whole
+    }
 }
 
 /// The highest [`HeadlessOptions::supersample`].
@@ -46,6 +90,7 @@ impl Default for HeadlessOptions {
             quality: Quality::Default,
             supersample: 1,
             precision: Precision::Srgb8,
+            pieces: Pieces::default(),
         }
     }
 }

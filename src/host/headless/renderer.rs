@@ -2,7 +2,7 @@
 //! (or per tile of a supersampled render) and the readback to an image.
 
 use super::offscreen::OffscreenTarget;
-use super::options::HeadlessOptions;
+use super::options::{HeadlessOptions, Pieces, FIRST_PIECE_PIXELS};
 use super::tiling::{accumulate, srgb_bytes, Decoder, Tiling};
 use crate::core::options::{Geometry, RendererOptions, Shading};
 use crate::core::params::CrystalParams;
@@ -11,6 +11,10 @@ use crate::error::Error;
 use crate::host::target::Precision;
 use crate::vk::{vk, CommandPool, Device, Fence, Recorder};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Hears how far a render is: (pixels done, pixels in all) after each piece or tile.
+type ProgressFn = Box<dyn FnMut(u64, u64)>;
 
 /// Renders crystals offscreen and reads them back; reuses its target while the size stays.
 pub struct HeadlessRenderer {
@@ -23,6 +27,9 @@ pub struct HeadlessRenderer {
     /// The last supersampled render, filtered: linear, premultiplied (None without
     /// supersampling).
     filtered: Option<Vec<[f32; 4]>>,
+    progress: Option<ProgressFn>,
+    /// The render in progress: pixels done and in all.
+    done: (u64, u64),
 }
 
 impl HeadlessRenderer {
@@ -68,6 +75,8 @@ impl HeadlessRenderer {
             pool: CommandPool::new(device, "headless commands")?,
             fence: Fence::new(device, "headless frame done")?,
             filtered: None,
+            progress: None,
+            done: (0, 0),
         })
     }
 
@@ -85,6 +94,12 @@ impl HeadlessRenderer {
     /// The device.
     pub fn device(&self) -> &Arc<Device> {
         &self.device
+    }
+
+    /// Calls `progress(pixels done, pixels in all)` after each piece of a frame or tile of a
+    /// supersampled render (see [`Pieces`]) from now on.
+    pub fn on_progress(&mut self, progress: impl FnMut(u64, u64) + 'static) {
+        self.progress = Some(Box::new(progress));
     }
 
     /// Records one frame (with optional extra commands around the draw), submits and waits.
@@ -128,6 +143,8 @@ impl HeadlessRenderer {
             )));
         }
         crate::host::interrupt::check()?;
+        let full = self.tiling.full;
+        self.done = (0, full.width as u64 * full.height as u64);
         if self.tiling.factor == 1 {
             self.filtered = None;
             return self.render_frame(&frame, options, &mut around);
@@ -160,7 +177,8 @@ impl HeadlessRenderer {
         Ok(())
     }
 
-    /// Records, submits and waits for one frame into the target.
+    /// Records, submits and waits for one frame into the target, in the pieces `options` asks
+    /// for (the benchmark's frames, with commands around them, whole).
     fn render_frame(
         &mut self,
         frame: &Frame<'_>,
@@ -179,18 +197,98 @@ impl HeadlessRenderer {
             let [r, g, b] = params.background_bottom.to_linear();
             [r, g, b, 1.0]
         };
+        let area = frame.area;
+        let (width, height) = (area.extent.width, area.extent.height);
+        let blocks = |n: u32| n.max(1).saturating_add(BLOCK - 1) / BLOCK * BLOCK;
+        // Pieces of `columns` x `rows` pixels, band by band.
+        let (columns, mut rows) = match options.pieces {
+            Pieces::Rects { width, height } => (blocks(width), blocks(height)),
+            Pieces::Timed(_) if self.renderer.traces(frame) => (
+                TIMED_WIDTH,
+                blocks(FIRST_PIECE_PIXELS / TIMED_WIDTH.min(width)),
+            ),
+            _ => (width, height),
+        };
+        if columns >= width && rows >= height {
+            // One piece: the whole target, as the frame's own scissor has it.
+            self.draw_piece(frame, None, clear, (true, true), around)?;
+            self.report(width as u64 * height as u64);
+            return Ok(());
+        }
+        // The slowest a timed frame's pieces have been: seconds a pixel.
+        let mut slowest = 0.0f64;
+        let mut y = 0;
+        while y < height {
+            let n = rows.min(height - y);
+            let mut x = 0;
+            while x < width {
+                if x > 0 || y > 0 {
+                    crate::host::interrupt::check()?;
+                }
+                let m = columns.min(width - x);
+                let piece = vk::Rect2D {
+                    offset: vk::Offset2D {
+                        x: area.offset.x + x as i32,
+                        y: area.offset.y + y as i32,
+                    },
+                    extent: vk::Extent2D {
+                        width: m,
+                        height: n,
+                    },
+                };
+                let ends = (x == 0 && y == 0, x + m == width && y + n == height);
+                let started = Instant::now();
+                self.draw_piece(frame, Some(piece), clear, ends, around)?;
+                let pixels = m as u64 * n as u64;
+                slowest = slowest.max(started.elapsed().as_secs_f64() / pixels as f64);
+                self.report(pixels);
+                x += m;
+            }
+            if let Pieces::Timed(target) = options.pieces {
+                rows = next_rows(n, slowest * columns.min(width) as f64, target);
+            }
+            y += n;
+        }
+        Ok(())
+    }
+
+    /// Records, submits and waits for one piece of a frame (None: the whole target); `ends`:
+    /// whether it is the frame's first and last.
+    fn draw_piece(
+        &mut self,
+        frame: &Frame<'_>,
+        piece: Option<vk::Rect2D>,
+        clear: [f32; 4],
+        (first, last): (bool, bool),
+        around: &mut impl FnMut(&mut Recorder<'_>, bool),
+    ) -> Result<(), Error> {
         let recorded = {
             let mut rec = self.pool.begin()?;
-            around(&mut rec, true);
-            self.target.begin(&mut rec, clear);
-            let recorded = self.renderer.record(&mut rec, frame);
-            self.target.end_and_copy(&mut rec);
-            around(&mut rec, false);
+            if first {
+                around(&mut rec, true);
+            }
+            let render_area = piece.unwrap_or(crate::host::target::whole(self.target.extent()));
+            self.target.begin(&mut rec, clear, render_area, first);
+            let recorded = self.renderer.record(&mut rec, &Frame { piece, ..*frame });
+            if last {
+                self.target.end_and_copy(&mut rec);
+                around(&mut rec, false);
+            } else {
+                self.target.end(&mut rec);
+            }
             recorded
         };
         // Submit even after a recording error so the command buffer leaves the recording state.
         self.pool.submit_and_wait(&self.fence)?;
         recorded
+    }
+
+    /// Counts `pixels` more done and tells the progress callback.
+    fn report(&mut self, pixels: u64) {
+        self.done.0 = (self.done.0 + pixels).min(self.done.1);
+        if let Some(progress) = &mut self.progress {
+            progress(self.done.0, self.done.1);
+        }
     }
 
     /// Renders one frame and waits for it; [`HeadlessRenderer::read_image`] then has it.
@@ -259,6 +357,25 @@ impl Drop for HeadlessRenderer {
         // An error between a submission and its wait may leave work pending.
         self.device.idle_before_teardown();
     }
+}
+
+/// Pieces are made of whole blocks of this many rows and columns: lavapipe shades 4x4 blocks
+/// of pixels, and a piece that cut them would shade the blocks it shares with the next twice.
+const BLOCK: u32 = 4;
+
+/// The width of a timed frame's pieces: two of lavapipe's 64x64 tiles, so that both threads
+/// of a 2-core machine have one, and pieces short enough that a piece's rays stay together
+/// (thin bands as wide as a 256-pixel frame cost 20 % more than the frame at once on
+/// lavapipe, pieces of 64x64 pixels the same).
+const TIMED_WIDTH: u32 = 128;
+
+/// The rows of a timed frame's next band after one of `rows` rows: as many as take about
+/// `target` a piece at the slowest rate seen so far (`slowest_row`: seconds a row of a piece;
+/// the first rows of a frame may be sky alone), at most four times as many, in whole blocks,
+/// at least one.
+fn next_rows(rows: u32, slowest_row: f64, target: Duration) -> u32 {
+    let fit = (target.as_secs_f64() / slowest_row.max(1e-9)).min(4.0 * rows as f64);
+    ((fit as u32) / BLOCK * BLOCK).max(BLOCK)
 }
 
 /// The target holds colour premultiplied by alpha (blending over a transparent clear); PNG

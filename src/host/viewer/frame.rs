@@ -208,7 +208,7 @@ impl Viewer {
                         };
                     crate::host::target::begin_crystal_rendering(
                         &mut rec,
-                        rect.extent,
+                        crate::host::target::whole(rect.extent),
                         msaa,
                         preview_image.view(),
                         depth,
@@ -272,7 +272,7 @@ impl Viewer {
                     rec.begin_label("crystal");
                     crate::host::target::begin_crystal_rendering(
                         &mut rec,
-                        extent,
+                        crate::host::target::whole(extent),
                         targets.msaa.as_ref(),
                         view_handle,
                         &targets.depth,
@@ -313,7 +313,7 @@ impl Viewer {
 
             rec.begin_label("panel");
             rec.begin_rendering(
-                extent,
+                crate::host::target::whole(extent),
                 Attachment {
                     view: view_handle,
                     resolve: None,

@@ -3,7 +3,11 @@
 use crate::capture::Capture;
 use crate::cli::RenderArgs;
 use crate::context::{options_of, params_of, pipeline_cache, report_teardown};
-use std::time::Instant;
+use crate::progress::Progress;
+use std::time::{Duration, Instant};
+
+/// How long a render runs before its progress bar shows itself.
+const RENDER_BAR_DELAY: Duration = Duration::from_secs(2);
 use vkcrystal::host::headless::{Context, HeadlessRenderer};
 use vkcrystal::host::output::{self, Pixels};
 use vkcrystal::host::target::Precision;
@@ -45,6 +49,9 @@ pub fn run(args: RenderArgs, validation: bool) -> Result<(), Error> {
     let image = (|| {
         let t = Instant::now();
         let mut renderer = HeadlessRenderer::new(&ctx.device, &options)?;
+        // A gem's frame is traced in pieces: a bar on a terminal once it has taken 2 s.
+        let mut progress = Progress::on_terminal_after("render", "pixels", RENDER_BAR_DELAY);
+        renderer.on_progress(move |done, total| progress.set(done, total));
         steps.push(("pipelines and target", t.elapsed()));
         let t = Instant::now();
         if let Some(capture) = &capture {
