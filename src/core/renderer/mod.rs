@@ -496,7 +496,8 @@ impl CrystalRenderer {
         if key.gem && frame.background && self.environment_background[slot].is_none() {
             self.environment_background[slot] = Some(self.make_environment_background(image)?);
         }
-        if geometry != Geometry::Mesh {
+        // A gem draws no mesh.
+        if geometry != Geometry::Mesh || key.gem {
             return Ok(());
         }
         let level = frame.params.tessellation;

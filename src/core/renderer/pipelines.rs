@@ -44,7 +44,9 @@ impl PassKey {
             0
         };
         Self {
-            geometry,
+            // A gem draws no geometry (one full-screen triangle): one pipeline for both paths,
+            // keyed as the mesh path's, which every device has.
+            geometry: if gem { Geometry::Mesh } else { geometry },
             view,
             color_mode,
             gem,
@@ -137,11 +139,15 @@ impl CrystalRenderer {
             let mode = ColorMode::ALL
                 .get(key.color_mode as usize)
                 .map_or("?", |m| m.name());
-            format!(
-                "{label} {} {} view {mode} colours {what}",
-                key.geometry.name(),
-                key.view.name()
-            )
+            if key.gem {
+                format!("{label} {} view {what}", key.view.name())
+            } else {
+                format!(
+                    "{label} {} {} view {mode} colours {what}",
+                    key.geometry.name(),
+                    key.view.name()
+                )
+            }
         };
         let (pipeline, draws) = if key.view == View::Wireframe {
             let wire = Pipeline::graphics(

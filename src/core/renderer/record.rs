@@ -104,6 +104,8 @@ impl CrystalRenderer {
             ));
         };
         let mesh = match geometry {
+            // A gem draws one full-screen triangle.
+            _ if key.gem => None,
             Geometry::Tessellated => None,
             Geometry::Mesh => {
                 let level = frame.params.tessellation;
