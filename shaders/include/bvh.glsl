@@ -64,6 +64,21 @@ vec3 bvh_payload(uint triangle) {
     return vec3(gem_bvh.words[w].w, gem_bvh.words[w + 1u].w, gem_bvh.words[w + 2u].w);
 }
 
+// The triangles of leaf `leaf` (a reference with the leaf bit): the nearest hit closer than
+// t_best becomes the best.
+void bvh_leaf(uint leaf, uint first_triangle, vec3 o, vec3 d, float t_min, int side,
+              inout float t_best, inout uint triangle) {
+    uint first = leaf & 0x00ffffffu;
+    uint count = (leaf >> 24) & 0x7fu;
+    for (uint i = first; i < first + count; ++i) {
+        float t = bvh_triangle_hit(first_triangle + 3u * i, o, d, t_min, t_best, side);
+        if (t < t_best) {
+            t_best = t;
+            triangle = i;
+        }
+    }
+}
+
 // The nearest triangle the ray o + t d meets from `side` for t in (t_min, t_max): its distance
 // and index; false where there is none.
 bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t_hit,
@@ -85,34 +100,30 @@ bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t
         vec4 w1 = gem_bvh.words[base + 1u];
         vec4 w2 = gem_bvh.words[base + 2u];
         vec4 w3 = gem_bvh.words[base + 3u];
-        uint refs[2] = uint[2](floatBitsToUint(w0.w), floatBitsToUint(w1.w));
-        float entry[2] = float[2](bvh_box_entry(w0.xyz, w1.xyz, o, inv, t_min, t_best),
-                                  bvh_box_entry(w2.xyz, w3.xyz, o, inv, t_min, t_best));
-        for (int c = 0; c < 2; ++c) {
-            if (entry[c] < 1e30 && (refs[c] & BVH_LEAF) != 0u) {
-                uint first = refs[c] & 0x00ffffffu;
-                uint count = (refs[c] >> 24) & 0x7fu;
-                for (uint i = first; i < first + count; ++i) {
-                    float t = bvh_triangle_hit(first_triangle + 3u * i, o, d, t_min, t_best, side);
-                    if (t < t_best) {
-                        t_best = t;
-                        triangle = i;
-                    }
-                }
-                entry[c] = 1e30;
-            }
+        uint ref0 = floatBitsToUint(w0.w);
+        uint ref1 = floatBitsToUint(w1.w);
+        float entry0 = bvh_box_entry(w0.xyz, w1.xyz, o, inv, t_min, t_best);
+        float entry1 = bvh_box_entry(w2.xyz, w3.xyz, o, inv, t_min, t_best);
+        // Leaves are met at once; only inner children go on the walk.
+        if (entry0 < 1e30 && (ref0 & BVH_LEAF) != 0u) {
+            bvh_leaf(ref0, first_triangle, o, d, t_min, side, t_best, triangle);
+            entry0 = 1e30;
         }
-        bool hit0 = entry[0] < 1e30;
-        bool hit1 = entry[1] < 1e30;
+        if (entry1 < 1e30 && (ref1 & BVH_LEAF) != 0u) {
+            bvh_leaf(ref1, first_triangle, o, d, t_min, side, t_best, triangle);
+            entry1 = 1e30;
+        }
+        bool hit0 = entry0 < 1e30;
+        bool hit1 = entry1 < 1e30;
         if (hit0 && hit1) {
-            bool left_first = entry[0] <= entry[1];
-            stack[top] = left_first ? refs[1] : refs[0];
+            bool left_first = entry0 <= entry1;
+            stack[top] = left_first ? ref1 : ref0;
             top += 1;
-            node = left_first ? refs[0] : refs[1];
+            node = left_first ? ref0 : ref1;
         } else if (hit0) {
-            node = refs[0];
+            node = ref0;
         } else if (hit1) {
-            node = refs[1];
+            node = ref1;
         } else {
             if (top == 0) {
                 break;
