@@ -106,9 +106,9 @@ fn render_stops_on_sigint_and_sigterm_without_a_file() {
     }
 }
 
-/// A gem's frame is one GPU submission of most of a minute: the first signal ends the process
-/// within a second all the same (the work in flight gets half a second to stop by itself),
-/// with no file and the exit code of the signal.
+/// A gem's frame is traced in bands of about 5 s, each one GPU submission: the first signal
+/// ends the process within a second all the same (the work in flight gets half a second to
+/// stop by itself), with no file and the exit code of the signal.
 #[test]
 fn a_gem_render_stops_within_a_second_of_the_signal() {
     for (name, code) in [("INT", 130), ("TERM", 143)] {

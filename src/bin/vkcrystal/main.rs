@@ -23,7 +23,7 @@ use vkcrystal::Error;
 
 /// How long the work in flight has, after the first Ctrl-C or SIGTERM, to stop by itself
 /// (long work polls the flag between GPU submissions) before the process ends at once: one
-/// submission (a gem's whole frame, on a software rasteriser) may take a minute.
+/// submission (a band of a gem's frame, on a software rasteriser) may take seconds.
 const SIGNAL_GRACE: Duration = Duration::from_millis(500);
 
 /// Routes Ctrl-C and SIGTERM to the library's interrupt flag; returns where the signal's

@@ -51,9 +51,8 @@ pub enum Pieces {
         /// Rows of a piece.
         height: u32,
     },
-    /// A traced frame (a gem) in pieces 128 pixels wide whose bands of rows are sized for
-    /// each piece to take about this long, the first of [`FIRST_PIECE_PIXELS`] pixels; any
-    /// other frame whole.
+    /// A traced frame (a gem) in bands of whole rows sized for each to take about this long,
+    /// the first of about [`FIRST_PIECE_PIXELS`] pixels; any other frame whole.
     Timed(Duration),
 }
 
@@ -63,13 +62,13 @@ pub enum Pieces {
 pub const FIRST_PIECE_PIXELS: u32 = 2048;
 
 impl Default for Pieces {
-    /// Whole frames: on lavapipe (2 cores) a gem's frame in pieces of a quarter of a second
-    /// costs 1.3 to 1.7 times the frame at once (`vkcrystal render --preset diamond --width 512
-    /// --height 512`, pieces of 4 to 16 rows and 128 to 512 columns). With one thread
-    /// (`LP_NUM_THREADS=1`, 256x256) pieces of 64x64 pixels cost what the whole frame does
-    /// and bands of 4 rows 1.27 times.
+    /// Gem frames in bands of about 5 s: each GPU wait stays well within its bound (a gem's
+    /// frame at 2048x2048 is minutes of lavapipe) and a progress report follows each band,
+    /// while a band stays large enough to cost little: on lavapipe (2 cores) bands of a
+    /// quarter of a second cost 1.3 to 1.7 times the frame at once, pieces of 64x64 pixels
+    /// with one thread (`LP_NUM_THREADS=1`) the same as the frame.
     fn default() -> Self {
-        Pieces::Whole
+        Pieces::Timed(Duration::from_secs(5))
     }
 }
 

@@ -203,10 +203,9 @@ impl HeadlessRenderer {
         // Pieces of `columns` x `rows` pixels, band by band.
         let (columns, mut rows) = match options.pieces {
             Pieces::Rects { width, height } => (blocks(width), blocks(height)),
-            Pieces::Timed(_) if self.renderer.traces(frame) => (
-                TIMED_WIDTH,
-                blocks(FIRST_PIECE_PIXELS / TIMED_WIDTH.min(width)),
-            ),
+            Pieces::Timed(_) if self.renderer.traces(frame) => {
+                (width, blocks(FIRST_PIECE_PIXELS / width))
+            }
             _ => (width, height),
         };
         if columns >= width && rows >= height {
@@ -362,12 +361,6 @@ impl Drop for HeadlessRenderer {
 /// Pieces are made of whole blocks of this many rows and columns: lavapipe shades 4x4 blocks
 /// of pixels, and a piece that cut them would shade the blocks it shares with the next twice.
 const BLOCK: u32 = 4;
-
-/// The width of a timed frame's pieces: two of lavapipe's 64x64 tiles, so that both threads
-/// of a 2-core machine have one, and pieces short enough that a piece's rays stay together
-/// (thin bands as wide as a 256-pixel frame cost 20 % more than the frame at once on
-/// lavapipe, pieces of 64x64 pixels the same).
-const TIMED_WIDTH: u32 = 128;
 
 /// The rows of a timed frame's next band after one of `rows` rows: as many as take about
 /// `target` a piece at the slowest rate seen so far (`slowest_row`: seconds a row of a piece;
