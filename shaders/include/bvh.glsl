@@ -80,9 +80,10 @@ void bvh_leaf(uint leaf, uint first_triangle, vec3 o, vec3 d, float t_min, int s
 }
 
 // The nearest triangle the ray o + t d meets from `side` for t in (t_min, t_max): its distance
-// and index; false where there is none.
-bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t_hit,
-                 out uint triangle) {
+// and index; false where there is none. With `any`, the first triangle met instead of the
+// nearest (the same answer to whether there is one, sooner).
+bool bvh_walk(vec3 o, vec3 d, float t_min, float t_max, int side, bool any, out float t_hit,
+              out uint triangle) {
     vec3 inv = bvh_inverse_direction(d);
     uint first_triangle = floatBitsToUint(gem_bvh.words[0].y);
     float t_best = t_max;
@@ -113,6 +114,9 @@ bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t
             bvh_leaf(ref1, first_triangle, o, d, t_min, side, t_best, triangle);
             entry1 = 1e30;
         }
+        if (any && triangle != 0xffffffffu) {
+            break;
+        }
         bool hit0 = entry0 < 1e30;
         bool hit1 = entry1 < 1e30;
         if (hit0 && hit1) {
@@ -134,6 +138,12 @@ bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t
     }
     t_hit = t_best;
     return triangle != 0xffffffffu;
+}
+
+// The nearest triangle (bvh_walk).
+bool bvh_closest(vec3 o, vec3 d, float t_min, float t_max, int side, out float t_hit,
+                 out uint triangle) {
+    return bvh_walk(o, d, t_min, t_max, side, false, t_hit, triangle);
 }
 
 #endif

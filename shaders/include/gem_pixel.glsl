@@ -18,10 +18,11 @@
 layout(location = 0) noperspective in vec4 v_ray_point;
 
 // Where the view ray through the homogeneous point `ray_point` first meets the crystal (the
-// mesh, from outside): its distance along the unit direction and the triangle.
-bool gem_view_hit(vec4 ray_point, out vec3 dir, out float t, out uint triangle) {
+// mesh, from outside): its distance along the unit direction and the triangle; with `any`,
+// only whether it does (t and the triangle those of some hit).
+bool gem_view_hit(vec4 ray_point, bool any, out vec3 dir, out float t, out uint triangle) {
     dir = normalize(ray_point.xyz / ray_point.w - pc.camera_pos);
-    return bvh_closest(pc.camera_pos, dir, 0.0, 1e30, BVH_ENTERING, t, triangle);
+    return bvh_walk(pc.camera_pos, dir, 0.0, 1e30, BVH_ENTERING, any, t, triangle);
 }
 
 // Sample s's offset from the pixel's centre in Vulkan's standard locations for SAMPLES (2, 4
@@ -44,19 +45,20 @@ void main() {
     vec3 dir;
     float t;
     uint triangle;
-    bool centre = gem_view_hit(v_ray_point, dir, t, triangle);
+    bool centre = gem_view_hit(v_ray_point, false, dir, t, triangle);
     int mask = centre ? 1 : 0;
     if (SAMPLES > 1u && SAMPLES <= 8u) {
         // Coverage from the samples' own rays; shading at the centre's hit, or where the
-        // centre misses, at the first covered sample's.
+        // centre misses, at the first covered sample's (the nearest hit); the others only
+        // need to know whether they hit.
         mask = 0;
         [[dont_unroll]] for (int s = 0; s < int(SAMPLES); ++s) {
             vec3 sample_dir;
             float sample_t;
             uint sample_triangle;
             vec2 o = sample_offset(s);
-            if (gem_view_hit(v_ray_point + o.x * ray_dx + o.y * ray_dy, sample_dir, sample_t,
-                             sample_triangle)) {
+            if (gem_view_hit(v_ray_point + o.x * ray_dx + o.y * ray_dy, centre, sample_dir,
+                             sample_t, sample_triangle)) {
                 mask |= 1 << s;
                 if (!centre) {
                     centre = true;
