@@ -227,7 +227,7 @@ pub fn check_output_path(path: &Path) -> Result<PathBuf, Error> {
         }
     }
     // The only sure test of a folder taking new files is making one.
-    let _writing = hold_writes();
+    let _writing = writing();
     temp_in(&dir, &path).map_err(|e| {
         Error::Input(format!(
             "{}: cannot write in the folder '{}': {e}",
@@ -246,16 +246,24 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
-/// Held by every temporary file's life, from its creation to its rename or removal.
-static WRITES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+/// Shared by every temporary file's life, from its creation to its rename or removal (writes
+/// go on side by side); taken whole by [`hold_writes`].
+static WRITES: std::sync::RwLock<()> = std::sync::RwLock::new(());
 
-/// Waits for the temporary file being written (if any) to be renamed or removed, and keeps any
-/// other from being made while the guard lives: a program that ends at once (on a signal
+/// A temporary file's share of [`WRITES`].
+fn writing() -> std::sync::RwLockReadGuard<'static, ()> {
+    WRITES
+        .read()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Waits for the temporary files being written (if any) to be renamed or removed, and keeps
+/// any other from being made while the guard lives: a program that ends at once (on a signal
 /// that the work in flight has not answered in time) takes it first, so that it leaves no
 /// temporary file behind.
-pub fn hold_writes() -> std::sync::MutexGuard<'static, ()> {
+pub fn hold_writes() -> std::sync::RwLockWriteGuard<'static, ()> {
     WRITES
-        .lock()
+        .write()
         .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
@@ -281,7 +289,7 @@ pub fn write_atomic(
     let io = |source| Error::io(path, source);
     let dir = folder_of(path);
     // Dropped after `tmp`: the temporary file is gone or renamed before another may start.
-    let _writing = hold_writes();
+    let _writing = writing();
     let mut tmp = temp_in(&dir, path).map_err(io)?;
     {
         let mut out = std::io::BufWriter::new(tmp.as_file_mut());

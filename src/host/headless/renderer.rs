@@ -102,11 +102,24 @@ impl HeadlessRenderer {
         self.progress = Some(Box::new(progress));
     }
 
-    /// Records one frame (with optional extra commands around the draw), submits and waits.
+    /// Records one frame with extra commands around the draw (the benchmark's queries and
+    /// labels), submits and waits: whole, whatever `options.pieces` says, so that the commands
+    /// around it are in its one command buffer.
     pub(crate) fn render_with(
         &mut self,
         params: &CrystalParams,
         options: &HeadlessOptions,
+        around: impl FnMut(&mut Recorder<'_>, bool),
+    ) -> Result<(), Error> {
+        self.render_in(params, options, Pieces::Whole, around)
+    }
+
+    /// Records one frame (each tile of a supersampled one) in `pieces`, submits and waits.
+    fn render_in(
+        &mut self,
+        params: &CrystalParams,
+        options: &HeadlessOptions,
+        pieces: Pieces,
         mut around: impl FnMut(&mut Recorder<'_>, bool),
     ) -> Result<(), Error> {
         let frame = Frame {
@@ -147,7 +160,7 @@ impl HeadlessRenderer {
         self.done = (0, full.width as u64 * full.height as u64);
         if self.tiling.factor == 1 {
             self.filtered = None;
-            return self.render_frame(&frame, options, &mut around);
+            return self.render_frame(&frame, options, pieces, &mut around);
         }
         let tiling = self.tiling;
         let decode = Decoder::new(self.target.precision);
@@ -166,7 +179,7 @@ impl HeadlessRenderer {
                 ..frame
             };
             crate::host::interrupt::check()?;
-            self.render_frame(&tile, options, &mut around)?;
+            self.render_frame(&tile, options, pieces, &mut around)?;
             accumulate(&mut sums, &tiling, rect, self.target.pixels(), &decode);
         }
         let scale = 1.0 / (tiling.factor * tiling.factor) as f32;
@@ -177,12 +190,12 @@ impl HeadlessRenderer {
         Ok(())
     }
 
-    /// Records, submits and waits for one frame into the target, in the pieces `options` asks
-    /// for (the benchmark's frames, with commands around them, whole).
+    /// Records, submits and waits for one frame into the target, in `pieces`.
     fn render_frame(
         &mut self,
         frame: &Frame<'_>,
         options: &HeadlessOptions,
+        pieces: Pieces,
         around: &mut impl FnMut(&mut Recorder<'_>, bool),
     ) -> Result<(), Error> {
         let params = frame.params;
@@ -201,7 +214,7 @@ impl HeadlessRenderer {
         let (width, height) = (area.extent.width, area.extent.height);
         let blocks = |n: u32| n.max(1).saturating_add(BLOCK - 1) / BLOCK * BLOCK;
         // Pieces of `columns` x `rows` pixels, band by band.
-        let (columns, mut rows) = match options.pieces {
+        let (columns, mut rows) = match pieces {
             Pieces::Rects { width, height } => (blocks(width), blocks(height)),
             Pieces::Timed(_) if self.renderer.traces(frame) => {
                 (width, blocks(FIRST_PIECE_PIXELS / width))
@@ -239,11 +252,16 @@ impl HeadlessRenderer {
                 let started = Instant::now();
                 self.draw_piece(frame, Some(piece), clear, ends, around)?;
                 let pixels = m as u64 * n as u64;
-                slowest = slowest.max(started.elapsed().as_secs_f64() / pixels as f64);
+                // Not the first piece's time: it holds the first draw's shader compilation
+                // (seconds of LLVM on lavapipe with an empty cache), which would keep every
+                // later band small.
+                if !ends.0 {
+                    slowest = slowest.max(started.elapsed().as_secs_f64() / pixels as f64);
+                }
                 self.report(pixels);
                 x += m;
             }
-            if let Pieces::Timed(target) = options.pieces {
+            if let Pieces::Timed(target) = pieces {
                 rows = next_rows(n, slowest * columns.min(width) as f64, target);
             }
             y += n;
@@ -292,7 +310,7 @@ impl HeadlessRenderer {
 
     /// Renders one frame and waits for it; [`HeadlessRenderer::read_image`] then has it.
     pub fn draw(&mut self, params: &CrystalParams, options: &HeadlessOptions) -> Result<(), Error> {
-        self.render_with(params, options, |_, _| {})
+        self.render_in(params, options, options.pieces, |_, _| {})
     }
 
     /// Renders one image.
@@ -301,7 +319,7 @@ impl HeadlessRenderer {
         params: &CrystalParams,
         options: &HeadlessOptions,
     ) -> Result<image::RgbaImage, Error> {
-        self.render_with(params, options, |_, _| {})?;
+        self.render_in(params, options, options.pieces, |_, _| {})?;
         Ok(self.read_image(options))
     }
 
