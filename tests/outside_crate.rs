@@ -68,6 +68,10 @@ ash = "0.38"
 gpu-allocator = {{ version = "0.28", default-features = false, features = ["std", "vulkan"] }}
 glam = "0.30"
 image = {{ version = "0.25", default-features = false, features = ["png"] }}
+
+# Built once a run from nothing: no debug information, which nothing here reads.
+[profile.dev]
+debug = false
 "#
         ),
     )
