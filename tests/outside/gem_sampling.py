@@ -39,7 +39,9 @@ def main():
     p.add_argument("--factor", type=int, default=2)
     p.add_argument("--bounces", type=int, default=32)
     p.add_argument("--only", help="the cases whose name starts with this")
+    p.add_argument("--face-normals", action="store_true", help="as gem_vs_mitsuba.py's")
     args = p.parse_args()
+    g.FACE_NORMALS = args.face_normals
     env_path = os.path.join(args.out, "environment.exr")
     n, k = args.size, args.factor
     for name, preset, extra in g.CASES:
@@ -58,22 +60,8 @@ def main():
         fine = fine.reshape(n, k, n, k, 3).mean(axis=(1, 3))
         ours = np.array(mi.Bitmap(os.path.join(args.out, f"{slug}-vkcrystal.exr")))[..., :3]
         theirs = np.array(mi.Bitmap(os.path.join(args.out, f"{slug}-mitsuba.exr")))[..., :3]
-        ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417, "quartz": 1.544, "ruby": 1.77}[preset]))
-        scene = mi.load_dict({
-            "type": "scene",
-            "integrator": {"type": "path", "max_depth": 64, "rr_depth": 64},
-            "sensor": {
-                "type": "perspective", "fov": g.CAMERA["fov"], "fov_axis": "y",
-                "to_world": mi.ScalarTransform4f().look_at(origin=g.camera_position(), target=[0, 0, 0], up=[0, 1, 0]),
-                "film": {"type": "hdrfilm", "width": n, "height": n, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
-                "sampler": {"type": "independent", "sample_count": args.spp, "seed": args.seed},
-            },
-            "environment": {"type": "envmap", "filename": env_path,
-                            "to_world": mi.ScalarTransform4f().rotate([0, 1, 0], 180)},
-            "gem": {"type": "ply", "filename": os.path.join(args.out, f"{slug}.ply"), "face_normals": False,
-                    "bsdf": {"type": "dielectric", "int_ior": max(ior, 1.0 + 1e-4), "ext_ior": 1.0}},
-        })
-        again = np.array(mi.render(scene))[..., :3]
+        again = g.render_mitsuba(name, preset, extra, os.path.join(args.out, f"{slug}.ply"), env_path, n,
+                                 args.spp, args.seed)
         s = 4 * k
         print(f"{name}: Mitsuba against itself (seed {args.seed}, {args.spp} spp) {mean_flip(theirs, again):.4f}; "
               f"vkcrystal 4x4 against {s}x{s} {mean_flip(ours, fine):.4f}; Mitsuba against vkcrystal "

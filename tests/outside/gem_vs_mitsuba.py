@@ -6,7 +6,8 @@ exported as a mesh (`vkcrystal export`, PLY) and Mitsuba 3 (scalar_rgb, its `pat
 a `dielectric` BSDF, an `envmap` emitter) path traces it. They share nothing but the mesh's
 source (the properties), the environment file and the camera. The highlight of the directional
 light is off (specular_strength = 0: Mitsuba has no such light), and so is dispersion (Mitsuba's
-rgb variant has one index of refraction).
+rgb variant has one index of refraction). Absorption is off but in the absorbing case, where
+Mitsuba's `volpath` integrator meets a homogeneous absorbing medium inside the mesh.
 
 Not part of `cargo test` (it needs Mitsuba from PyPI and minutes of CPU). Run by hand:
 
@@ -50,7 +51,48 @@ CASES = [
     ("ruby's shape (no absorption)", "ruby",
      {"dispersion": "off", "absorption_color": "#ffffff"}),
     ("glass, ior 1 (the environment alone)", "glass", {"absorption_color": "#ffffff", "ior": 1.0}),
+    # The ruby's own absorption (its preset's colour over its distance): Mitsuba's `volpath`
+    # with a homogeneous, purely absorbing medium inside the mesh.
+    ("ruby, absorbing", "ruby", {"dispersion": "off"}),
+    ("ball, ruby absorbing", "ruby", {"dispersion": "off", "displacement": 0.0}),
 ]
+
+# The absorbing cases: the colour white light turns into over the distance inside (sRGB, as the
+# preset writes it) and that distance, from presets/<preset>.toml.
+ABSORPTION = {"ruby, absorbing": ("#e3102e", 0.6), "ball, ruby absorbing": ("#e3102e", 0.6)}
+
+# Mitsuba's normals: the mesh's vertex normals (the exact surface's, interpolated across each
+# triangle) or each triangle's own (flat facets, as vkcrystal's exact surface is): --face-normals.
+FACE_NORMALS = False
+
+
+def srgb_hex_to_linear(text):
+    c = np.array([int(text[i:i + 2], 16) / 255.0 for i in (1, 3, 5)])
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def extinction(name):
+    """Beer-Lambert with vkcrystal's law, the colour `c` after distance `d`, is an extinction of
+    -ln(c) / d per channel."""
+    color, distance = ABSORPTION[name]
+    return -np.log(np.clip(srgb_hex_to_linear(color), 1e-6, 1.0)) / distance
+
+
+def render_mitsuba(name, preset, extra, mesh_path, env_path, size, spp, seed=0):
+    """Mitsuba's image of case `name`. An absorbing case is rendered once a channel, each with a
+    grey medium of that channel's extinction: with one RGB extinction, `volpath` samples the
+    free path by one channel at random and a ruby's red light, which passes where green and blue
+    die, is carried by the red third of the paths only (its image about a third as bright in
+    red through the crystal, measured on the ball against the grey medium)."""
+    if name not in ABSORPTION:
+        return np.array(mi.render(mitsuba_scene(name, preset, extra, mesh_path, env_path, size,
+                                                spp, seed)))[..., :3]
+    channels = []
+    for c, sigma in enumerate(extinction(name)):
+        scene = mitsuba_scene(name, preset, extra, mesh_path, env_path, size, spp, seed,
+                              {"type": "homogeneous", "albedo": 0.0, "sigma_t": float(sigma)})
+        channels.append(np.array(mi.render(scene))[..., c])
+    return np.stack(channels, -1)
 
 
 def studio_like(width):
@@ -111,9 +153,13 @@ def main():
                    help="vkcrystal's surface meetings per branch of the tree of paths")
     p.add_argument("--supersample", type=int, default=2,
                    help="vkcrystal's shading samples per pixel along each axis")
+    p.add_argument("--face-normals", action="store_true",
+                   help="Mitsuba shades each triangle with its own normal, not the vertex normals")
     p.add_argument("--reuse", action="store_true",
                    help="reuse Mitsuba's images (and meshes) from an earlier run into --out")
     args = p.parse_args()
+    global FACE_NORMALS
+    FACE_NORMALS = args.face_normals
     os.makedirs(args.out, exist_ok=True)
     env_path = os.path.join(args.out, "environment.exr")
     env = studio_like(1024)
@@ -143,28 +189,38 @@ def main():
             shape_sets += ["--set", f"{k}={v}"]
         run([args.vkcrystal, "export", "--preset", preset, *shape_sets, "--detail", str(args.detail),
              "-o", mesh_path])
-        ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417, "quartz": 1.544, "ruby": 1.77}[preset]))
-        scene = mi.load_dict({
-            "type": "scene",
-            "integrator": {"type": "path", "max_depth": 64, "rr_depth": 64},
-            "sensor": {
-                "type": "perspective",
-                "fov": CAMERA["fov"],
-                "fov_axis": "y",
-                "to_world": mi.ScalarTransform4f().look_at(origin=camera_position(), target=[0, 0, 0], up=[0, 1, 0]),
-                "film": {"type": "hdrfilm", "width": args.size, "height": args.size,
-                         "rfilter": {"type": "box"}, "pixel_format": "rgb"},
-                "sampler": {"type": "independent", "sample_count": args.spp},
-            },
-            # Mitsuba's map puts u = 0 at -Z (vkcrystal's u = 0.5): half a turn about +Y.
-            "environment": {"type": "envmap", "filename": env_path,
-                            "to_world": mi.ScalarTransform4f().rotate([0, 1, 0], 180)},
-            "gem": {"type": "ply", "filename": mesh_path, "face_normals": False,
-                    "bsdf": {"type": "dielectric", "int_ior": max(ior, 1.0 + 1e-4), "ext_ior": 1.0}},
-        })
-        theirs = np.array(mi.render(scene))[..., :3]
+        theirs = render_mitsuba(name, preset, extra, mesh_path, env_path, args.size, args.spp)
         mi.Bitmap(theirs.astype(np.float32)).write(theirs_path)
         compare(name, slug, theirs, ours_path, args)
+
+
+def mitsuba_scene(name, preset, extra, mesh_path, env_path, size, spp, seed=0, interior=None):
+    """Mitsuba's scene for case `name`: the exported mesh as a smooth dielectric (with the
+    `interior` medium inside, traced by `volpath`) in the environment, from the shared camera."""
+    ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417, "quartz": 1.544, "ruby": 1.77}[preset]))
+    gem = {"type": "ply", "filename": mesh_path, "face_normals": FACE_NORMALS,
+           "bsdf": {"type": "dielectric", "int_ior": max(ior, 1.0 + 1e-4), "ext_ior": 1.0}}
+    integrator = "path"
+    if interior is not None:
+        gem["interior"] = interior
+        integrator = "volpath"
+    return mi.load_dict({
+        "type": "scene",
+        "integrator": {"type": integrator, "max_depth": 64, "rr_depth": 64},
+        "sensor": {
+            "type": "perspective",
+            "fov": CAMERA["fov"],
+            "fov_axis": "y",
+            "to_world": mi.ScalarTransform4f().look_at(origin=camera_position(), target=[0, 0, 0], up=[0, 1, 0]),
+            "film": {"type": "hdrfilm", "width": size, "height": size,
+                     "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+            "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
+        },
+        # Mitsuba's map puts u = 0 at -Z (vkcrystal's u = 0.5): half a turn about +Y.
+        "environment": {"type": "envmap", "filename": env_path,
+                        "to_world": mi.ScalarTransform4f().rotate([0, 1, 0], 180)},
+        "gem": gem,
+    })
 
 
 def compare(name, slug, theirs, ours_path, args):
