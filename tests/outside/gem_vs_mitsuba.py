@@ -24,6 +24,7 @@ import math
 import os
 import subprocess
 import sys
+import tomllib
 
 import numpy as np
 
@@ -57,9 +58,19 @@ CASES = [
     ("ball, ruby absorbing", "ruby", {"dispersion": "off", "displacement": 0.0}),
 ]
 
-# The absorbing cases: the colour white light turns into over the distance inside (sRGB, as the
-# preset writes it) and that distance, from presets/<preset>.toml.
-ABSORPTION = {"ruby, absorbing": ("#e3102e", 0.6), "ball, ruby absorbing": ("#e3102e", 0.6)}
+# The absorbing cases: Mitsuba gets the preset's absorption as a medium inside the mesh.
+ABSORBING = {"ruby, absorbing", "ball, ruby absorbing"}
+
+PRESETS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "presets")
+
+
+def gem_property(preset, extra, key, default=None):
+    """The value of property `key` for a case: its own override, else the preset file's."""
+    if key in extra:
+        return extra[key]
+    with open(os.path.join(PRESETS, f"{preset}.toml"), "rb") as f:
+        return tomllib.load(f).get(key, default)
+
 
 # Mitsuba's normals: the mesh's vertex normals (the exact surface's, interpolated across each
 # triangle) or each triangle's own (flat facets, as vkcrystal's exact surface is): --face-normals.
@@ -71,11 +82,12 @@ def srgb_hex_to_linear(text):
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
-def extinction(name):
-    """Beer-Lambert with vkcrystal's law, the colour `c` after distance `d`, is an extinction of
-    -ln(c) / d per channel."""
-    color, distance = ABSORPTION[name]
-    return -np.log(np.clip(srgb_hex_to_linear(color), 1e-6, 1.0)) / distance
+def extinction(preset, extra):
+    """Beer-Lambert with vkcrystal's law, white becoming `absorption_color` (sRGB) over
+    `absorption_distance`, is an extinction of -ln(colour) / distance per channel."""
+    color = srgb_hex_to_linear(gem_property(preset, extra, "absorption_color", "#ffffff"))
+    distance = float(gem_property(preset, extra, "absorption_distance", 1.0))
+    return -np.log(np.clip(color, 1e-6, 1.0)) / distance
 
 
 def render_mitsuba(name, preset, extra, mesh_path, env_path, size, spp, seed=0):
@@ -84,11 +96,11 @@ def render_mitsuba(name, preset, extra, mesh_path, env_path, size, spp, seed=0):
     free path by one channel at random and a ruby's red light, which passes where green and blue
     die, is carried by the red third of the paths only (its image about a third as bright in
     red through the crystal, measured on the ball against the grey medium)."""
-    if name not in ABSORPTION:
+    if name not in ABSORBING:
         return np.array(mi.render(mitsuba_scene(name, preset, extra, mesh_path, env_path, size,
                                                 spp, seed)))[..., :3]
     channels = []
-    for c, sigma in enumerate(extinction(name)):
+    for c, sigma in enumerate(extinction(preset, extra)):
         scene = mitsuba_scene(name, preset, extra, mesh_path, env_path, size, spp, seed,
                               {"type": "homogeneous", "albedo": 0.0, "sigma_t": float(sigma)})
         channels.append(np.array(mi.render(scene))[..., c])
@@ -197,7 +209,7 @@ def main():
 def mitsuba_scene(name, preset, extra, mesh_path, env_path, size, spp, seed=0, interior=None):
     """Mitsuba's scene for case `name`: the exported mesh as a smooth dielectric (with the
     `interior` medium inside, traced by `volpath`) in the environment, from the shared camera."""
-    ior = float(extra.get("ior", {"glass": 1.5, "diamond": 2.417, "quartz": 1.544, "ruby": 1.77}[preset]))
+    ior = float(gem_property(preset, extra, "ior"))
     gem = {"type": "ply", "filename": mesh_path, "face_normals": FACE_NORMALS,
            "bsdf": {"type": "dielectric", "int_ior": max(ior, 1.0 + 1e-4), "ext_ior": 1.0}}
     integrator = "path"
