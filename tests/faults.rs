@@ -171,10 +171,14 @@ fn view_fails_cleanly_at_every_fault_point() {
         let dir = scratch(&format!("view-{with}"));
         let out = dir.join("shot.png");
         let points = sweep(
+            // A light crystal: the tessellation level is a push constant, so the calls (and
+            // the fault points) are the default's, for a third of each run's time.
             &[
                 "view",
                 "--size",
                 "64x64",
+                "--set",
+                "tessellation=2",
                 "--exit-after-frames",
                 "3",
                 "--screenshot",

@@ -37,8 +37,10 @@ fn ten_thousand_frames() {
         height: 32,
         ..Default::default()
     };
+    // A low tessellation: what is measured is the renderer's memory from frame to frame,
+    // the same allocations and calls at any level, for a quarter of the shading time.
     let mut params = vkcrystal::CrystalParams {
-        tessellation: 8,
+        tessellation: 2,
         ..Default::default()
     };
     let samples = common::with_context(|ctx| {
@@ -85,7 +87,9 @@ fn the_viewer_runs_two_thousand_frames_in_flat_memory() {
     let x = common::XServer::start();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
         .args(["view", "--size", "64x64", "--present", "immediate"])
-        .args(["--exit-after-frames", "2000"])
+        // A light crystal (the panel, the swapchain and the renderer's memory are what is
+        // measured): 2,000 frames in seconds instead of a minute.
+        .args(["--set", "tessellation=2", "--exit-after-frames", "2000"])
         .env("DISPLAY", &x.display)
         .env_remove("WAYLAND_DISPLAY")
         .stdout(std::process::Stdio::null())
