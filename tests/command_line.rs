@@ -81,11 +81,19 @@ fn bench_times_a_gem_beside_the_crystal() {
         json["gem_ratio"].as_f64().is_some_and(|v| v > 1.0),
         "{json}"
     );
+    // The environment's pixels and then the traced ones (lavapipe counts whole 4x4 blocks).
+    assert!(
+        json["gem_fragment_invocations"]
+            .as_u64()
+            .is_some_and(|v| v > 24 * 24),
+        "{json}"
+    );
     let plain = vkcrystal(&[
         "bench", "--width", "24", "--height", "24", "--frames", "1", "--json",
     ]);
     let json: serde_json::Value = serde_json::from_slice(&plain.stdout).expect("one JSON object");
     assert!(json["gem_ms"].is_null(), "no gem asked for: {json}");
+    assert!(json["gem_fragment_invocations"].is_null(), "{json}");
     for (name, needle) in [
         ("seed", "optics is \"report\""),
         ("nope", "no built-in preset"),

@@ -59,6 +59,10 @@ pub struct BenchReport {
     pub reference_statistics: Option<Statistics>,
     /// The gem variant, where asked for: the same shape with a gem's optics.
     pub gem: Option<Timing>,
+    /// The gem's pipeline statistics, where the device has them: the environment's
+    /// full-screen draw, then one fragment-shader invocation for each pixel of the crystal's
+    /// screen rectangle (each traced once).
+    pub gem_statistics: Option<Statistics>,
     gem_ratio: Option<f64>,
     ratio: f64,
     reference_speedup: f64,
@@ -123,6 +127,7 @@ impl BenchReport {
             "reference_primitives": self.reference_statistics.map(|s| s.primitives),
             "reference_fragment_invocations":
                 self.reference_statistics.map(|s| s.fragment_invocations),
+            "gem_fragment_invocations": self.gem_statistics.map(|s| s.fragment_invocations),
         })
         .to_string()
     }
@@ -170,6 +175,7 @@ impl fmt::Display for BenchReport {
         for (name, s) in [
             ("crystal", self.statistics),
             ("reference", self.reference_statistics),
+            ("gem", self.gem_statistics),
         ] {
             if let Some(s) = s {
                 writeln!(
@@ -358,6 +364,10 @@ pub fn run_with(
     }
     let statistics = variants[0].statistics(params, options)?;
     let reference_statistics = variants[2].statistics(params, options)?;
+    let gem_statistics = match (&mut gem_variant, gem) {
+        (Some(v), Some(gem)) => v.statistics(gem, options)?,
+        _ => None,
+    };
     let timing = |v: &Variant| Timing {
         wall_ms: median(v.wall.clone()),
         gpu_ms: (!v.gpu.is_empty()).then(|| median(v.gpu.clone())),
@@ -379,6 +389,7 @@ pub fn run_with(
         statistics,
         reference_statistics,
         gem: gem_variant.as_ref().map(timing),
+        gem_statistics,
         gem_ratio: gem_variant.as_ref().map(|g| paired(g, crystal)),
         ratio: paired(crystal, flat),
         reference_speedup: paired(reference, crystal),

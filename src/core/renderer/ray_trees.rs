@@ -5,7 +5,7 @@
 //! environments.
 
 use super::CrystalRenderer;
-use crate::core::bvh::BvhStats;
+use crate::core::bvh::{Aabb, BvhStats};
 use crate::core::optics::{GemGeometry, Shape, GEM_MESH_DETAIL};
 use crate::core::params::CrystalParams;
 use crate::error::Error;
@@ -16,6 +16,8 @@ use std::time::{Duration, Instant};
 pub(super) struct GpuRayTree {
     pub(super) shape: Shape,
     pub(super) set: DescriptorSet,
+    /// The box around the mesh, where the gem's pixels are traced.
+    pub(super) bounds: Aabb,
     stats: BvhStats,
     built_in: Duration,
 }
@@ -63,6 +65,7 @@ impl CrystalRenderer {
         self.ray_trees.push(GpuRayTree {
             shape,
             set,
+            bounds: geometry.bvh.bounds(),
             stats: geometry.stats(),
             built_in,
         });

@@ -3,12 +3,14 @@
 //! back faces and the front faces through the prepared pipelines.
 
 use super::{CrystalRenderer, Frame, PassKey};
+use crate::core::bvh::Aabb;
 use crate::core::camera::Placement;
 use crate::core::geometry;
 use crate::core::options::Geometry;
 use crate::core::push::{BackgroundPush, PushConstants};
 use crate::error::Error;
 use crate::vk::{vk, Recorder};
+use glam::{Mat4, Vec3};
 
 /// How many times larger than the image the crystal's viewport is (where the device allows).
 pub const GUARD_BAND: f32 = 3.0;
@@ -43,6 +45,11 @@ impl CrystalRenderer {
     }
     pub(super) fn push_constants_with(&self, frame: &Frame<'_>, guard: f32) -> PushConstants {
         let (w, h) = (frame.area.extent.width, frame.area.extent.height);
+        let placement = self.placement(frame);
+        PushConstants::placed(frame.params, &placement, (w, h), frame.view, guard)
+    }
+    /// Where the frame's crystal is: its camera and, for a tile, the tile's clip transform.
+    fn placement(&self, frame: &Frame<'_>) -> Placement {
         let whole = frame.tile.map_or(frame.area.extent, |t| t.full);
         let aspect = whole.width as f32 / whole.height.max(1) as f32;
         let mut placement = Placement::of(
@@ -55,7 +62,7 @@ impl CrystalRenderer {
             placement.object_to_clip =
                 tile.clip_transform(frame.area.extent) * placement.object_to_clip;
         }
-        PushConstants::placed(frame.params, &placement, (w, h), frame.view, guard)
+        placement
     }
     /// Records the frame into `cmd`: viewport, scissor, cull mode, pipelines, push constants
     /// and draws (the sky gradient, or a gem's environment, first if `frame.background`; then
@@ -195,6 +202,17 @@ impl CrystalRenderer {
                 rec.draw_indexed(mesh.index_count);
             }
         };
+        if let Some(ray_tree) = ray_tree {
+            // A gem's view rays can meet the crystal only inside its box's screen rectangle:
+            // the pixels outside it would trace a miss and discard.
+            let object_to_clip = self.placement(frame).object_to_clip;
+            rec.set_scissor(screen_rectangle(
+                &ray_tree.bounds,
+                object_to_clip,
+                frame.area,
+                scissor,
+            ));
+        }
         rec.bind_pipeline(&passes.pipeline);
         if let Some(environment) = environment {
             rec.bind_descriptor_set(layout, 0, &environment.set);
@@ -212,5 +230,135 @@ impl CrystalRenderer {
         rec.set_viewport_scissor(frame.area);
         rec.end_label();
         Ok(())
+    }
+}
+
+/// The pixels of `within` (a rectangle of `area`) that the box `bounds` can cover, seen through
+/// `object_to_clip` with `area` as the viewport: the pixels the box's projected corners span,
+/// one more on every side (for rounding), so that no pixel whose square meets the box's
+/// picture is left out. `within` itself where a corner lies at or behind the camera's plane
+/// (the picture is unbounded there); an empty rectangle where the box is outside `within`.
+pub(super) fn screen_rectangle(
+    bounds: &Aabb,
+    object_to_clip: Mat4,
+    area: vk::Rect2D,
+    within: vk::Rect2D,
+) -> vk::Rect2D {
+    let (mut lo, mut hi) = (
+        glam::Vec2::splat(f32::INFINITY),
+        glam::Vec2::splat(f32::NEG_INFINITY),
+    );
+    for corner in 0..8 {
+        let pick = |bit: u32, min: f32, max: f32| if corner & bit == 0 { min } else { max };
+        let p = Vec3::new(
+            pick(1, bounds.min.x, bounds.max.x),
+            pick(2, bounds.min.y, bounds.max.y),
+            pick(4, bounds.min.z, bounds.max.z),
+        );
+        let clip = object_to_clip * p.extend(1.0);
+        if clip.w <= 1e-6 || !clip.is_finite() {
+            return within;
+        }
+        let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;
+        let pixel = glam::Vec2::new(area.offset.x as f32, area.offset.y as f32)
+            + (ndc * 0.5 + 0.5)
+                * glam::Vec2::new(area.extent.width as f32, area.extent.height as f32);
+        lo = lo.min(pixel);
+        hi = hi.max(pixel);
+    }
+    let (x0, y0) = (within.offset.x as f64, within.offset.y as f64);
+    let (x1, y1) = (
+        x0 + within.extent.width as f64,
+        y0 + within.extent.height as f64,
+    );
+    let left = (lo.x.floor() as f64 - 1.0).clamp(x0, x1);
+    let top = (lo.y.floor() as f64 - 1.0).clamp(y0, y1);
+    let right = (hi.x.ceil() as f64 + 1.0).clamp(left, x1);
+    let bottom = (hi.y.ceil() as f64 + 1.0).clamp(top, y1);
+    vk::Rect2D {
+        offset: vk::Offset2D {
+            x: left as i32,
+            y: top as i32,
+        },
+        extent: vk::Extent2D {
+            width: (right - left) as u32,
+            height: (bottom - top) as u32,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(x: i32, y: i32, w: u32, h: u32) -> vk::Rect2D {
+        vk::Rect2D {
+            offset: vk::Offset2D { x, y },
+            extent: vk::Extent2D {
+                width: w,
+                height: h,
+            },
+        }
+    }
+
+    fn unit_box() -> Aabb {
+        Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        }
+    }
+
+    #[test]
+    fn the_rectangle_holds_every_pixel_a_ray_into_the_box_passes() {
+        let area = rect(10, 20, 200, 100);
+        let projection = Mat4::perspective_rh(0.8, 2.0, 0.1, 100.0);
+        let view = Mat4::look_at_rh(Vec3::new(0.7, 0.4, 6.0), Vec3::ZERO, Vec3::Y);
+        let object_to_clip = projection * view;
+        let r = screen_rectangle(&unit_box(), object_to_clip, area, area);
+        assert!(r.extent.width > 0 && r.extent.width < 200, "{r:?}");
+        assert!(r.extent.height > 0 && r.extent.height < 100, "{r:?}");
+        // Points inside the box land inside the rectangle, points whose pixel is outside it
+        // miss the box.
+        let mut state = 1u32;
+        let mut next = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+        };
+        for _ in 0..10_000 {
+            let p = Vec3::new(next(), next(), next());
+            let clip = object_to_clip * p.extend(1.0);
+            let x = area.offset.x as f32 + (clip.x / clip.w * 0.5 + 0.5) * 200.0;
+            let y = area.offset.y as f32 + (clip.y / clip.w * 0.5 + 0.5) * 100.0;
+            assert!(
+                x >= r.offset.x as f32 + 0.5
+                    && x <= (r.offset.x + r.extent.width as i32) as f32 - 0.5,
+                "{x} {r:?}"
+            );
+            assert!(
+                y >= r.offset.y as f32 + 0.5
+                    && y <= (r.offset.y + r.extent.height as i32) as f32 - 0.5,
+                "{y} {r:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_box_behind_the_camera_plane_keeps_the_whole_scissor_and_one_outside_gets_none() {
+        let area = rect(0, 0, 64, 64);
+        let piece = rect(0, 16, 64, 16);
+        let projection = Mat4::perspective_rh(0.8, 1.0, 0.1, 100.0);
+        // The camera inside the box: a corner behind it.
+        let inside = projection * Mat4::look_at_rh(Vec3::ZERO, Vec3::Z, Vec3::Y);
+        assert_eq!(screen_rectangle(&unit_box(), inside, area, piece), piece);
+        // The box far to the right of the view: nothing of the piece.
+        let aside = projection
+            * Mat4::look_at_rh(
+                Vec3::new(-30.0, 0.0, 5.0),
+                Vec3::new(-30.0, 0.0, 0.0),
+                Vec3::Y,
+            );
+        let r = screen_rectangle(&unit_box(), aside, area, piece);
+        assert_eq!(r.extent.width * r.extent.height, 0, "{r:?}");
+        assert!(r.offset.x >= 0 && r.offset.x <= 64 && r.offset.y >= 16 && r.offset.y <= 32);
     }
 }
