@@ -464,7 +464,7 @@ fn a_drag_previews_then_refines_to_the_full_picture() {
          previews: {line}"
     );
     let scale = number_after("median render scale ");
-    assert!((0.2..=1.0).contains(&scale), "{line}");
+    assert!((0.1..=1.0).contains(&scale), "{line}");
     let (yaw, pitch) = (number_after("camera yaw "), number_after("pitch "));
     assert!(yaw.abs() > 1.0, "the drag turned the camera: {line}");
     let mut look: Vec<String> = LOOK.iter().map(|s| s.to_string()).collect();
@@ -492,4 +492,60 @@ fn a_drag_previews_then_refines_to_the_full_picture() {
     let (code, log) = Viewer::start(&x, &args).finish(Duration::from_secs(180));
     assert_clean(code, &log);
     assert!(log.contains("scripted drag:"), "{log}");
+}
+
+/// A gem's full frame takes lavapipe seconds even small: a drag previews from its first frame
+/// (the full frame before it is already known to be slow) with the gem's preview optics, and
+/// the picture after the release is `render`'s.
+#[test]
+fn a_gem_drag_previews_from_its_first_frame() {
+    let x = XServer::start();
+    let shot = scratch("gem-drag-shot.png");
+    let _ = std::fs::remove_file(&shot);
+    let size = (240u32, 136u32);
+    let size_arg = format!("{}x{}", size.0, size.1);
+    let look = ["--preset", "diamond", "--set", "bounces=2"];
+    let mut args: Vec<&str> = vec![
+        "--size",
+        &size_arg,
+        "--hide-panel",
+        "--scripted-drag",
+        "1.5",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ];
+    args.extend(look);
+    let (code, log) = Viewer::start(&x, &args).finish(Duration::from_secs(180));
+    assert_clean(code, &log);
+    let line = log
+        .lines()
+        .find(|l| l.contains("scripted drag:"))
+        .unwrap_or_else(|| panic!("no drag report:\n{log}"));
+    eprintln!("{line}");
+    let field = |key: &str| -> String {
+        let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key}: {line}")) + key.len()..];
+        rest.split_whitespace()
+            .next()
+            .unwrap()
+            .trim_end_matches([';', ','])
+            .to_string()
+    };
+    let frames: u64 = field("scripted drag: ").parse().unwrap();
+    let previews: u64 = field("frames/s); ").parse().unwrap();
+    assert!(
+        frames >= 1 && previews == frames,
+        "every frame of the drag is a preview: {line}"
+    );
+    let (yaw, pitch) = (field("camera yaw "), field("pitch "));
+    let mut with_camera: Vec<String> = look.iter().map(|s| s.to_string()).collect();
+    with_camera.extend([
+        "--set".into(),
+        format!("camera_yaw={yaw}"),
+        "--set".into(),
+        format!("camera_pitch={pitch}"),
+    ]);
+    let with_camera: Vec<&str> = with_camera.iter().map(|s| s.as_str()).collect();
+    let reference = render(&with_camera, size, &scratch("gem-drag-render.png"));
+    let shot = image::open(&shot).expect("the screenshot").to_rgba8();
+    assert_similar("viewer-after-gem-drag", &reference, &shot, 0.001);
 }

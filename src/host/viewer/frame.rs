@@ -2,7 +2,7 @@
 //! stale.
 
 use super::input::ScriptPhase;
-use super::scale::{FrameQuality, PREVIEW_TESSELLATION};
+use super::scale::{preview_params, FrameQuality, TARGET_FRAME_MS};
 use super::{Viewer, FRAMES_IN_FLIGHT};
 use crate::core::options::Geometry;
 use crate::core::renderer::Frame;
@@ -48,17 +48,27 @@ impl Viewer {
         let area = self.view_area(extent);
         // While the user interacts a frame may be a preview (scale.rs): smaller, with fewer
         // triangles, blitted over the view. A screenshot is always the full picture.
-        let mut quality = self.render_scale.begin_frame(Instant::now());
+        // What the frames done so far cost (a driver whose present waits for the frame has
+        // finished each by now), and a full frame still on the device has cost at least its
+        // time there so far.
+        self.read_finished_slots();
+        let now = Instant::now();
+        for slot in &self.slots {
+            if let (Some(FrameQuality::Full), Some(at)) = (slot.timed, slot.submitted_at) {
+                let ms = now.duration_since(at).as_secs_f64() * 1e3;
+                if slot.fence_pending && ms > TARGET_FRAME_MS && !slot.fence.is_signaled() {
+                    self.render_scale.full_frame_running(ms);
+                }
+            }
+        }
+        let mut quality = self.render_scale.begin_frame(now);
         if self.screenshot_next.is_some() {
             self.render_scale.override_full();
             quality = FrameQuality::Full;
         }
         let preview = match quality {
             FrameQuality::Preview(scale) => {
-                // The mesh path would build a mesh per level: it keeps its own.
-                if self.geometry == Geometry::Tessellated {
-                    params.tessellation = params.tessellation.min(PREVIEW_TESSELLATION);
-                }
+                preview_params(&mut params, self.geometry);
                 let has_image = self.targets.as_ref().is_some_and(|t| t.preview.is_some());
                 has_image.then(|| vk::Rect2D {
                     offset: vk::Offset2D::default(),
@@ -358,6 +368,7 @@ impl Viewer {
         )?;
         slot.fence_pending = true;
         slot.timed = Some(quality);
+        slot.submitted_at = Some(Instant::now());
         slot.free_textures = std::mem::take(&mut self.pending_free);
         if let (Some(buffer), Some(path)) = (capture, capture_path) {
             // The 3D view alone, unless the panel is wanted too.
@@ -452,10 +463,8 @@ impl Viewer {
         self.request_exit();
     }
 
-    /// At rest: reads the device time of frames that have finished (so that an interaction
-    /// starting now knows what a full frame costs) and makes the previews' pipelines for the
-    /// current view, so that the first preview does not wait for them.
-    pub(super) fn idle_work(&mut self) {
+    /// Reads the device time of the frames that have finished (their fences signalled).
+    fn read_finished_slots(&mut self) {
         for i in 0..self.slots.len() {
             let slot = &self.slots[i];
             if slot.fence_pending && slot.timed.is_some() && slot.fence.is_signaled() {
@@ -464,6 +473,13 @@ impl Viewer {
                 }
             }
         }
+    }
+
+    /// At rest: reads the device time of frames that have finished (so that an interaction
+    /// starting now knows what a full frame costs) and makes the previews' pipelines for the
+    /// current view, so that the first preview does not wait for them.
+    pub(super) fn idle_work(&mut self) {
+        self.read_finished_slots();
         if self.frames == 0 {
             return;
         }
@@ -475,9 +491,7 @@ impl Viewer {
         };
         let extent = swapchain.extent();
         let mut params = self.params.clone();
-        if self.geometry == Geometry::Tessellated {
-            params.tessellation = params.tessellation.min(PREVIEW_TESSELLATION);
-        }
+        preview_params(&mut params, self.geometry);
         // Once per state: an idle window wakes ten times a second and must cost nothing.
         let state = (params, self.view, self.geometry);
         if self.previews_prepared.as_ref() == Some(&state) {

@@ -150,6 +150,8 @@ struct FrameSlot {
     timer: Option<QueryPool>,
     /// What the slot's submitted frame was, read back with its timestamps once it is done.
     timed: Option<scale::FrameQuality>,
+    /// When the slot's frame was submitted.
+    submitted_at: Option<std::time::Instant>,
 }
 
 struct Targets {
@@ -360,6 +362,7 @@ impl Viewer {
                     None
                 },
                 timed: None,
+                submitted_at: None,
             });
         }
         let egui_ctx = egui::Context::default();

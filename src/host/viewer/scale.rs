@@ -2,7 +2,9 @@
 //!
 //! While the user drags the camera or the light, scrolls or moves a panel widget, a frame may
 //! be a *preview*: the crystal drawn into the top-left corner of the attachments at a fraction
-//! of the view's size, with the tessellation capped at [`PREVIEW_TESSELLATION`], then blitted
+//! of the view's size, with the tessellation capped at [`PREVIEW_TESSELLATION`] (a gem's
+//! paths at [`PREVIEW_GEM_BOUNCES`] meetings, without dispersion: [`preview_params`]), then
+//! blitted
 //! (linear filter) over the view. The fraction is chosen frame by frame from the measured
 //! frame time against [`TARGET_FRAME_MS`]: the crystal's cost grows with its pixels, so the
 //! next scale is the last one times the square root of target over measured, limited per
@@ -12,19 +14,28 @@
 //! start only where it took longer than the target (and stop again once a full-scale preview
 //! takes less than half of it).
 //!
+//! A full frame still running on the device when an interaction starts has cost at least the
+//! time since it was submitted ([`RenderScale::full_frame_running`]): a gem's full frame of
+//! seconds makes the first interactive frame a preview without waiting for its timestamps.
+//!
 //! Frame times are the intervals between the starts of consecutive interactive frames (with
 //! two frames in flight that is the device's throughput); an interval longer than
 //! [`MAX_INTERVAL`] is a pause in the input, not a frame time, and is not counted.
 
+use crate::core::options::Geometry;
+use crate::core::params::{CrystalParams, Optics};
 use std::time::{Duration, Instant};
 
 /// The frame time the scale aims at while the user interacts: a little under 33 ms, so that
 /// the frame rate stays at 30 frames/s or more through the frame-to-frame spread.
 pub const TARGET_FRAME_MS: f64 = 28.0;
 /// The smallest fraction of the view's width and height a preview is drawn at.
-pub const MIN_SCALE: f32 = 0.2;
+pub const MIN_SCALE: f32 = 0.1;
 /// The highest tessellation level of a preview frame (the crystal's own level if lower).
 pub const PREVIEW_TESSELLATION: u32 = 8;
+/// The most surface meetings a gem's preview follows (its view ray's reflection and one
+/// refraction; the crystal's own `bounces` if lower): a gem's cost grows with them.
+pub const PREVIEW_GEM_BOUNCES: u32 = 0;
 /// How long an interaction lasts after its last input (scroll steps come apart; a drag's
 /// motion events pause): the full-quality frame follows then.
 pub const SETTLE: Duration = Duration::from_millis(150);
@@ -84,10 +95,13 @@ impl RenderScale {
         self.held = held;
     }
 
-    /// Whether the user is interacting at `now`.
+    /// Whether the user is interacting at `now`: a drag held (from the button's press, before
+    /// the first motion) or an input within [`SETTLE`].
     pub fn interacting(&self, now: Instant) -> bool {
-        self.last_input
-            .is_some_and(|t| self.held || now.duration_since(t) < SETTLE)
+        self.held
+            || self
+                .last_input
+                .is_some_and(|t| now.duration_since(t) < SETTLE)
     }
 
     /// When the full-quality frame after an interaction is due, if the last frame was a
@@ -159,6 +173,12 @@ impl RenderScale {
         }
     }
 
+    /// A full-quality frame has been running on the device for `ms` and is not done: it costs
+    /// at least that.
+    pub fn full_frame_running(&mut self, ms: f64) {
+        self.full_device_ms = Some(self.full_device_ms.map_or(ms, |known| known.max(ms)));
+    }
+
     /// A submitted frame's device time (its timestamps), once it is done.
     pub fn device_time(&mut self, quality: FrameQuality, ms: f64) {
         if quality == FrameQuality::Full {
@@ -183,6 +203,22 @@ impl RenderScale {
             ),
             None => format!("{quality}{}", full.replacen(", ", "\n", 1)),
         }
+    }
+}
+
+/// What a preview frame draws of `params`: the tessellation capped at
+/// [`PREVIEW_TESSELLATION`] (on the tessellated path: the mesh path keeps its own meshes), a
+/// gem's paths at [`PREVIEW_GEM_BOUNCES`] meetings and one channel (no dispersion). The shape is
+/// the crystal's own, so the ray tree is the full frame's.
+pub fn preview_params(params: &mut CrystalParams, geometry: Geometry) {
+    if geometry == Geometry::Tessellated {
+        params.tessellation = params.tessellation.min(PREVIEW_TESSELLATION);
+    }
+    if params.optics == Optics::Gem {
+        if params.bounces > PREVIEW_GEM_BOUNCES {
+            params.bounces = PREVIEW_GEM_BOUNCES;
+        }
+        params.dispersion = 0.0;
     }
 }
 
@@ -249,5 +285,52 @@ mod tests {
         let now = Instant::now();
         assert!(!s.interacting(now));
         assert_eq!(s.begin_frame(now), FrameQuality::Full);
+    }
+
+    #[test]
+    fn a_full_frame_still_running_makes_the_first_interactive_frame_a_preview() {
+        let mut s = RenderScale::default();
+        let now = Instant::now();
+        // At rest, one full frame (a gem's, seconds long) submitted and not done.
+        assert_eq!(s.begin_frame(now), FrameQuality::Full);
+        let later = now + ms(600);
+        s.full_frame_running(600.0);
+        s.set_held(true);
+        s.input(later);
+        // At the scale a 600 ms frame suggests: sqrt(28 / 600).
+        let first = s.begin_frame(later);
+        assert!(
+            matches!(first, FrameQuality::Preview(scale) if (scale - 0.216).abs() < 0.001),
+            "{first:?}"
+        );
+        // Without it the first interactive frame is a full one.
+        let mut t = RenderScale::default();
+        assert_eq!(t.begin_frame(now), FrameQuality::Full);
+        t.set_held(true);
+        t.input(later);
+        assert_eq!(t.begin_frame(later), FrameQuality::Full);
+    }
+
+    #[test]
+    fn a_gems_preview_follows_fewer_paths_and_one_channel() {
+        let mut gem = CrystalParams {
+            optics: Optics::Gem,
+            bounces: 6,
+            dispersion: 55.0,
+            tessellation: 48,
+            ..Default::default()
+        };
+        preview_params(&mut gem, Geometry::Tessellated);
+        assert_eq!(
+            (gem.bounces, gem.dispersion, gem.tessellation),
+            (PREVIEW_GEM_BOUNCES, 0.0, PREVIEW_TESSELLATION)
+        );
+        let mut report = CrystalParams {
+            tessellation: 48,
+            ..Default::default()
+        };
+        let before = report.clone();
+        preview_params(&mut report, Geometry::Mesh);
+        assert_eq!(format!("{report:?}"), format!("{before:?}"));
     }
 }
