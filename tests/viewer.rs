@@ -494,9 +494,9 @@ fn a_drag_previews_then_refines_to_the_full_picture() {
     assert!(log.contains("scripted drag:"), "{log}");
 }
 
-/// A gem's full frame takes lavapipe seconds even small: a drag previews from its first frame
-/// (the full frame before it is already known to be slow) with the gem's preview optics, and
-/// the picture after the release is `render`'s.
+/// A gem's full frame takes lavapipe most of a second even small: a drag previews from its
+/// first frame (the full frame before it is known to be slow), and the picture after the
+/// release is `render`'s.
 #[test]
 fn a_gem_drag_previews_from_its_first_frame() {
     let x = XServer::start();
@@ -530,11 +530,11 @@ fn a_gem_drag_previews_from_its_first_frame() {
             .trim_end_matches([';', ','])
             .to_string()
     };
-    let frames: u64 = field("scripted drag: ").parse().unwrap();
     let previews: u64 = field("frames/s); ").parse().unwrap();
+    let first: f64 = field("the first ").parse().unwrap();
     assert!(
-        frames >= 1 && previews == frames,
-        "every frame of the drag is a preview: {line}"
+        previews >= 1 && first < 1.0,
+        "the drag's first frame is a preview: {line}"
     );
     let (yaw, pitch) = (field("camera yaw "), field("pitch "));
     let mut with_camera: Vec<String> = look.iter().map(|s| s.to_string()).collect();

@@ -451,10 +451,11 @@ impl Viewer {
         scales.sort_by(f32::total_cmp);
         let median = scales.get(scales.len() / 2).copied().unwrap_or(1.0);
         let previews = scales.iter().filter(|&&s| s < 1.0).count();
+        let first = script.scales.first().copied().unwrap_or(1.0);
         eprintln!(
             "vkcrystal view: scripted drag: {frames} frames in {seconds:.2} s ({:.1} frames/s); \
-             {previews} previews, median render scale {median:.3}; full quality {:.0} ms \
-             after the release; camera yaw {} pitch {}",
+             {previews} previews, median render scale {median:.3}, the first {first:.3}; full \
+             quality {:.0} ms after the release; camera yaw {} pitch {}",
             frames as f64 / seconds.max(1e-9),
             now.duration_since(at).as_secs_f64() * 1e3,
             self.params.camera_yaw,
