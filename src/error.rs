@@ -48,8 +48,9 @@ pub enum Error {
     #[cfg(feature = "capture")]
     #[error(transparent)]
     Capture(crate::vk::CaptureError),
-    /// The work was interrupted ([`crate::host::interrupt`]); nothing was written.
-    #[error("interrupted; nothing was written")]
+    /// The work was interrupted ([`crate::host::interrupt`]): the file in progress was not
+    /// written (any written before it are complete).
+    #[error("interrupted")]
     Interrupted,
 }
 

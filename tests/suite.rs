@@ -16,6 +16,7 @@ mod bad_input;
 mod batch;
 mod capture;
 mod command_line;
+mod command_line_rules;
 mod concurrency;
 mod docs;
 mod embed;

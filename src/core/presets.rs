@@ -217,18 +217,21 @@ pub fn resolve_for(option: &str, name_or_path: &str) -> Result<Preset, ParamErro
         return Ok(p);
     }
     let path = Path::new(name_or_path);
-    if name_or_path.contains('/') || name_or_path.ends_with(".toml") || path.is_file() {
-        return load_preset_file(path, &CrystalParams::default());
+    if name_or_path.contains('/') || name_or_path.ends_with(".toml") || path.exists() {
+        return load_preset_file(path, &CrystalParams::default()).map_err(|e| ParamError {
+            origin: format!("{option} {}", e.origin),
+            message: e.message,
+        });
     }
+    let names = BUILTIN.iter().map(|(n, _)| *n);
+    let guess = crate::core::properties::nearest(name_or_path, names.clone())
+        .map(|n| format!("; did you mean '{n}'?"))
+        .unwrap_or_default();
     Err(ParamError {
         origin: format!("{option} {name_or_path}"),
         message: format!(
-            "no built-in preset '{name_or_path}' (built in: {}) and no such file",
-            BUILTIN
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", ")
+            "no built-in preset '{name_or_path}' and no such file{guess} (built in: {})",
+            names.collect::<Vec<_>>().join(", ")
         ),
     })
 }

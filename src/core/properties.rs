@@ -448,7 +448,7 @@ pub enum Value {
 }
 
 /// The edit distance between two names (insertions, deletions, substitutions).
-fn levenshtein(a: &str, b: &str) -> usize {
+pub(crate) fn levenshtein(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {
@@ -463,14 +463,20 @@ fn levenshtein(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// The property nearest to an unknown name, for messages.
-fn nearest_name(name: &str) -> Option<&'static str> {
-    PROPERTIES
-        .iter()
-        .map(|p| (levenshtein(name, p.name), p.name))
+/// The name of `names` nearest to an unknown `name` (a few edits away, or containing it), for
+/// messages.
+pub(crate) fn nearest<'a>(name: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    names
+        .into_iter()
+        .map(|n| (levenshtein(name, n), n))
         .filter(|(d, n)| *d <= 3.max(n.len() / 3) || n.contains(name) && name.len() >= 3)
         .min_by_key(|(d, _)| *d)
         .map(|(_, n)| n)
+}
+
+/// The property nearest to an unknown name, for messages.
+fn nearest_name(name: &str) -> Option<&'static str> {
+    nearest(name, PROPERTIES.iter().map(|p| p.name))
 }
 
 /// The message for an unknown key, with the nearest valid name.

@@ -267,6 +267,15 @@ pub fn hold_writes() -> std::sync::RwLockWriteGuard<'static, ()> {
         .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
+/// How many files [`write_atomic`] has put in place in this process.
+static FILES_WRITTEN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many files this process has written ([`write_atomic`], every file vkcrystal writes):
+/// what a program interrupted part-way can tell its user was kept.
+pub fn files_written() -> usize {
+    FILES_WRITTEN.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 fn temp_in(dir: &Path, target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     let name = target
         .file_name()
@@ -309,6 +318,7 @@ pub fn write_atomic(
     }
     crate::host::interrupt::check()?;
     tmp.persist(path).map_err(|e| io(e.error))?;
+    FILES_WRITTEN.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     // The rename itself reaches the disk with the folder.
     if let Ok(d) = std::fs::File::open(&dir) {
         let _ = d.sync_all();

@@ -1,6 +1,6 @@
 //! The `vkcrystal` command: `cli` defines the arguments (clap), `commands` holds one module a
 //! subcommand, each with its own `run`, over the library's hosts and tools; `context`,
-//! `progress` and `capture` are what several subcommands share. This file parses the command
+//! `progress`, `stdout` and `capture` are what several subcommands share. This file parses the command
 //! line, routes signals to the library's interrupt flag, runs the subcommand and turns its
 //! result into the exit code (0; 2 for bad input, 1 for runtime failures with advice; 128 + the
 //! signal when interrupted).
@@ -12,6 +12,7 @@ mod cli;
 mod commands;
 mod context;
 mod progress;
+mod stdout;
 
 use clap::Parser;
 use cli::{Cli, Command};
@@ -48,27 +49,47 @@ fn install_signal_handlers() -> Arc<AtomicUsize> {
     which
 }
 
-/// Says that the work was interrupted (once, from whichever thread comes first) and gives the
-/// exit code: 128 + the signal, as shells report it (130 for Ctrl-C, 143 for SIGTERM).
-fn interrupted(signal: &AtomicUsize) -> u8 {
+/// Says that the work was interrupted and what it had written by then (once, from whichever
+/// thread comes first; `batch` adds that running it again goes on where it stopped), and gives
+/// the exit code: 128 + the signal, as shells report it (130 for Ctrl-C, 143 for SIGTERM).
+fn interrupted(signal: &AtomicUsize, batch: bool) -> u8 {
     static SAID: AtomicBool = AtomicBool::new(false);
     if !SAID.swap(true, Ordering::SeqCst) {
-        eprintln!("vkcrystal: interrupted; nothing was written");
+        eprintln!(
+            "vkcrystal: {}",
+            interrupted_message(vkcrystal::host::output::files_written(), batch)
+        );
     }
     let signal = signal.load(Ordering::SeqCst);
     128 + if signal == 0 { 2 } else { signal as u8 }
 }
 
+/// What an interrupted command tells its user, given how many files it had written.
+fn interrupted_message(written: usize, batch: bool) -> String {
+    let plural = if written == 1 { "" } else { "s" };
+    match (written, batch) {
+        (0, _) => "interrupted; nothing was written".to_string(),
+        (n, true) => format!(
+            "interrupted after {n} finished image{plural}, which are kept; the same command \
+             again renders the rest (finished images are skipped)"
+        ),
+        (n, false) => format!(
+            "interrupted after {n} file{plural} had been written, each complete; the rest \
+             were not written"
+        ),
+    }
+}
+
 /// Ends the process [`SIGNAL_GRACE`] after the first signal if the work has not stopped by
 /// then, once no file is being written (a temporary file is renamed or removed first).
-fn end_late_work_on_signal(signal: Arc<AtomicUsize>) {
+fn end_late_work_on_signal(signal: Arc<AtomicUsize>, batch: bool) {
     std::thread::spawn(move || {
         while !vkcrystal::host::interrupt::requested() {
             std::thread::sleep(Duration::from_millis(20));
         }
         std::thread::sleep(SIGNAL_GRACE);
         let _no_writes = vkcrystal::host::output::hold_writes();
-        std::process::exit(interrupted(&signal).into());
+        std::process::exit(interrupted(&signal, batch).into());
     });
 }
 
@@ -76,13 +97,14 @@ fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let signal = install_signal_handlers();
+    let batch = matches!(cli.command, Command::Batch(_));
     // The viewer answers a signal itself, ending normally.
     if !matches!(cli.command, Command::View(_)) {
-        end_late_work_on_signal(signal.clone());
+        end_late_work_on_signal(signal.clone(), batch);
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Error::Interrupted) => ExitCode::from(interrupted(&signal)),
+        Err(Error::Interrupted) => ExitCode::from(interrupted(&signal, batch)),
         Err(e) => {
             eprintln!("vkcrystal: error: {e}");
             if let Some(advice) = e.advice() {
@@ -112,18 +134,9 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Turntable(args) => commands::turntable::run(args, validation),
         Command::Figures(args) => commands::figures::run(args, validation),
         Command::Export(args) => commands::export::run(args),
-        Command::Presets => {
-            commands::presets::run();
-            Ok(())
-        }
-        Command::Properties(args) => {
-            commands::properties::run(args);
-            Ok(())
-        }
-        Command::Completions(args) => {
-            commands::completions::run(args);
-            Ok(())
-        }
+        Command::Presets => commands::presets::run(),
+        Command::Properties(args) => commands::properties::run(args),
+        Command::Completions(args) => commands::completions::run(args),
         Command::Man(args) => commands::man::run(args),
         Command::Info(_) => commands::info::run(validation),
         Command::Bench(args) => commands::bench::run(args, validation),

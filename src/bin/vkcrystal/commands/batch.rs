@@ -5,6 +5,7 @@ use crate::capture::Capture;
 use crate::cli::BatchArgs;
 use crate::context::{options_of, params_of, with_context};
 use crate::progress::Progress;
+use crate::stdout::say;
 use vkcrystal::Error;
 
 /// Runs the subcommand.
@@ -26,7 +27,11 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
     let base = params_of(&look.style)?;
     let spec = format.spec(std::path::Path::new(&output))?;
     let file_jobs = match &jobs {
-        Some(path) => batch::read_jobs_file(path)?,
+        // Any failure to read or parse the file is bad input, named by its option.
+        Some(path) => batch::read_jobs_file(path).map_err(|e| match e {
+            Error::Io { .. } | Error::Input(_) => Error::Input(format!("--jobs {e}")),
+            other => other,
+        })?,
         None => Vec::new(),
     };
     let axes = grid
@@ -50,12 +55,12 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
                 .iter()
                 .map(|(k, v)| format!("{k}={v}"))
                 .collect();
-            println!(
-                "{}	{}	{}",
+            say!(
+                "{}\t{}\t{}",
                 job.index,
                 job.output.display(),
                 settings.join(" ")
-            );
+            )?;
         }
         eprintln!("vkcrystal batch: {} jobs ({shard_text}{total})", mine.len());
         return Ok(());
@@ -90,6 +95,9 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
             Some((n, capture))
         }
     };
+    // The first failure to print a finished job's path (the batch goes on: a reader that
+    // goes away ends only the printing).
+    let mut printed = Ok(());
     let report = with_context(validation, |ctx| {
         let mut options = options_of(&look, Some(&ctx.device));
         options.transparent_background = format.transparent_background;
@@ -101,7 +109,9 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
             &mine,
             encoders,
             |job, done, of| {
-                println!("{}", job.output.display());
+                if printed.is_ok() {
+                    printed = say!("{}", job.output.display());
+                }
                 progress.set(done as u64, of as u64);
             },
             |job, starting| match &capture {
@@ -112,6 +122,7 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
             },
         )
     })?;
+    printed?;
     eprintln!(
         "vkcrystal batch: {} rendered, {} skipped (complete already); {} jobs \
          ({shard_text}{total}); {:.1} images/s, {encoders} encoder threads",

@@ -6,6 +6,7 @@ use crate::capture::Capture;
 use crate::cli::BenchArgs;
 use crate::context::{options_of, params_of, with_context};
 use crate::progress::Progress;
+use crate::stdout::say;
 use vkcrystal::host::output;
 use vkcrystal::Error;
 
@@ -56,8 +57,8 @@ fn sweep(args: BenchArgs, validation: bool) -> Result<(), Error> {
         ),
         &png,
     )?;
-    print!("{}", vkcrystal::tools::sweep::to_csv(&points));
-    println!("{}\n{}", csv.display(), png.display());
+    crate::stdout::write(vkcrystal::tools::sweep::to_csv(&points).as_bytes())?;
+    say!("{}\n{}", csv.display(), png.display())?;
     Ok(())
 }
 
@@ -109,9 +110,9 @@ fn rounds(args: BenchArgs, validation: bool) -> Result<(), Error> {
         )
     })?;
     if json {
-        println!("{}", report.to_json());
+        say!("{}", report.to_json())?;
     } else {
-        print!("{report}");
+        crate::stdout::write(report.to_string().as_bytes())?;
     }
     Ok(())
 }

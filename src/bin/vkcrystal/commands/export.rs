@@ -2,6 +2,7 @@
 
 use crate::cli::ExportArgs;
 use crate::context::properties_of;
+use crate::stdout::say;
 use std::time::Instant;
 use vkcrystal::Error;
 
@@ -20,7 +21,7 @@ pub fn run(args: ExportArgs) -> Result<(), Error> {
     let seconds = start.elapsed().as_secs_f64();
     let s = &report.stats;
     for (path, _) in &report.files {
-        println!("{}", path.display());
+        say!("{}", path.display())?;
     }
     let [lo, hi] = s.bounds;
     eprintln!(

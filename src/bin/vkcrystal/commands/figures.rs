@@ -3,6 +3,7 @@
 use crate::cli::FiguresArgs;
 use crate::context::with_context;
 use crate::progress::Progress;
+use crate::stdout::say;
 use std::time::Instant;
 use vkcrystal::host::output;
 use vkcrystal::Error;
@@ -46,7 +47,7 @@ pub fn run(args: FiguresArgs, validation: bool) -> Result<(), Error> {
         )
     })?;
     for path in &written {
-        println!("{}", path.display());
+        say!("{}", path.display())?;
     }
     eprintln!(
         "vkcrystal figures: {} files in {:.1} s",

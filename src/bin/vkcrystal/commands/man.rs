@@ -1,6 +1,7 @@
 //! `vkcrystal man`: the man pages, from clap's definitions.
 
 use crate::cli::{long_version, Cli, ManArgs};
+use crate::stdout::say;
 use vkcrystal::host::output;
 use vkcrystal::Error;
 
@@ -34,7 +35,7 @@ pub fn run(args: ManArgs) -> Result<(), Error> {
                 source,
             })?;
         output::write_bytes_atomic(&path, &text)?;
-        println!("{}", path.display());
+        say!("{}", path.display())?;
     }
     Ok(())
 }

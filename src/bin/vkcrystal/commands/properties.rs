@@ -1,11 +1,11 @@
 //! `vkcrystal properties`: every property of the library's table, as a table or as JSON.
 
 use crate::cli::PropertiesArgs;
-use vkcrystal::CrystalParams;
+use vkcrystal::{CrystalParams, Error};
 
 /// Runs the subcommand.
-pub fn run(args: PropertiesArgs) {
-    print!("{}", listing(args.json));
+pub fn run(args: PropertiesArgs) -> Result<(), Error> {
+    crate::stdout::write(listing(args.json).as_bytes())
 }
 
 /// `vkcrystal properties`: the table, or (`json`) a JSON array, from the library's table.

@@ -4,6 +4,7 @@ use crate::capture::Capture;
 use crate::cli::RenderArgs;
 use crate::context::{options_of, params_of, pipeline_cache, report_teardown};
 use crate::progress::Progress;
+use crate::stdout::say;
 use std::time::{Duration, Instant};
 
 /// How long a render runs before its progress bar shows itself.
@@ -93,7 +94,7 @@ pub fn run(args: RenderArgs, validation: bool) -> Result<(), Error> {
     };
     output::save_image(&target, pixels, &spec)?;
     steps.push(("encode and write", t.elapsed()));
-    println!("{}", output.display());
+    say!("{}", output.display())?;
     if timings {
         for (name, d) in &steps {
             eprintln!("{name:<28} {:>8.1} ms", d.as_secs_f64() * 1e3);

@@ -3,6 +3,7 @@
 use crate::cli::TurntableArgs;
 use crate::context::{options_of, params_of, with_context};
 use crate::progress::Progress;
+use crate::stdout::say;
 use vkcrystal::Error;
 
 /// Runs the subcommand.
@@ -38,6 +39,6 @@ pub fn run(args: TurntableArgs, validation: bool) -> Result<(), Error> {
             |done, total| progress.set(done as u64, total as u64),
         )
     })?;
-    println!("{}", output.display());
+    say!("{}", output.display())?;
     Ok(())
 }

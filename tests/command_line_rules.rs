@@ -1,0 +1,336 @@
+//! The command line's rules, each held over every subcommand it concerns: what a subcommand
+//! prints ends quietly when its reader goes away (`| head`); every option that reads a file,
+//! given a missing, unreadable or malformed one, is bad input (exit 2) that names the option
+//! and the file, before any Vulkan work; an interrupted batch says how many images it kept and
+//! that running it again goes on from there.
+
+use crate::common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_vkcrystal");
+
+fn scratch(name: &str) -> PathBuf {
+    common::scratch_dir("command-line-rules", name)
+}
+
+/// Runs `args` in `dir` with standard output's reader gone before the first write.
+fn with_reader_gone(args: &[&str], dir: &Path) -> Output {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "0")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vkcrystal");
+    drop(child.stdout.take());
+    child.wait_with_output().expect("wait for vkcrystal")
+}
+
+/// Every subcommand that prints on standard output (the listings, the help, and the paths of
+/// what the drawing subcommands write), with its reader gone: exit 0, nothing about the pipe
+/// on stderr, and the files written all the same.
+#[test]
+fn every_printing_subcommand_ends_quietly_when_its_reader_goes_away() {
+    let dir = scratch("pipes");
+    let small = ["--width", "16", "--height", "16"];
+    let mut runs: Vec<(Vec<&str>, Option<&str>)> = vec![
+        (vec!["presets"], None),
+        (vec!["properties"], None),
+        (vec!["properties", "--json"], None),
+        (vec!["--help"], None),
+        (vec!["render", "--help"], None),
+        (vec!["--version"], None),
+        (vec!["info"], None),
+        (vec!["man", "-o", "man"], Some("man/vkcrystal.1")),
+        (
+            vec![
+                "batch",
+                "--dry-run",
+                "--grid",
+                "cell_density=1,2",
+                "-o",
+                "dry/{index}.png",
+            ],
+            None,
+        ),
+        (
+            [
+                &[
+                    "batch",
+                    "--grid",
+                    "cell_density=1,2",
+                    "-o",
+                    "batch/{index}.png",
+                ],
+                &small[..],
+            ]
+            .concat(),
+            Some("batch/1.png"),
+        ),
+        (
+            [&["render", "-o", "render.png"], &small[..]].concat(),
+            Some("render.png"),
+        ),
+        (
+            [
+                &["turntable", "--frames", "2", "-o", "turn.gif"],
+                &small[..],
+            ]
+            .concat(),
+            Some("turn.gif"),
+        ),
+        (
+            vec!["figures", "--size", "64", "--samples", "1", "-o", "figures"],
+            Some("figures"),
+        ),
+        (
+            vec!["export", "--detail", "8", "-o", "export.glb"],
+            Some("export.glb"),
+        ),
+        ([&["bench", "--frames", "1"], &small[..]].concat(), None),
+        (
+            [&["bench", "--frames", "1", "--json"], &small[..]].concat(),
+            None,
+        ),
+    ];
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        runs.push((vec!["completions", shell], None));
+    }
+    let mut failures = Vec::new();
+    for (args, writes) in runs {
+        let out = with_reader_gone(&args, &dir);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if out.status.code() != Some(0)
+            || stderr.contains("panicked")
+            || stderr.to_lowercase().contains("broken pipe")
+            || stderr.contains("standard output")
+        {
+            failures.push(format!("{args:?}: {:?}: {stderr}", out.status));
+        }
+        if let Some(file) = writes {
+            if !dir.join(file).exists() {
+                failures.push(format!("{args:?}: {file} not written"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A full disk behind `>` is not a reader that went away: the command fails (exit 1) naming
+/// standard output.
+#[test]
+fn a_failed_write_to_standard_output_is_an_error() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    for args in [
+        &["presets"][..],
+        &["properties", "--json"],
+        &["completions", "bash"],
+    ] {
+        let out = Command::new(BIN)
+            .args(args)
+            .stdout(full.try_clone().unwrap())
+            .output()
+            .expect("run vkcrystal");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("standard output") && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+/// Every option that reads a file, given a file that is missing, one that cannot be read (a
+/// folder in its place) and one that is malformed, in every subcommand that takes it: exit 2,
+/// the option and the path named, before any Vulkan work (no Vulkan driver is reachable).
+#[test]
+fn every_file_option_refuses_a_missing_unreadable_or_malformed_file() {
+    let dir = scratch("files");
+    let folder = dir.join("folder.toml");
+    std::fs::create_dir_all(&folder).unwrap();
+    let csv_folder = dir.join("folder.csv");
+    std::fs::create_dir_all(&csv_folder).unwrap();
+    let hdr_folder = dir.join("folder.hdr");
+    std::fs::create_dir_all(&hdr_folder).unwrap();
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_string_lossy().into_owned()
+    };
+    let bad_toml = write("bad.toml", "displacement = = 3\n");
+    let bad_csv = write("bad.csv", "cell_density,displacement\n1\n");
+    let bad_hdr = write("bad.hdr", "not an image\n");
+    let missing = |ext: &str| {
+        dir.join(format!("missing.{ext}"))
+            .to_string_lossy()
+            .into_owned()
+    };
+    let folder = folder.to_string_lossy().into_owned();
+    let csv_folder = csv_folder.to_string_lossy().into_owned();
+    let hdr_folder = hdr_folder.to_string_lossy().into_owned();
+    let cases: Vec<(&str, &str, Vec<String>)> = vec![
+        (
+            "--preset",
+            ".toml",
+            vec![missing("toml"), folder.clone(), bad_toml.clone()],
+        ),
+        (
+            "--jobs",
+            ".toml",
+            vec![missing("toml"), folder.clone(), bad_toml.clone()],
+        ),
+        ("--jobs", ".csv", vec![missing("csv"), csv_folder, bad_csv]),
+        (
+            "environment",
+            ".hdr",
+            vec![missing("hdr"), hdr_folder, bad_hdr],
+        ),
+    ];
+    // Where each option is taken, with what else the subcommand needs.
+    let commands: Vec<(&str, Vec<&str>)> = vec![
+        ("render", vec!["-o", "x.png"]),
+        ("view", vec![]),
+        ("batch", vec!["-o", "b/{index}.png"]),
+        ("turntable", vec!["-o", "x.gif"]),
+        ("export", vec!["-o", "x.glb"]),
+        ("bench", vec![]),
+    ];
+    let mut failures = Vec::new();
+    for (option, _, files) in &cases {
+        for (command, rest) in &commands {
+            let takes = match *option {
+                "--jobs" => *command == "batch",
+                "environment" => *command != "export",
+                _ => true,
+            };
+            if !takes {
+                continue;
+            }
+            for file in files {
+                let mut args: Vec<String> = vec![command.to_string()];
+                args.extend(rest.iter().map(|s| s.to_string()));
+                match *option {
+                    "environment" => args.extend([
+                        "--preset".to_string(),
+                        "glass".to_string(),
+                        "--set".to_string(),
+                        format!("environment={file}"),
+                    ]),
+                    _ => args.extend([option.to_string(), file.clone()]),
+                }
+                let out = Command::new(BIN)
+                    .args(&args)
+                    .current_dir(&dir)
+                    .env("RUST_BACKTRACE", "0")
+                    .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
+                    .env_remove("DISPLAY")
+                    .env_remove("WAYLAND_DISPLAY")
+                    .output()
+                    .expect("run vkcrystal");
+                let stderr = String::from_utf8_lossy(&out.stderr);
+                if out.status.code() != Some(2)
+                    || !stderr.contains(option)
+                    || !stderr.contains(file.as_str())
+                    || stderr.contains("panicked")
+                {
+                    failures.push(format!("{args:?}: {:?}: {stderr}", out.status.code()));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A batch interrupted part-way keeps the images it finished, says how many (as many as are in
+/// its folder) and that the same command again goes on; run again, it renders only the rest.
+#[test]
+fn an_interrupted_batch_says_what_it_kept_and_resumes() {
+    let dir = scratch("batch-interrupt");
+    let args = [
+        "batch",
+        "--grid",
+        "cell_density=1,1.5,2,2.5,3,3.5,4,4.5,5,5.5,6,6.5,7,7.5,8,8.5,9,9.5,10,10.5",
+        "--grid",
+        "displacement=0.1,0.2,0.3",
+        "--width",
+        "96",
+        "--height",
+        "96",
+        "-o",
+        "out/{index}.png",
+    ];
+    let count = |dir: &Path| -> usize {
+        std::fs::read_dir(dir)
+            .map(|d| {
+                d.filter(|e| {
+                    e.as_ref()
+                        .unwrap()
+                        .file_name()
+                        .to_string_lossy()
+                        .ends_with(".png")
+                })
+                .count()
+            })
+            .unwrap_or(0)
+    };
+    let out_dir = dir.join("out");
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(&dir)
+        .env("RUST_BACKTRACE", "0")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start vkcrystal");
+    let start = Instant::now();
+    while count(&out_dir) < 3 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no images after 120 s"
+        );
+        assert!(child.try_wait().unwrap().is_none(), "the batch ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+    let out = child.wait_with_output().expect("wait");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    let kept = count(&out_dir);
+    assert!(kept < 60, "the batch finished before the signal: {stderr}");
+    assert!(
+        stderr.contains(&format!("interrupted after {kept} finished image"))
+            && stderr.contains("the same command again"),
+        "{kept} images kept: {stderr}"
+    );
+    assert!(!stderr.contains("nothing was written"), "{stderr}");
+    let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.ends_with(".png"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+
+    let out = Command::new(BIN)
+        .args(args)
+        .current_dir(&dir)
+        .output()
+        .expect("run vkcrystal");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{} rendered, {kept} skipped", 60 - kept)),
+        "{stderr}"
+    );
+    assert_eq!(count(&out_dir), 60);
+}
