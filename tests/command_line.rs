@@ -174,7 +174,43 @@ fn properties_lists_the_table_validation_uses() {
         assert_eq!(row["type"], p.kind.type_name());
         assert_eq!(row["unit"], p.unit);
         assert_eq!(row["description"], p.description);
-        let default = row["default"].as_str().unwrap();
+        // Numbers as numbers of their type (integers as integers), a direction as three
+        // numbers, the rest as text; the text form is what `--set` takes.
+        use vkcrystal::core::properties::Kind;
+        let value = &row["default"];
+        let number = |v: &serde_json::Value| {
+            let text = v.as_f64().unwrap().to_string();
+            match text.contains('.') || text.contains('e') {
+                true => text,
+                false => format!("{text}.0"),
+            }
+        };
+        let text = match p.kind {
+            Kind::Int { .. } => {
+                assert!(value.is_i64(), "{}: {value}", p.name);
+                for bound in ["min", "max"] {
+                    assert!(row[bound].is_i64(), "{}: {bound} {}", p.name, row[bound]);
+                }
+                value.to_string()
+            }
+            Kind::Float { .. } => {
+                assert!(value.is_f64(), "{}: {value}", p.name);
+                number(value)
+            }
+            Kind::Abbe if value.is_number() => number(value),
+            Kind::Direction => value
+                .as_array()
+                .unwrap_or_else(|| panic!("{}: {value}", p.name))
+                .iter()
+                .map(number)
+                .collect::<Vec<_>>()
+                .join(","),
+            _ => value
+                .as_str()
+                .unwrap_or_else(|| panic!("{}: {value}", p.name))
+                .to_string(),
+        };
+        let default = text.as_str();
         assert_eq!(
             Some(default.to_string()),
             defaults.get(p.name),

@@ -291,19 +291,33 @@ fn hot_reload_applies_good_files_and_survives_broken_ones() {
     );
 }
 
+/// No display set, and a display set where no server answers: exit 1, a message that says what
+/// is missing and what to do, and nothing of the windowing library's source (its paths).
 #[test]
 fn without_a_display_the_viewer_exits_1_with_a_clear_message() {
-    let out = Command::new(BIN)
-        .args(["view", "--exit-after-frames", "1"])
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("needs a display"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    for display in [None, Some(":97")] {
+        let mut command = Command::new(BIN);
+        command
+            .args(["view", "--exit-after-frames", "1"])
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .env("RUST_BACKTRACE", "0");
+        if let Some(d) = display {
+            command.env("DISPLAY", d);
+        }
+        let out = command.output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{display:?}: {stderr}");
+        assert!(stderr.contains("needs a display"), "{display:?}: {stderr}");
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains(".rs:"),
+            "{display:?}: {stderr}"
+        );
+        if display.is_none() {
+            assert!(stderr.contains("neither DISPLAY nor"), "{stderr}");
+        }
+    }
 }
 
 #[test]

@@ -98,14 +98,36 @@ pub struct ViewerSummary {
     pub memory: crate::vk::MemoryReport,
 }
 
+/// An event loop's error as a user reads it: winit's OS errors start with the place in
+/// winit's source that raised them ("os error at …/mod.rs:765: …"), left out here.
+fn without_source_location(e: &winit::error::EventLoopError) -> String {
+    let text = e.to_string();
+    match text.find(".rs:") {
+        Some(at) => match text[at..].find(": ") {
+            Some(end) => text[at + end + 2..].trim_end_matches('.').to_string(),
+            None => text,
+        },
+        None => text.trim_end_matches('.').to_string(),
+    }
+}
+
 /// Runs the viewer until the window closes.
 pub fn run(options: ViewerOptions) -> Result<ViewerSummary, Error> {
-    let event_loop = EventLoop::new().map_err(|e| {
+    let no_display = |why: String| {
         Error::Unsupported(format!(
-            "cannot open a window: {e}. `vkcrystal view` needs a display (X11: set DISPLAY, \
+            "cannot open a window: {why}. `vkcrystal view` needs a display (X11: set DISPLAY, \
              or run under Xvfb); `vkcrystal render` works without one"
         ))
-    })?;
+    };
+    if ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
+        .iter()
+        .all(|v| std::env::var_os(v).is_none_or(|s| s.is_empty()))
+    {
+        return Err(no_display(
+            "no display (neither DISPLAY nor WAYLAND_DISPLAY is set)".to_string(),
+        ));
+    }
+    let event_loop = EventLoop::new().map_err(|e| no_display(without_source_location(&e)))?;
     event_loop.set_control_flow(ControlFlow::Poll);
     // Ctrl-C and SIGTERM end the viewer normally where the program routes them to
     // `crate::host::interrupt` (the `vkcrystal` command does).

@@ -8,6 +8,11 @@ pub fn run(args: PropertiesArgs) -> Result<(), Error> {
     crate::stdout::write(listing(args.json).as_bytes())
 }
 
+/// A bound as JSON: the number its decimal text gives (0.1, not 0.10000000149).
+fn float(v: f32) -> serde_json::Value {
+    v.to_string().parse::<f64>().expect("a finite bound").into()
+}
+
 /// `vkcrystal properties`: the table, or (`json`) a JSON array, from the library's table.
 fn listing(json: bool) -> String {
     use vkcrystal::core::properties::{Kind, PROPERTIES};
@@ -18,10 +23,24 @@ fn listing(json: bool) -> String {
             .iter()
             .map(|p| {
                 let (min, max) = match p.kind {
-                    Kind::Float { min, max, .. } => (Some(min as f64), Some(max as f64)),
-                    Kind::Int { min, max } => (Some(min as f64), Some(max as f64)),
-                    Kind::Abbe => (Some(5.0), Some(1000.0)),
-                    _ => (None, None),
+                    Kind::Float { min, max, .. } => (float(min), float(max)),
+                    Kind::Int { min, max } => (min.into(), max.into()),
+                    Kind::Abbe => (5.into(), 1000.into()),
+                    _ => (serde_json::Value::Null, serde_json::Value::Null),
+                };
+                let default = default_of(p.name);
+                // Numbers as numbers of their type; a direction as its three numbers.
+                let default = match p.kind {
+                    Kind::Float { .. } | Kind::Abbe => default
+                        .parse::<f64>()
+                        .map_or(default.clone().into(), serde_json::Value::from),
+                    Kind::Int { .. } => default.parse::<i64>().expect("an integer").into(),
+                    Kind::Direction => default
+                        .split(',')
+                        .map(|v| v.parse::<f64>().expect("a number"))
+                        .collect::<Vec<_>>()
+                        .into(),
+                    _ => default.into(),
                 };
                 serde_json::json!({
                     "name": p.name,
@@ -30,7 +49,7 @@ fn listing(json: bool) -> String {
                     "min": min,
                     "max": max,
                     "min_exclusive": matches!(p.kind, Kind::Float { min_exclusive: true, .. }),
-                    "default": default_of(p.name),
+                    "default": default,
                     "unit": p.unit,
                     "description": p.description,
                     "original": p.original,
