@@ -334,3 +334,98 @@ fn an_interrupted_batch_says_what_it_kept_and_resumes() {
     );
     assert_eq!(count(&out_dir), 60);
 }
+
+/// Every man page's synopsis offers only what its command takes: each flag it shows, given to
+/// that command (with a flag that exists nowhere after it), is not one clap calls unexpected.
+/// Every page has EXIT STATUS, ENVIRONMENT and EXAMPLES, and refers to no page that is not
+/// written.
+#[test]
+fn every_man_page_offers_only_what_its_command_takes() {
+    let dir = scratch("man");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(BIN)
+        .args(["man", "-o", dir.to_str().unwrap()])
+        .output()
+        .expect("run vkcrystal");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut failures = Vec::new();
+    let mut pages = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let file = entry.unwrap().file_name().to_string_lossy().into_owned();
+        let text = std::fs::read_to_string(dir.join(&file)).unwrap();
+        pages += 1;
+        let subcommand: Vec<String> = file
+            .strip_suffix(".1")
+            .and_then(|f| f.strip_prefix("vkcrystal-"))
+            .map(|s| vec![s.to_string()])
+            .unwrap_or_default();
+        for section in [
+            "SYNOPSIS",
+            "EXIT STATUS",
+            "ENVIRONMENT",
+            "EXAMPLES",
+            "OPTIONS",
+        ] {
+            let heading = if section.contains(' ') {
+                format!(".SH \"{section}\"")
+            } else {
+                format!(".SH {section}")
+            };
+            if !text.contains(&heading) {
+                failures.push(format!("{file}: no {section}"));
+            }
+        }
+        // Pages it refers to, as `vkcrystal-NAME(1)` (roff writes the hyphen `\-`).
+        for (at, _) in text.match_indices("vkcrystal\\-") {
+            let rest = &text[at + "vkcrystal\\-".len()..];
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_lowercase())
+                .collect();
+            if rest[name.len()..].starts_with("(1)")
+                && !dir.join(format!("vkcrystal-{name}.1")).exists()
+            {
+                failures.push(format!(
+                    "{file}: refers to vkcrystal-{name}(1), not written"
+                ));
+            }
+        }
+        let synopsis = text
+            .split(".SH SYNOPSIS")
+            .nth(1)
+            .and_then(|rest| rest.split("\n.SH").next())
+            .unwrap_or_default();
+        let flags: Vec<String> = synopsis
+            .split("\\fB")
+            .skip(1)
+            .filter_map(|s| s.split("\\f").next())
+            .map(|s| s.replace("\\-", "-"))
+            .filter(|s| s.starts_with('-'))
+            .collect();
+        if flags.is_empty() {
+            failures.push(format!("{file}: no flags in its synopsis: {synopsis}"));
+        }
+        for flag in flags {
+            let mut args = subcommand.clone();
+            args.extend([flag.clone(), "--no-such-flag-anywhere".to_string()]);
+            let out = Command::new(BIN)
+                .args(&args)
+                .env("RUST_BACKTRACE", "0")
+                .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
+                .env_remove("DISPLAY")
+                .env_remove("WAYLAND_DISPLAY")
+                .output()
+                .expect("run vkcrystal");
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            if stderr.contains(&format!("unexpected argument '{flag}'")) {
+                failures.push(format!("{file}: {args:?} refused: {stderr}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert_eq!(pages, 13, "vkcrystal.1 and a page a subcommand");
+}
