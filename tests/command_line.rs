@@ -289,6 +289,7 @@ fn man_pages_one_per_subcommand() {
         "batch",
         "bench",
         "completions",
+        "environment",
         "export",
         "figures",
         "info",
@@ -612,6 +613,14 @@ fn every_option_changes_something() {
         ("info", &["info"], vec![("--validation", &["--validation"])]),
         ("properties", &["properties"], vec![("--json", &["--json"])]),
         ("man", &["man"], vec![("--output", &["--output", "pages"])]),
+        (
+            "environment",
+            &["environment", "--width", "16"],
+            vec![
+                ("--output", &["--output", "other.exr"]),
+                ("--width", &["--width", "32"]),
+            ],
+        ),
     ];
     walk_options(&scratch, &cases, None);
 }
@@ -738,4 +747,57 @@ fn every_view_and_bench_option_changes_something() {
         ),
     ];
     walk_options(&scratch, &cases, Some(&x.display));
+}
+
+/// `environment` writes the built-in studio: as OpenEXR it reads back as the very map the
+/// renderer builds in (a gem drawn with the file is the built-in's image byte for byte), as
+/// Radiance HDR within its 8-bit mantissas (the image within 1 of 255 in every channel); an
+/// odd width or another extension is bad input.
+#[test]
+fn environment_writes_the_built_in_studio() {
+    let dir = common::scratch_dir("command-line", "environment");
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_vkcrystal"))
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .expect("run vkcrystal");
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        (out.status.code(), stderr)
+    };
+    for file in ["studio.exr", "studio.hdr"] {
+        assert_eq!(run(&["environment", "-o", file]).0, Some(0), "{file}");
+    }
+    let render = |extra: &[&str], png: &str| {
+        let mut args = vec![
+            "render", "--preset", "glass", "--width", "64", "--height", "64", "-o", png,
+        ];
+        args.extend_from_slice(extra);
+        let (code, stderr) = run(&args);
+        assert_eq!(code, Some(0), "{stderr}");
+        image::open(dir.join(png)).unwrap().to_rgba8()
+    };
+    let built_in = render(&[], "built-in.png");
+    let exr = render(&["--set", "environment=studio.exr"], "exr.png");
+    assert!(built_in == exr, "the .exr is not the built-in map");
+    let hdr = render(&["--set", "environment=studio.hdr"], "hdr.png");
+    let largest = built_in
+        .as_raw()
+        .iter()
+        .zip(hdr.as_raw())
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap();
+    assert!(
+        largest <= 1,
+        "the .hdr's image is {largest} of 255 from the built-in's"
+    );
+    for (args, culprit) in [
+        (&["environment", "--width", "513"][..], "--width 513"),
+        (&["environment", "-o", "studio.png"], "studio.png"),
+    ] {
+        let (code, stderr) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(culprit), "{args:?}: {stderr}");
+    }
 }

@@ -46,6 +46,7 @@ fn every_printing_subcommand_ends_quietly_when_its_reader_goes_away() {
         (vec!["--version"], None),
         (vec!["info"], None),
         (vec!["man", "-o", "man"], Some("man/vkcrystal.1")),
+        (vec!["environment", "-o", "studio.hdr"], Some("studio.hdr")),
         (
             vec![
                 "batch",
@@ -427,5 +428,5 @@ fn every_man_page_offers_only_what_its_command_takes() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert_eq!(pages, 13, "vkcrystal.1 and a page a subcommand");
+    assert_eq!(pages, 14, "vkcrystal.1 and a page a subcommand");
 }

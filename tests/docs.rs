@@ -90,6 +90,8 @@ fn no_words_about_how_the_work_was_organised() {
 /// One shell command the docs show: where, and the line.
 struct Shown {
     origin: String,
+    /// The block it is shown in (its file and first line), or its table cell's place.
+    block: String,
     line: String,
 }
 
@@ -111,6 +113,7 @@ fn shown_commands(root: &Path) -> (Vec<Shown>, Vec<(String, String)>) {
         let text = std::fs::read_to_string(doc).unwrap();
         let name = doc.strip_prefix(root).unwrap().display().to_string();
         let mut block: Option<(String, Vec<String>)> = None;
+        let mut block_start = 0;
         let mut in_table = false;
         for (n, line) in text.lines().enumerate() {
             if let Some(info) = line.strip_prefix("```") {
@@ -123,7 +126,10 @@ fn shown_commands(root: &Path) -> (Vec<Shown>, Vec<(String, String)>) {
                             files.push((file.to_string(), lines.join("\n") + "\n"));
                         }
                     }
-                    None => block = Some((info.to_string(), Vec::new())),
+                    None => {
+                        block = Some((info.to_string(), Vec::new()));
+                        block_start = n + 1;
+                    }
                 }
                 continue;
             }
@@ -135,6 +141,7 @@ fn shown_commands(root: &Path) -> (Vec<Shown>, Vec<(String, String)>) {
                 {
                     commands.push(Shown {
                         origin: format!("{name}:{}", n + 1),
+                        block: format!("{name}:{block_start}"),
                         line: command.to_string(),
                     });
                 }
@@ -149,6 +156,7 @@ fn shown_commands(root: &Path) -> (Vec<Shown>, Vec<(String, String)>) {
                         if span.starts_with("vkcrystal ") {
                             commands.push(Shown {
                                 origin: format!("{name}:{}", n + 1),
+                                block: format!("{name}:{}:{}", n + 1, commands.len()),
                                 line: span.to_string(),
                             });
                         }
@@ -265,23 +273,17 @@ fn every_command_the_docs_show_runs() {
     );
     let scratch = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("docs-commands");
     let _ = std::fs::remove_dir_all(&scratch);
-    // The environment file the gem chapter's command reads: the built-in studio as Radiance
-    // HDR.
-    let studio = vkcrystal::core::environment::Environment::studio(64);
-    let pixels: Vec<image::Rgb<f32>> = studio.texels().iter().map(|t| image::Rgb(*t)).collect();
-    let mut hdr = Vec::new();
-    image::codecs::hdr::HdrEncoder::new(&mut hdr)
-        .encode(&pixels, studio.width() as usize, studio.height() as usize)
-        .unwrap();
-    // Each command in a folder of its own, holding the files the guide shows (so that one
-    // command's outputs are not another's), with one pipeline cache for all of them.
-    let folder = |n: usize| {
-        let dir = scratch.join(format!("{n:02}"));
-        std::fs::create_dir_all(dir.join("docs")).unwrap();
-        for (name, text) in &files {
-            std::fs::write(dir.join(name), text).unwrap();
+    // Each block's commands in a folder of their own, in the order shown (a block's command
+    // may read what an earlier one of the block wrote), holding only the files the guide
+    // shows (so that one block's outputs are not another's), with one pipeline cache for all.
+    let folder = |block: &str| {
+        let dir = scratch.join(block.replace(['/', ':', '.'], "-"));
+        if !dir.exists() {
+            std::fs::create_dir_all(dir.join("docs")).unwrap();
+            for (name, text) in &files {
+                std::fs::write(dir.join(name), text).unwrap();
+            }
         }
-        std::fs::write(dir.join("studio.hdr"), &hdr).unwrap();
         dir
     };
     // Mesa's shader cache stays the one the rest of the suite shares (HOME and XDG_CACHE_HOME
@@ -301,12 +303,12 @@ fn every_command_the_docs_show_runs() {
     );
     let mut display = None;
     let mut failures = Vec::new();
-    for (n, shown) in commands.iter().enumerate() {
+    for shown in &commands {
         let line = small(&shown.line);
-        if !seen.insert(line.clone()) {
+        if !seen.insert((shown.block.clone(), line.clone())) {
             continue;
         }
-        let dir = folder(n);
+        let dir = folder(&shown.block);
         if line.contains("vkcrystal view") && display.is_none() {
             display = Some(common::XServer::start());
         }

@@ -205,6 +205,10 @@ pub enum Command {
     /// Export the crystal as a mesh file, the format by extension: glTF binary (.glb),
     /// Wavefront OBJ (.obj, with its .mtl), binary STL (.stl) or binary PLY (.ply). No GPU.
     Export(ExportArgs),
+    /// Write the built-in `studio` environment as an equirectangular image, Radiance HDR
+    /// (.hdr) or OpenEXR (.exr) by extension: a file to edit or start from, which
+    /// `--set environment=FILE` reads.
+    Environment(EnvironmentArgs),
     /// List the built-in presets.
     Presets,
     /// List every property: its type, what it accepts, its default, its unit and what it
@@ -400,6 +404,19 @@ pub struct PropertiesArgs {
     pub json: bool,
 }
 
+// `vkcrystal environment`.
+#[derive(clap::Args)]
+pub struct EnvironmentArgs {
+    /// Output file: .hdr (Radiance RGBE) or .exr (32-bit float). Written atomically.
+    #[arg(short, long, default_value = "studio.hdr")]
+    pub output: PathBuf,
+    /// Width in texels, even (the height is half of it); the built-in map the renderer uses is
+    /// this wide by default.
+    #[arg(long, value_name = "W", default_value_t = vkcrystal::core::renderer::STUDIO_WIDTH,
+          value_parser = clap::value_parser!(u32).range(2..=16384))]
+    pub width: u32,
+}
+
 // `vkcrystal completions`.
 #[derive(clap::Args)]
 pub struct CompletionsArgs {
@@ -480,6 +497,7 @@ impl Command {
             Command::Figures(a) => &a.gpu,
             Command::Info(a) => &a.gpu,
             Command::Export(_)
+            | Command::Environment(_)
             | Command::Presets
             | Command::Properties(_)
             | Command::Completions(_)
@@ -497,6 +515,7 @@ impl Command {
             Command::Turntable(_) => "turntable",
             Command::Figures(_) => "figures",
             Command::Export(_) => "export",
+            Command::Environment(_) => "environment",
             Command::Presets => "presets",
             Command::Properties(_) => "properties",
             Command::Completions(_) => "completions",

@@ -134,6 +134,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Turntable(args) => commands::turntable::run(args, validation),
         Command::Figures(args) => commands::figures::run(args, validation),
         Command::Export(args) => commands::export::run(args),
+        Command::Environment(args) => commands::environment::run(args),
         Command::Presets => commands::presets::run(),
         Command::Properties(args) => commands::properties::run(args),
         Command::Completions(args) => commands::completions::run(args),

@@ -321,6 +321,10 @@ fn examples(subcommand: Option<&str>) -> Vec<(&'static str, &'static str)> {
             "vkcrystal export --preset quartz -o quartz.glb",
             "The crystal as a glTF mesh.",
         )],
+        Some("environment") => vec![(
+            "vkcrystal environment -o studio.hdr",
+            "The built-in studio as Radiance HDR, for --set environment=studio.hdr.",
+        )],
         Some("presets") => vec![("vkcrystal presets", "The built-in presets, one a line.")],
         Some("properties") => vec![("vkcrystal properties --json", "Every property as JSON.")],
         Some("completions") => vec![(

@@ -3,6 +3,7 @@
 pub mod batch;
 pub mod bench;
 pub mod completions;
+pub mod environment;
 pub mod export;
 pub mod figures;
 pub mod info;
