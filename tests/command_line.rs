@@ -494,6 +494,9 @@ fn every_option_changes_something() {
             vec![
                 ("--width", &["--width", "20"][..]),
                 ("--height", &["--height", "20"]),
+                // Beside a base run's --width and --height: refused (the two forms are one
+                // option; command_line_rules checks that --size draws what they draw).
+                ("--size", &["--size", "20x20"]),
             ],
         ]
         .concat()
@@ -706,6 +709,8 @@ fn every_view_and_bench_option_changes_something() {
                 drawing_options(&["--set", "seed=3"], &["--samples", "1"]),
                 vec![
                     ("--size", &["--size", "40x48"][..]),
+                    ("--width", &["--width", "40"]),
+                    ("--height", &["--height", "48"]),
                     ("--present", &["--present", "immediate"]),
                     ("--exit-after-frames", &["--exit-after-frames", "3"]),
                     ("--screenshot", &["--screenshot", "other.png"]),
@@ -735,6 +740,7 @@ fn every_view_and_bench_option_changes_something() {
                 .chain([
                     ("--width", &["--width", "20"][..]),
                     ("--height", &["--height", "20"]),
+                    ("--size", &["--size", "20x20"]),
                     ("--frames", &["--frames", "2"]),
                     ("--json", &["--json"]),
                     ("--gem", &["--gem", "glass"]),

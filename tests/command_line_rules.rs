@@ -430,3 +430,336 @@ fn every_man_page_offers_only_what_its_command_takes() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert_eq!(pages, 14, "vkcrystal.1 and a page a subcommand");
 }
+
+/// One way to give a size everywhere, with what each subcommand took before still working:
+/// `--size WxH` (or `N`) is `--width W --height H` to render, turntable, batch and bench, the
+/// viewer's window takes `--width` and `--height` as well as `--size`, and the figures' square
+/// panels take `--size NxN` as `--size N`.
+#[test]
+fn every_subcommand_takes_the_size_both_ways() {
+    let dir = scratch("sizes");
+    let run = |args: &[&str], display: Option<&str>| -> Output {
+        let mut command = Command::new(BIN);
+        command
+            .args(args)
+            .current_dir(&dir)
+            .env("RUST_BACKTRACE", "0")
+            .env_remove("WAYLAND_DISPLAY");
+        if let Some(d) = display {
+            command.env("DISPLAY", d);
+        }
+        let out = command.output().expect("run vkcrystal");
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    };
+    let bytes = |file: &str| std::fs::read(dir.join(file)).unwrap();
+    let dimensions = |file: &str| {
+        image::image_dimensions(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"))
+    };
+    // render, turntable, batch: the same files either way.
+    for (sub, out, extra) in [
+        ("render", "r", &[][..]),
+        ("turntable", "t", &["--frames", "2"][..]),
+    ] {
+        let ext = if sub == "render" { "png" } else { "gif" };
+        let a = format!("{out}-a.{ext}");
+        let b = format!("{out}-b.{ext}");
+        run(&[&[sub, "--size", "24x16", "-o", &a], extra].concat(), None);
+        run(
+            &[&[sub, "--width", "24", "--height", "16", "-o", &b], extra].concat(),
+            None,
+        );
+        assert_eq!(dimensions(&a), (24, 16), "{sub}");
+        assert!(
+            bytes(&a) == bytes(&b),
+            "{sub}: --size and --width/--height differ"
+        );
+    }
+    run(
+        &[
+            "batch",
+            "--grid",
+            "seed=0..1",
+            "--size",
+            "20",
+            "-o",
+            "b-a-{seed}.png",
+        ],
+        None,
+    );
+    run(
+        &[
+            "batch",
+            "--grid",
+            "seed=0..1",
+            "--width",
+            "20",
+            "--height",
+            "20",
+            "-o",
+            "b-b-{seed}.png",
+        ],
+        None,
+    );
+    assert_eq!(dimensions("b-a-0.png"), (20, 20));
+    assert!(bytes("b-a-0.png") == bytes("b-b-0.png"), "batch");
+    // bench reports the size it timed.
+    let json = |args: &[&str]| -> serde_json::Value {
+        serde_json::from_slice(&run(args, None).stdout).expect("one JSON object")
+    };
+    for args in [
+        &["bench", "--size", "24x16", "--frames", "1", "--json"][..],
+        &[
+            "bench", "--width", "24", "--height", "16", "--frames", "1", "--json",
+        ],
+    ] {
+        let report = json(args);
+        assert_eq!(
+            (report["width"].as_u64(), report["height"].as_u64()),
+            (Some(24), Some(16)),
+            "{args:?}"
+        );
+    }
+    // Giving both forms is refused, naming them.
+    let out = Command::new(BIN)
+        .args(["render", "--size", "24x16", "--width", "8", "-o", "x.png"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--size"));
+    // The figures' panels.
+    run(
+        &["figures", "--size", "64x64", "--samples", "1", "-o", "fa"],
+        None,
+    );
+    run(
+        &["figures", "--size", "64", "--samples", "1", "-o", "fb"],
+        None,
+    );
+    assert!(
+        bytes("fa/figure-2.png") == bytes("fb/figure-2.png"),
+        "figures"
+    );
+    // The viewer's window, its screenshot without the panel.
+    let x = common::XServer::start();
+    for (args, shot) in [
+        (&["--size", "160x120"][..], "v-a.png"),
+        (&["--width", "160", "--height", "120"], "v-b.png"),
+    ] {
+        run(
+            &[
+                &[
+                    "view",
+                    "--exit-after-frames",
+                    "2",
+                    "--hide-panel",
+                    "--screenshot",
+                    shot,
+                ][..],
+                args,
+            ]
+            .concat(),
+            Some(&x.display),
+        );
+        assert_eq!(dimensions(shot), (160, 120), "{args:?}");
+    }
+}
+
+/// One policy for output folders: every subcommand that writes makes the folders its output
+/// goes in where they do not exist (as `mkdir -p` does) before any Vulkan work, and a folder
+/// that cannot be made (a file in the way) is bad input naming the path.
+#[test]
+fn every_writing_subcommand_makes_its_missing_folders() {
+    let dir = scratch("folders");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("file"), b"in the way").unwrap();
+    let small = ["--width", "16", "--height", "16"];
+    let x = common::XServer::start();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            [&["render", "-o", "r/a/r.png"], &small[..]].concat(),
+            "r/a/r.png",
+        ),
+        (
+            [
+                &["turntable", "--frames", "2", "-o", "t/a/t.gif"],
+                &small[..],
+            ]
+            .concat(),
+            "t/a/t.gif",
+        ),
+        (
+            [&["turntable", "--frames", "2", "-o", "tf/a/"], &small[..]].concat(),
+            "tf/a/frame-0000.png",
+        ),
+        (
+            [
+                &["batch", "--grid", "seed=0..1", "-o", "b/{seed}/x.png"],
+                &small[..],
+            ]
+            .concat(),
+            "b/0/x.png",
+        ),
+        (
+            vec!["export", "--detail", "8", "-o", "e/a/e.glb"],
+            "e/a/e.glb",
+        ),
+        (
+            vec!["environment", "--width", "16", "-o", "n/a/s.hdr"],
+            "n/a/s.hdr",
+        ),
+        (
+            vec!["figures", "--size", "64", "--samples", "1", "-o", "f/a"],
+            "f/a/figures.png",
+        ),
+        (vec!["man", "-o", "m/a"], "m/a/vkcrystal.1"),
+        (
+            vec![
+                "view",
+                "--size",
+                "64x48",
+                "--exit-after-frames",
+                "2",
+                "--screenshot",
+                "v/a/v.png",
+            ],
+            "v/a/v.png",
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (args, file) in &cases {
+        let run = |args: &[&str]| {
+            Command::new(BIN)
+                .args(args)
+                .current_dir(&dir)
+                .env("RUST_BACKTRACE", "0")
+                .env("DISPLAY", &x.display)
+                .env_remove("WAYLAND_DISPLAY")
+                .output()
+                .expect("run vkcrystal")
+        };
+        let out = run(args);
+        if !out.status.success() || !dir.join(file).is_file() {
+            failures.push(format!(
+                "{args:?}: {:?}, {file} {}: {}",
+                out.status.code(),
+                if dir.join(file).is_file() {
+                    "written"
+                } else {
+                    "missing"
+                },
+                String::from_utf8_lossy(&out.stderr)
+            ));
+        }
+        // The same output under a file: refused before any Vulkan work.
+        let blocked: Vec<String> = args
+            .iter()
+            .enumerate()
+            .map(
+                |(i, a)| match i > 0 && matches!(args[i - 1], "-o" | "--screenshot") {
+                    true => format!("file/{a}"),
+                    false => a.to_string(),
+                },
+            )
+            .collect();
+        let blocked: Vec<&str> = blocked.iter().map(String::as_str).collect();
+        let out = Command::new(BIN)
+            .args(&blocked)
+            .current_dir(&dir)
+            .env("RUST_BACKTRACE", "0")
+            .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
+            .env("DISPLAY", &x.display)
+            .output()
+            .expect("run vkcrystal");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if out.status.code() != Some(2) || !stderr.contains("file/") {
+            failures.push(format!("{blocked:?}: {:?}: {stderr}", out.status.code()));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `-o -` where one image is written: `render` gives the PNG its file would hold, `environment`
+/// the Radiance HDR, on standard output and nothing else there; to a terminal it is refused
+/// (exit 2) before any Vulkan work.
+#[test]
+fn a_single_image_goes_to_standard_output_with_dash() {
+    let dir = scratch("stdout");
+    let run = |args: &[&str]| -> Output {
+        let out = Command::new(BIN)
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .expect("run vkcrystal");
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    };
+    let piped = run(&["render", "--size", "24x16", "-o", "-"]);
+    run(&["render", "--size", "24x16", "-o", "file.png"]);
+    assert!(
+        piped.stdout == std::fs::read(dir.join("file.png")).unwrap(),
+        "render -o - is not the file's PNG"
+    );
+    assert!(!dir.join("-").exists(), "a file named '-' was written");
+    let piped = run(&["environment", "--width", "16", "-o", "-"]);
+    run(&["environment", "--width", "16", "-o", "file.hdr"]);
+    assert!(piped.stdout == std::fs::read(dir.join("file.hdr")).unwrap());
+    // To a terminal (script(1) gives the command one): refused.
+    for command in ["render -o -", "environment -o -"] {
+        let out = Command::new("script")
+            .args(["-qec", &format!("{BIN} {command}"), "/dev/null"])
+            .current_dir(&dir)
+            .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
+            .output()
+            .expect("script(1), from util-linux");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(2), "{command}: {text}");
+        assert!(text.contains("terminal"), "{command}: {text}");
+    }
+}
+
+/// Nothing given is dropped in silence: a property the crystal's optics does not read, given
+/// with `--set`, is warned about on stderr, naming it; one it reads is not.
+#[test]
+fn a_property_the_optics_ignores_is_warned_about() {
+    let dir = scratch("ignored");
+    for (args, warned) in [
+        (&["--set", "ior=1.7"][..], Some("ior")),
+        (&["--set", "environment=nosuch.hdr"], Some("environment")),
+        (
+            &["--preset", "glass", "--set", "main_color=#ff0000"],
+            Some("main_color"),
+        ),
+        (
+            &["--preset", "glass", "--set", "transparency=0.5"],
+            Some("transparency"),
+        ),
+        (&["--preset", "glass", "--set", "ior=1.7"], None),
+        (&["--set", "main_color=#ff0000"], None),
+    ] {
+        let out = Command::new(BIN)
+            .args([&["render", "--size", "8", "-o", "x.png"], args].concat())
+            .current_dir(&dir)
+            .output()
+            .expect("run vkcrystal");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        match warned {
+            Some(key) => assert!(
+                stderr.contains("warning") && stderr.contains(key) && stderr.contains("ignored"),
+                "{args:?}: {stderr}"
+            ),
+            None => assert!(!stderr.contains("warning"), "{args:?}: {stderr}"),
+        }
+    }
+}

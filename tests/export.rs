@@ -477,7 +477,8 @@ fn a_gem_exports_as_a_transmissive_dielectric() {
 #[test]
 fn bad_exports_are_refused_before_any_file() {
     let dir = common::scratch_dir("export", "bad");
-    let missing = dir.join("missing/c.glb");
+    // A folder that cannot be made: a file (a device) stands where it would go.
+    let missing = std::path::Path::new("/dev/null/sub/c.glb");
     let folder = dir.join("folder.glb");
     std::fs::create_dir(&folder).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
@@ -514,7 +515,7 @@ fn bad_exports_are_refused_before_any_file() {
         ),
         (
             vec!["-o".into(), missing.display().to_string()],
-            "does not exist",
+            "cannot make the folder",
         ),
         (vec!["-o".into(), folder.display().to_string()], "folder"),
         (

@@ -156,7 +156,8 @@ fn bad_outputs_are_refused_before_rendering() {
     let dir = scratch("bad");
     let existing = dir.join("existing.jpx");
     std::fs::write(&existing, b"keep me").unwrap();
-    let missing = dir.join("missing").join("x.png");
+    // A folder that cannot be made: a file (a device) stands where it would go.
+    let missing = std::path::Path::new("/dev/null/sub/x.png");
     let existing_jpg = dir.join("existing.jpg");
     std::fs::write(&existing_jpg, b"keep me too").unwrap();
     let folder = dir.join("folder.png");
@@ -169,7 +170,7 @@ fn bad_outputs_are_refused_before_rendering() {
         (vec!["-o", "noextension"], &["noextension", "extension"]),
         (
             vec!["-o", missing.to_str().unwrap()],
-            &["missing", "does not exist"],
+            &["/dev/null/sub", "cannot make the folder"],
         ),
         (vec!["-o", "/dev/full"], &["/dev/full"]),
         (

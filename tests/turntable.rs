@@ -202,7 +202,8 @@ fn bad_turntables_are_refused_before_rendering() {
         (vec!["-o", "t.bmp"], ".gif"),
         (vec!["-o", "t.gif", "--frames", "0"], "--frames"),
         (vec!["-o", "t.gif", "--pitch", "95"], "pitch"),
-        (vec!["-o", "missing/t.gif"], "does not exist"),
+        // A folder that cannot be made under a file.
+        (vec!["-o", "/dev/null/sub/t.gif"], "cannot make the folder"),
     ] {
         let mut full = vec!["--validation", "turntable"];
         full.extend_from_slice(&args);

@@ -429,6 +429,42 @@ pub const PROPERTIES: &[Property] = &[
     ),
 ];
 
+/// The properties only the gem's optics reads.
+const GEM_ONLY: [&str; 8] = [
+    "environment",
+    "environment_rotation",
+    "environment_intensity",
+    "ior",
+    "dispersion",
+    "absorption_color",
+    "absorption_distance",
+    "bounces",
+];
+
+/// The properties only the report's model reads (the gem draws its environment behind it and
+/// carries its own values in their push-constant words).
+const REPORT_ONLY: [&str; 9] = [
+    "main_color",
+    "base_color",
+    "color_blend",
+    "color_mode",
+    "translucency",
+    "transparency",
+    "ambient_color",
+    "background_top",
+    "background_bottom",
+];
+
+/// Whether the property `name` has no effect under `optics` (a value given for it there would
+/// be silently dropped: callers warn).
+pub fn ignored_under(name: &str, optics: crate::core::params::Optics) -> bool {
+    use crate::core::params::Optics;
+    match optics {
+        Optics::Report => GEM_ONLY.contains(&name),
+        Optics::Gem => REPORT_ONLY.contains(&name),
+    }
+}
+
 /// Looks a property up by name.
 pub fn property(name: &str) -> Option<&'static Property> {
     PROPERTIES.iter().find(|p| p.name == name)
@@ -800,6 +836,22 @@ mod tests {
         assert_eq!(levenshtein("kitten", "sitting"), 3);
         assert_eq!(levenshtein("displacment", "displacement"), 1);
         assert_eq!(levenshtein("same", "same"), 0);
+    }
+
+    #[test]
+    fn the_optics_lists_name_real_properties() {
+        for name in GEM_ONLY.iter().chain(&REPORT_ONLY) {
+            assert!(property(name).is_some(), "{name}");
+        }
+        // The gem's own properties say so in their descriptions, and only those.
+        for p in PROPERTIES {
+            assert_eq!(
+                p.description.starts_with("gem:"),
+                GEM_ONLY.contains(&p.name),
+                "{}",
+                p.name
+            );
+        }
     }
 
     #[test]

@@ -184,9 +184,11 @@ impl ImageSpec {
     }
 }
 
-/// Checks that `path` can be written, before any GPU work: it names a file (not a folder, not
-/// a device or other special file) in a folder that exists and takes new files. Returns the
-/// path to write (a symbolic link's target, so that the link stays).
+/// Readies `path` to be written, before any GPU work: checks that it names a file (not a
+/// folder, not a device or other special file), makes the folders it goes in where they do not
+/// exist yet (as `mkdir -p` does; every vkcrystal command that writes does so), and checks that
+/// its folder takes new files. Returns the path to write (a symbolic link's target, so that the
+/// link stays). A folder that cannot be made (a file in the way, no permission) is bad input.
 pub fn check_output_path(path: &Path) -> Result<PathBuf, Error> {
     let shown = path.display();
     if path.as_os_str().is_empty() {
@@ -218,13 +220,13 @@ pub fn check_output_path(path: &Path) -> Result<PathBuf, Error> {
                 dir.display()
             )))
         }
-        Err(_) => {
-            return Err(Error::Input(format!(
-                "{}: the folder '{}' does not exist",
+        Err(_) => std::fs::create_dir_all(&dir).map_err(|e| {
+            Error::Input(format!(
+                "{}: cannot make the folder '{}': {e}",
                 shown,
                 dir.display()
-            )))
-        }
+            ))
+        })?,
     }
     // The only sure test of a folder taking new files is making one.
     let _writing = writing();
@@ -343,6 +345,17 @@ pub enum Pixels<'a> {
 
 /// Encodes `pixels` as `spec` says and writes them to `path` atomically.
 pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(), Error> {
+    write_atomic(path, |out| encode_image(path, pixels, spec, out))
+}
+
+/// Encodes `pixels` as `spec` says into `out` (for a file, [`save_image`]; for standard
+/// output, the bytes a pipe gets); `path` is what its errors name.
+pub fn encode_image(
+    path: &Path,
+    pixels: Pixels<'_>,
+    spec: &ImageSpec,
+    out: &mut dyn Write,
+) -> Result<(), Error> {
     use image::{ExtendedColorType as C, ImageFormat as F};
     // The pixels as the encoder takes them: borrowed where the render already has that form,
     // converted only for 16 bits (sRGB words) and JPEG (no alpha).
@@ -379,7 +392,7 @@ pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(
         format: spec.format.name(),
         source,
     };
-    write_atomic(path, |out| {
+    {
         match spec.format {
             ImageFormat::Jpeg => {
                 let rgb: Vec<u8> = bytes
@@ -407,7 +420,7 @@ pub fn save_image(path: &Path, pixels: Pixels<'_>, spec: &ImageSpec) -> Result<(
             }
         }
         Ok(())
-    })
+    }
 }
 
 /// Linear premultiplied floats as 16-bit sRGB with straight alpha.

@@ -481,13 +481,10 @@ pub fn run_with(
     if todo.is_empty() {
         return Ok(report);
     }
-    // Folders first (before any rendering), each output's checked like `render`'s.
+    // Every output checked like `render`'s (its folders made) before any rendering.
     for job in &todo {
-        if let Some(dir) = job.output.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        }
+        output::check_output_path(&job.output)?;
     }
-    output::check_output_path(&todo[0].output)?;
     let start = std::time::Instant::now();
     let mut renderer = HeadlessRenderer::new(device, &options)?;
     let encoders = encoders.max(1);

@@ -31,9 +31,6 @@ impl TurntableOutput {
     pub fn from_path(path: &Path) -> Result<Self, Error> {
         let text = path.to_string_lossy();
         if text.ends_with('/') || path.is_dir() {
-            if !path.is_dir() {
-                std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
-            }
             output::check_output_path(&path.join("frame-0000.png"))?;
             return Ok(Self::Frames(path.to_path_buf()));
         }

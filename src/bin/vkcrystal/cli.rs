@@ -91,15 +91,31 @@ pub struct Style {
     pub quality: Quality,
 }
 
-/// An offscreen image's size.
+/// An offscreen image's size: `--width` and `--height`, or `--size WxH` (as the viewer's
+/// window takes it).
 #[derive(clap::Args)]
 pub struct Size {
     /// Image width in pixels.
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
-    pub width: u32,
+    width: u32,
     /// Image height in pixels.
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..))]
-    pub height: u32,
+    height: u32,
+    /// Image size, WIDTHxHEIGHT (or N for NxN): --width and --height in one.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, conflicts_with_all = ["width", "height"])]
+    size: Option<(u32, u32)>,
+}
+
+impl Size {
+    /// The width in pixels.
+    pub fn width(&self) -> u32 {
+        self.size.map_or(self.width, |(w, _)| w)
+    }
+
+    /// The height in pixels.
+    pub fn height(&self) -> u32 {
+        self.size.map_or(self.height, |(_, h)| h)
+    }
 }
 
 #[derive(clap::Args)]
@@ -174,14 +190,28 @@ pub enum PresentArg {
 }
 
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("'{text}' is not a size: use WIDTHxHEIGHT, e.g. 1280x720");
-    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let bad = || format!("'{text}' is not a size: use WIDTHxHEIGHT, e.g. 1280x720, or N for NxN");
+    let (w, h) = text.split_once(['x', 'X']).unwrap_or((text, text));
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
     let h: u32 = h.trim().parse().map_err(|_| bad())?;
     if w == 0 || h == 0 || w > 16384 || h > 16384 {
         return Err(format!("'{text}': each side must be 1 to 16384"));
     }
     Ok((w, h))
+}
+
+/// A figure panel's side: `N` or `NxN`, 64 to 4096.
+pub fn parse_panel_size(text: &str) -> Result<u32, String> {
+    let (w, h) = parse_size(text)?;
+    if w != h {
+        return Err(format!(
+            "'{text}': the figures' panels are square: give N (or NxN)"
+        ));
+    }
+    if !(64..=4096).contains(&w) {
+        return Err(format!("'{text}': a panel's side must be 64 to 4096"));
+    }
+    Ok(w)
 }
 
 #[derive(Subcommand)]
@@ -231,7 +261,8 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub look: Look,
     /// Output file: .png, .jpg/.jpeg, .webp (lossless), .tif/.tiff or .exr (linear float
-    /// colour and alpha, premultiplied, highlights above 1.0 kept). Written atomically.
+    /// colour and alpha, premultiplied, highlights above 1.0 kept). Written atomically; its
+    /// folders are made. `-` writes a PNG to standard output.
     #[arg(short, long, default_value = "crystal.png")]
     pub output: PathBuf,
     #[command(flatten)]
@@ -256,9 +287,15 @@ pub struct RenderArgs {
 pub struct ViewArgs {
     #[command(flatten)]
     pub style: Style,
-    /// Window size.
+    /// Window size, WIDTHxHEIGHT (or N for NxN).
     #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
     pub size: (u32, u32),
+    /// Window width in pixels (the height stays --size's unless --height is given).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384), conflicts_with = "size")]
+    pub width: Option<u32>,
+    /// Window height in pixels.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384), conflicts_with = "size")]
+    pub height: Option<u32>,
     /// Present mode (falls back to fifo, with a log line, where unsupported).
     #[arg(long, value_enum, default_value = "fifo")]
     pub present: PresentArg,
@@ -364,8 +401,8 @@ pub struct FiguresArgs {
     /// The folder (created if missing).
     #[arg(short, long, default_value = "figures")]
     pub output: PathBuf,
-    /// Each panel's width and height in pixels.
-    #[arg(long, default_value_t = 384, value_parser = clap::value_parser!(u32).range(64..=4096))]
+    /// Each panel's side in pixels, 64 to 4096: N, or NxN (the panels are square).
+    #[arg(long, value_name = "N", default_value_t = 384, value_parser = parse_panel_size)]
     pub size: u32,
     /// Samples per pixel (MSAA): 1 or 4.
     #[arg(long, default_value_t = 4, value_parser = parse_samples)]
@@ -407,7 +444,8 @@ pub struct PropertiesArgs {
 // `vkcrystal environment`.
 #[derive(clap::Args)]
 pub struct EnvironmentArgs {
-    /// Output file: .hdr (Radiance RGBE) or .exr (32-bit float). Written atomically.
+    /// Output file: .hdr (Radiance RGBE) or .exr (32-bit float). Written atomically; its
+    /// folders are made. `-` writes Radiance HDR to standard output.
     #[arg(short, long, default_value = "studio.hdr")]
     pub output: PathBuf,
     /// Width in texels, even (the height is half of it); the built-in map the renderer uses is

@@ -27,6 +27,23 @@ pub fn properties_of(args: &PropertyArgs) -> Result<CrystalParams, Error> {
     for assignment in &args.set {
         params.apply_assignment(assignment)?;
     }
+    // A value the chosen optics does not read is said, not dropped in silence.
+    for assignment in &args.set {
+        let key = assignment
+            .split_once('=')
+            .map_or(assignment.as_str(), |(k, _)| k.trim());
+        if vkcrystal::core::properties::ignored_under(key, params.optics) {
+            eprintln!(
+                "vkcrystal: warning: --set {assignment}: {key} has no effect with optics = {} \
+                 (it acts with optics = {}); it is ignored",
+                params.optics.name(),
+                match params.optics {
+                    vkcrystal::core::params::Optics::Report => "gem",
+                    vkcrystal::core::params::Optics::Gem => "report",
+                }
+            );
+        }
+    }
     // A gem's environment file is read here, before any Vulkan work, so that a missing or bad
     // file is bad input (exit 2) naming it.
     vkcrystal::host::headless::check_environment(&params)?;
@@ -44,8 +61,8 @@ pub fn options_of(look: &Look, device: Option<&vkcrystal::vk::Device>) -> Headle
         },
     };
     HeadlessOptions {
-        width: look.size.width,
-        height: look.size.height,
+        width: look.size.width(),
+        height: look.size.height(),
         samples: look.style.sampling.samples,
         view: look.style.view,
         geometry,

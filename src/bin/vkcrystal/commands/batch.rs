@@ -98,6 +98,10 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
     // The first failure to print a finished job's path (the batch goes on: a reader that
     // goes away ends only the printing).
     let mut printed = Ok(());
+    // Every output can be written (its folders made) before any Vulkan work.
+    for job in &mine {
+        vkcrystal::host::output::check_output_path(&job.output)?;
+    }
     let report = with_context(validation, |ctx| {
         let mut options = options_of(&look, Some(&ctx.device));
         options.transparent_background = format.transparent_background;

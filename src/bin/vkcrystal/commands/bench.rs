@@ -29,12 +29,6 @@ fn sweep(args: BenchArgs, validation: bool) -> Result<(), Error> {
     } = args;
     let look = look.look();
     let params = params_of(&look.style)?;
-    if !sweep_dir.is_dir() {
-        return Err(Error::Input(format!(
-            "--sweep-dir {}: the folder does not exist",
-            sweep_dir.display()
-        )));
-    }
     let csv = output::check_output_path(&sweep_dir.join("bench-sweep.csv"))?;
     let png = output::check_output_path(&sweep_dir.join("bench-sweep.png"))?;
     let points = with_context(validation, |ctx| {
@@ -53,7 +47,9 @@ fn sweep(args: BenchArgs, validation: bool) -> Result<(), Error> {
         &points,
         &format!(
             "vkcrystal bench --sweep ({} frames per point, {}x{} base, 4x MSAA)",
-            frames, look.size.width, look.size.height
+            frames,
+            look.size.width(),
+            look.size.height()
         ),
         &png,
     )?;

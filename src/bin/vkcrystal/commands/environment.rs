@@ -13,7 +13,19 @@ pub fn run(args: EnvironmentArgs) -> Result<(), Error> {
         output: path,
         width,
     } = args;
-    let extension = output::extension_of(&path);
+    // `-o -`: Radiance HDR on standard output, unless that is a terminal.
+    let to_stdout = path.as_os_str() == "-";
+    if to_stdout && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        return Err(Error::Input(
+            "-o -: standard output is a terminal; send it to a file or a program \
+             (-o - > studio.hdr) or give a file name"
+                .into(),
+        ));
+    }
+    let extension = match to_stdout {
+        true => "hdr".to_string(),
+        false => output::extension_of(&path),
+    };
     if !matches!(extension.as_str(), "hdr" | "exr") {
         return Err(Error::Input(format!(
             "-o {}: an environment is written as .hdr (Radiance) or .exr (OpenEXR)",
@@ -26,7 +38,10 @@ pub fn run(args: EnvironmentArgs) -> Result<(), Error> {
              even width"
         )));
     }
-    let path = output::check_output_path(&path)?;
+    let path = match to_stdout {
+        true => path,
+        false => output::check_output_path(&path)?,
+    };
     let studio = Environment::studio(width);
     let (w, h) = (studio.width(), studio.height());
     let mut bytes = std::io::Cursor::new(Vec::new());
@@ -47,6 +62,9 @@ pub fn run(args: EnvironmentArgs) -> Result<(), Error> {
         path: path.display().to_string(),
         source: std::io::Error::other(e.to_string()),
     })?;
+    if to_stdout {
+        return crate::stdout::write(bytes.get_ref());
+    }
     output::write_bytes_atomic(&path, bytes.get_ref())?;
     say!("{}", path.display())
 }

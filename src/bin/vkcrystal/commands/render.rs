@@ -34,8 +34,24 @@ pub fn run(args: RenderArgs, validation: bool) -> Result<(), Error> {
     // Input, the output's format and its folder are checked before any Vulkan object
     // exists.
     let params = params_of(&look.style)?;
-    let spec = format.spec(&output)?;
-    let target = output::check_output_path(&output)?;
+    // `-o -`: the image as PNG on standard output, unless that is a terminal.
+    let to_stdout = output.as_os_str() == "-";
+    if to_stdout && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        return Err(Error::Input(
+            "-o -: standard output is a terminal; send it to a file or a program \
+             (-o - > crystal.png, -o - | display) or give a file name"
+                .into(),
+        ));
+    }
+    let spec = format.spec(if to_stdout {
+        std::path::Path::new("-.png")
+    } else {
+        &output
+    })?;
+    let target = match to_stdout {
+        true => output.clone(),
+        false => output::check_output_path(&output)?,
+    };
     // RenderDoc is loaded before the instance, so that its layer sees everything.
     let capture = capture.as_deref().map(Capture::new).transpose()?;
     let (ctx, [t_instance, t_device]) = Context::timed(validation, pipeline_cache())?;
@@ -92,9 +108,22 @@ pub fn run(args: RenderArgs, validation: bool) -> Result<(), Error> {
         Rendered::Srgb8(i) => Pixels::Srgb8(i),
         Rendered::Linear(i) => Pixels::Linear(i),
     };
-    output::save_image(&target, pixels, &spec)?;
+    if to_stdout {
+        let mut png = Vec::new();
+        output::encode_image(
+            std::path::Path::new("standard output"),
+            pixels,
+            &spec,
+            &mut png,
+        )?;
+        crate::stdout::write(&png)?;
+    } else {
+        output::save_image(&target, pixels, &spec)?;
+    }
     steps.push(("encode and write", t.elapsed()));
-    say!("{}", output.display())?;
+    if !to_stdout {
+        say!("{}", output.display())?;
+    }
     if timings {
         for (name, d) in &steps {
             eprintln!("{name:<28} {:>8.1} ms", d.as_secs_f64() * 1e3);

@@ -11,6 +11,8 @@ pub fn run(args: ViewArgs, validation: bool) -> Result<(), Error> {
     let ViewArgs {
         style,
         size,
+        width,
+        height,
         present,
         exit_after_frames,
         screenshot,
@@ -21,6 +23,7 @@ pub fn run(args: ViewArgs, validation: bool) -> Result<(), Error> {
         capture_frame,
         scripted_drag,
     } = args;
+    let size = (width.unwrap_or(size.0), height.unwrap_or(size.1));
     let params = params_of(&style)?;
     if let Some(path) = &screenshot {
         ImageSpec::for_path(path, Some(8), None, false)?;
