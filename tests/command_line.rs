@@ -807,3 +807,49 @@ fn environment_writes_the_built_in_studio() {
         assert!(stderr.contains(culprit), "{args:?}: {stderr}");
     }
 }
+
+/// `properties` gives the limits this device puts on a property where they are narrower than
+/// its type's (tessellation: `info`'s maxTessellationGenerationLevel), and the type's own where
+/// no device can be made.
+#[test]
+fn properties_shows_the_devices_narrower_limits() {
+    let info = String::from_utf8(vkcrystal(&["info"]).stdout).unwrap();
+    let level: i64 = info
+        .lines()
+        .find_map(|l| l.strip_prefix("maxTessellationGenerationLevel:"))
+        .expect("info names the limit")
+        .trim()
+        .parse()
+        .unwrap();
+    let tessellation = |driver: Option<&str>| {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_vkcrystal"));
+        command.args(["properties", "--json"]);
+        if let Some(d) = driver {
+            command.env("VK_DRIVER_FILES", d);
+        }
+        let out = command.output().unwrap();
+        assert!(out.status.success());
+        let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+        rows.into_iter()
+            .find(|r| r["name"] == "tessellation")
+            .unwrap()
+    };
+    let row = tessellation(None);
+    assert_eq!(row["max"], 255, "{row}");
+    assert_eq!(
+        row["device_max"].as_i64(),
+        Some(level).filter(|l| *l < 255),
+        "{row}"
+    );
+    let table = String::from_utf8(vkcrystal(&["properties"]).stdout).unwrap();
+    let line = table
+        .lines()
+        .find(|l| l.starts_with("tessellation"))
+        .unwrap();
+    assert!(
+        line.contains(&format!("1 to {level} (this device)")),
+        "{line}"
+    );
+    let row = tessellation(Some("/nonexistent/driver.json"));
+    assert!(row["device_max"].is_null(), "{row}");
+}

@@ -3,9 +3,39 @@
 use crate::cli::PropertiesArgs;
 use vkcrystal::{CrystalParams, Error};
 
-/// Runs the subcommand.
+/// Runs the subcommand: the table with this device's narrower limits (where a Vulkan device
+/// answers; without one, the types' own).
 pub fn run(args: PropertiesArgs) -> Result<(), Error> {
-    crate::stdout::write(listing(args.json).as_bytes())
+    crate::stdout::write(listing(args.json, device_limits()).as_bytes())
+}
+
+/// The limits a device puts on properties, narrower than their types'.
+#[derive(Clone, Copy, Default)]
+struct DeviceLimits {
+    /// `maxTessellationGenerationLevel`: the highest `tessellation` the device draws.
+    tessellation: Option<u32>,
+}
+
+/// The limits of the device the drawing subcommands would pick (none where no Vulkan device
+/// can be made: the listing needs none).
+fn device_limits() -> DeviceLimits {
+    match vkcrystal::host::headless::Context::new(false) {
+        Ok(ctx) => DeviceLimits {
+            tessellation: Some(ctx.device.info().max_tessellation_level),
+        },
+        Err(e) => {
+            log::info!("properties: no device, the types' limits only: {e}");
+            DeviceLimits::default()
+        }
+    }
+}
+
+/// The bound the device puts on `name` where it is narrower than its type's `max`.
+fn device_max(name: &str, max: i64, limits: DeviceLimits) -> Option<i64> {
+    match (name, limits.tessellation) {
+        ("tessellation", Some(level)) if i64::from(level) < max => Some(level.into()),
+        _ => None,
+    }
 }
 
 /// A bound as JSON: the number its decimal text gives (0.1, not 0.10000000149).
@@ -14,7 +44,7 @@ fn float(v: f32) -> serde_json::Value {
 }
 
 /// `vkcrystal properties`: the table, or (`json`) a JSON array, from the library's table.
-fn listing(json: bool) -> String {
+fn listing(json: bool, limits: DeviceLimits) -> String {
     use vkcrystal::core::properties::{Kind, PROPERTIES};
     let defaults = CrystalParams::default();
     let default_of = |name: &str| defaults.get(name).expect("a property of the table");
@@ -50,6 +80,11 @@ fn listing(json: bool) -> String {
                     "max": max,
                     "min_exclusive": matches!(p.kind, Kind::Float { min_exclusive: true, .. }),
                     "default": default,
+                    // The highest value this device takes, where narrower than "max".
+                    "device_max": match p.kind {
+                        Kind::Int { max, .. } => device_max(p.name, max, limits),
+                        _ => None,
+                    },
                     "unit": p.unit,
                     "description": p.description,
                     "original": p.original,
@@ -67,7 +102,13 @@ fn listing(json: bool) -> String {
             "{:<22} {:<11} {:<28} {:<20} {:<20} {}\n",
             p.name,
             p.kind.type_name(),
-            p.kind.accepted(),
+            match p.kind {
+                Kind::Int { min, max } => match device_max(p.name, max, limits) {
+                    Some(narrower) => format!("{min} to {narrower} (this device)"),
+                    None => p.kind.accepted(),
+                },
+                _ => p.kind.accepted(),
+            },
             default_of(p.name),
             if p.unit.is_empty() { "-" } else { p.unit },
             p.description
