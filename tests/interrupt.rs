@@ -234,3 +234,69 @@ fn a_wait_past_its_bound_fails_with_the_work_label() {
     assert!(entries(&dir).is_empty());
     assert!(start_time.elapsed() < Duration::from_secs(60));
 }
+
+/// The first Ctrl-C ends every long subcommand within a second, with exit code 130 and no
+/// temporary file left: a turntable, the figures, a mesh export and a batch, each signalled
+/// two seconds into work of many seconds (render and bench above; the viewer ends normally).
+#[test]
+fn every_long_subcommand_ends_within_a_second_of_ctrl_c() {
+    let mut failures = Vec::new();
+    for (name, args) in [
+        (
+            "turntable",
+            &["turntable", "--frames", "400", "--size", "256", "-o"][..],
+        ),
+        ("figures", &["figures", "--size", "1024", "-o"]),
+        ("export", &["export", "--detail", "512", "-o"]),
+        (
+            "batch",
+            &["batch", "--grid", "seed=0..400", "--size", "256", "-o"],
+        ),
+    ] {
+        let dir = scratch(&format!("long-{name}"));
+        let out = match name {
+            "turntable" => dir.join("t.gif"),
+            "figures" => dir.join("figures"),
+            "export" => dir.join("e.glb"),
+            _ => dir.join("{seed}.png"),
+        };
+        let mut full: Vec<&str> = args.to_vec();
+        full.push(out.to_str().unwrap());
+        let child = start(&full, None);
+        std::thread::sleep(Duration::from_millis(2000));
+        let signalled = Instant::now();
+        signal(&child, "INT");
+        let (status, stderr) = finish(child, Duration::from_secs(5));
+        let took = signalled.elapsed();
+        eprintln!("{name}: ended {:.2} s after the signal", took.as_secs_f64());
+        let temporary: Vec<String> = walk(&dir)
+            .into_iter()
+            .filter(|f| f.ends_with(".tmp"))
+            .collect();
+        if status != Some(130) || took >= Duration::from_secs(1) || !temporary.is_empty() {
+            failures.push(format!(
+                "{name}: exit {status:?} {:.2} s after the signal, temporary files \
+                 {temporary:?}: {stderr}",
+                took.as_secs_f64()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Every file under `dir`, as paths relative to it.
+fn walk(dir: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let path = e.path();
+            if path.is_dir() {
+                todo.push(path);
+            } else {
+                files.push(path.strip_prefix(dir).unwrap().display().to_string());
+            }
+        }
+    }
+    files
+}
