@@ -230,7 +230,8 @@ fn properties_lists_the_table_validation_uses() {
 }
 
 /// Each completion script is accepted by its shell where the shell is installed (bash always:
-/// ./dev.sh's machines have it).
+/// ./dev.sh's machines have it); bash's completes `--preset` with the presets' names and
+/// `--set` with the properties' keys, as zsh's and fish's offer them.
 #[test]
 fn completion_scripts_are_accepted_by_their_shells() {
     for (shell, check) in [
@@ -249,6 +250,10 @@ fn completion_scripts_are_accepted_by_their_shells() {
         let Some((program, flag)) = check else {
             continue;
         };
+        // Where the shell completes values: the presets' names and the properties' keys.
+        for word in ["amethyst", "diamond", "cell_density=", "bounces="] {
+            assert!(script.contains(word), "{shell}: does not offer {word}");
+        }
         let path = std::env::temp_dir().join(format!(
             "vkcrystal-completion-{}.{shell}",
             std::process::id()
@@ -265,6 +270,27 @@ fn completion_scripts_are_accepted_by_their_shells() {
             Err(e) if shell != "bash" && e.kind() == std::io::ErrorKind::NotFound => {}
             Err(e) => panic!("{program}: {e}"),
         }
+    }
+    // bash itself, asked as it asks at a Tab.
+    let script = String::from_utf8(vkcrystal(&["completions", "bash"]).stdout).unwrap();
+    for (words, expected) in [
+        ("render --preset am", "amethyst"),
+        ("render --set displ", "displacement="),
+        ("batch --set bou", "bounces="),
+    ] {
+        let line = format!(
+            "{script}\nCOMP_WORDS=(vkcrystal {words}); COMP_CWORD=${{#COMP_WORDS[@]}}; \
+             COMP_CWORD=$((COMP_CWORD - 1)); _vkcrystal vkcrystal \"${{COMP_WORDS[COMP_CWORD]}}\" \
+             \"${{COMP_WORDS[COMP_CWORD-1]}}\"; echo \"${{COMPREPLY[@]}}\""
+        );
+        let out = Command::new("bash").arg("-c").arg(&line).output().unwrap();
+        let offered = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            offered.trim(),
+            expected,
+            "{words}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 

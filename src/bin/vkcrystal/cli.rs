@@ -48,12 +48,65 @@ pub struct Gpu {
 #[derive(clap::Args)]
 pub struct PropertyArgs {
     /// A built-in preset name (see `vkcrystal presets`) or a preset TOML file.
-    #[arg(long, default_value = "seed")]
+    #[arg(long, default_value = "seed", value_parser = Offered(Offer::Presets),
+          hide_possible_values = true)]
     pub preset: String,
     /// Override a property: KEY=VALUE (repeatable), e.g. --set displacement=0.8 (see
     /// `vkcrystal properties`).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = Offered(Offer::Keys),
+          hide_possible_values = true)]
     pub set: Vec<String>,
+}
+
+/// What the shell completions offer for a free-form value.
+#[derive(Clone, Copy)]
+pub enum Offer {
+    /// The built-in presets' names (a preset file's path is taken as well).
+    Presets,
+    /// `KEY=` for every property.
+    Keys,
+}
+
+/// A value parser that takes any text and offers names to complete: the completion scripts
+/// list them, the value itself is checked later with the library's own messages.
+#[derive(Clone, Copy)]
+pub struct Offered(pub Offer);
+
+impl TypedValueParser for Offered {
+    type Value = String;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<String, clap::Error> {
+        clap::builder::StringValueParser::new().parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        // clap's names are `&'static str`: the keys' are made once.
+        static KEYS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+        let names: Vec<&'static str> = match self.0 {
+            Offer::Presets => vkcrystal::core::presets::BUILTIN
+                .iter()
+                .map(|(name, _)| *name)
+                .collect(),
+            Offer::Keys => KEYS
+                .get_or_init(|| {
+                    vkcrystal::core::properties::PROPERTIES
+                        .iter()
+                        .map(|p| &*Box::leak(format!("{}=", p.name).into_boxed_str()))
+                        .collect()
+                })
+                .clone(),
+        };
+        Some(Box::new(
+            names.into_iter().map(clap::builder::PossibleValue::new),
+        ))
+    }
 }
 
 /// A value list from the library's own names ([`Named`]).

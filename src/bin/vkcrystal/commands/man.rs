@@ -105,7 +105,7 @@ fn synopsis(command: &clap::Command, typed: &str) -> String {
                 .filter(|v| !v.is_hide_set())
                 .map(|v| v.get_name().to_string())
                 .collect();
-            if possible.is_empty() {
+            if possible.is_empty() || arg.is_hide_possible_values_set() {
                 names.join(" ")
             } else {
                 possible.join("|")
