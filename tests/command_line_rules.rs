@@ -686,7 +686,7 @@ fn every_writing_subcommand_makes_its_missing_folders() {
 }
 
 /// `-o -` where one image is written: `render` gives the PNG its file would hold, `environment`
-/// the Radiance HDR, on standard output and nothing else there; to a terminal it is refused
+/// the Radiance HDR, `turntable` the GIF, on standard output and nothing else there; to a terminal it is refused
 /// (exit 2) before any Vulkan work.
 #[test]
 fn a_single_image_goes_to_standard_output_with_dash() {
@@ -714,8 +714,19 @@ fn a_single_image_goes_to_standard_output_with_dash() {
     let piped = run(&["environment", "--width", "16", "-o", "-"]);
     run(&["environment", "--width", "16", "-o", "file.hdr"]);
     assert!(piped.stdout == std::fs::read(dir.join("file.hdr")).unwrap());
+    let piped = run(&["turntable", "--size", "16", "--frames", "2", "-o", "-"]);
+    run(&[
+        "turntable",
+        "--size",
+        "16",
+        "--frames",
+        "2",
+        "-o",
+        "file.gif",
+    ]);
+    assert!(piped.stdout == std::fs::read(dir.join("file.gif")).unwrap());
     // To a terminal (script(1) gives the command one): refused.
-    for command in ["render -o -", "environment -o -"] {
+    for command in ["render -o -", "environment -o -", "turntable -o -"] {
         let out = Command::new("script")
             .args(["-qec", &format!("{BIN} {command}"), "/dev/null"])
             .current_dir(&dir)

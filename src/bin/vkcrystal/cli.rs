@@ -427,7 +427,8 @@ pub struct TurntableArgs {
     #[command(flatten)]
     pub look: Look,
     /// Output: .gif, .png / .apng (animated PNG), .webp (animated, lossless), or a folder
-    /// ending in / (frame-0000.png, ...). Written atomically.
+    /// ending in / (frame-0000.png, ...). Written atomically; its folders are made. `-` writes
+    /// the GIF to standard output.
     #[arg(short, long, default_value = "turntable.gif")]
     pub output: PathBuf,
     /// Frames in one turn.

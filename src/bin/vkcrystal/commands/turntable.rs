@@ -19,7 +19,28 @@ pub fn run(args: TurntableArgs, validation: bool) -> Result<(), Error> {
     } = args;
     use vkcrystal::tools::turntable::{self, Turntable, TurntableOutput};
     let params = params_of(&look.style)?;
-    let out = TurntableOutput::from_path(&output)?;
+    // `-o -`: the animated GIF on standard output (made in a temporary folder, then copied),
+    // unless that is a terminal.
+    let to_stdout = output.as_os_str() == "-";
+    if to_stdout && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        return Err(Error::Input(
+            "-o -: standard output is a terminal; send it to a file or a program \
+             (-o - > turntable.gif) or give a file name"
+                .into(),
+        ));
+    }
+    let scratch = match to_stdout {
+        true => Some(tempfile::tempdir().map_err(|e| Error::Io {
+            path: std::env::temp_dir().display().to_string(),
+            source: e,
+        })?),
+        false => None,
+    };
+    let written = match &scratch {
+        Some(dir) => dir.path().join("turntable.gif"),
+        None => output.clone(),
+    };
+    let out = TurntableOutput::from_path(&written)?;
     let turn = Turntable {
         frames,
         pitch,
@@ -39,6 +60,13 @@ pub fn run(args: TurntableArgs, validation: bool) -> Result<(), Error> {
             |done, total| progress.set(done as u64, total as u64),
         )
     })?;
+    if to_stdout {
+        let gif = std::fs::read(&written).map_err(|source| Error::Io {
+            path: written.display().to_string(),
+            source,
+        })?;
+        return crate::stdout::write(&gif);
+    }
     say!("{}", output.display())?;
     Ok(())
 }
