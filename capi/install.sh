@@ -23,7 +23,11 @@ done
 version="$(sed -n 's/^version = "\(.*\)"/\1/p' "$here/Cargo.toml" | head -1)"
 install -Dm644 "$here/include/vkcrystal.h" "$prefix/include/vkcrystal.h"
 install -Dm644 "$libs/libvkcrystal_capi.a" "$prefix/lib/libvkcrystal_capi.a"
-install -Dm755 "$libs/libvkcrystal_capi.so" "$prefix/lib/libvkcrystal_capi.so"
+# The shared library under its full version, its SONAME (libvkcrystal_capi.so.0) and the
+# development name as links to it.
+install -Dm755 "$libs/libvkcrystal_capi.so" "$prefix/lib/libvkcrystal_capi.so.$version"
+ln -sfn "libvkcrystal_capi.so.$version" "$prefix/lib/libvkcrystal_capi.so.0"
+ln -sfn "libvkcrystal_capi.so.0" "$prefix/lib/libvkcrystal_capi.so"
 mkdir -p "$prefix/lib/pkgconfig"
 sed -e "s|@PREFIX@|$prefix|" -e "s|@VERSION@|$version|" "$here/vkcrystal.pc.in" \
   > "$prefix/lib/pkgconfig/vkcrystal.pc.tmp"

@@ -38,7 +38,17 @@
 #define VKC_VERSION (((VKC_VERSION_MAJOR << 22) | (VKC_VERSION_MINOR << 12)) | VKC_VERSION_PATCH)
 
 /**
- * What a call did. Zero is success; every failure also sets `vkc_last_error`.
+ * What a call did. Zero is success; every failure also sets `vkc_last_error`, and leaves an
+ * `out` parameter NULL. One rule sorts the failures:
+ * - VKC_ERROR_INVALID_ARGUMENT: the call itself is malformed, whatever the device and the
+ *   crystal (a NULL, a struct_size, an enum or VkBool32 out of its range, a format of the
+ *   wrong kind for its field, a buffer too small);
+ * - VKC_ERROR_BAD_INPUT: a property, preset or option value vkcrystal refuses on any device
+ *   (out of its range, malformed TOML, an environment file that cannot be read);
+ * - VKC_ERROR_UNSUPPORTED: a valid request this device cannot do (a format without the
+ *   features needed, a sample count its framebuffers do not take, a Vulkan version);
+ * - VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST, VKC_ERROR_IO: what failed at run time;
+ * - VKC_ERROR_INTERNAL: a bug in vkcrystal.
  */
 enum VkcResult
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -50,8 +60,9 @@ enum VkcResult
    */
   VKC_SUCCESS = 0,
   /**
-   * A null pointer, a string that is not UTF-8, a buffer too small, a struct_size too
-   * small: the call was not made.
+   * The call is malformed (a NULL, a string that is not UTF-8, a buffer too small, a
+   * struct_size no header version has, an enum or VkBool32 out of its range, a format of
+   * the wrong kind): nothing was done.
    */
   VKC_ERROR_INVALID_ARGUMENT = 1,
   /**
@@ -60,7 +71,7 @@ enum VkcResult
    */
   VKC_ERROR_BAD_INPUT = 2,
   /**
-   * The device cannot do what was asked.
+   * Valid, but this device cannot do it (formats, sample counts, Vulkan version).
    */
   VKC_ERROR_UNSUPPORTED = 3,
   /**
@@ -292,6 +303,12 @@ extern "C" {
  * The library's version: major << 22 | minor << 12 | patch (compare with `VKC_VERSION`).
  */
 uint32_t vkc_version(void);
+
+/**
+ * The name of a result code ("VKC_ERROR_BAD_INPUT"), for logs; "VKC_RESULT_UNKNOWN" for a
+ * value no version of the header defines. Never NULL; the string is static.
+ */
+const char *vkc_result_string(int32_t result);
 
 /**
  * The message of the calling thread's last failed call ("" if none failed yet): valid until

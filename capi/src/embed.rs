@@ -3,7 +3,7 @@
 //! its dynamic rendering scope or render pass subpass. As the Rust crate's
 //! `CrystalRenderer::new` / `prepare` / `cmd_draw`.
 
-use crate::{guard, invalid, read_options, Failure, VkcProperties, VkcResult};
+use crate::{guard, invalid, read_options, Failure, OptionStruct, VkcProperties, VkcResult};
 use vkcrystal::ash::vk;
 use vkcrystal::glam::Mat4;
 use vkcrystal::{Camera, CrystalRenderer, Frame, Transform};
@@ -85,6 +85,18 @@ impl Default for VkcRendererCreateInfo {
     }
 }
 
+impl OptionStruct for VkcRendererCreateInfo {
+    const NAME: &'static str = "VkcRendererCreateInfo";
+    const DEFAULTS: &'static str = "vkc_renderer_create_info_default";
+    const SIZES: &'static [usize] = &[std::mem::size_of::<VkcRendererCreateInfo>()];
+}
+
+impl OptionStruct for VkcFrame {
+    const NAME: &'static str = "VkcFrame";
+    const DEFAULTS: &'static str = "vkc_frame_default";
+    const SIZES: &'static [usize] = &[std::mem::size_of::<VkcFrame>()];
+}
+
 /// A crystal renderer on the host's device, opaque.
 pub struct VkcRenderer {
     renderer: CrystalRenderer,
@@ -129,8 +141,11 @@ pub unsafe extern "C" fn vkc_renderer_create(
         if out.is_null() {
             return Err(invalid("vkc_renderer_create: out is NULL"));
         }
+        // SAFETY: checked not null; writable by the contract. NULL until the renderer exists.
+        unsafe { *out = std::ptr::null_mut() };
         // SAFETY: the contract above.
-        let info = unsafe { read_options(info, "vkc_renderer_create") }?;
+        let info = unsafe { read_options(info, "vkc_renderer_create", "info") }?;
+        check_values(&info)?;
         if info.instance == vk::Instance::null()
             || info.physical_device == vk::PhysicalDevice::null()
             || info.device == vk::Device::null()
@@ -147,13 +162,7 @@ pub unsafe extern "C" fn vkc_renderer_create(
         };
         let quality = match info.quality {
             0 => vkcrystal::Quality::Default,
-            1 => vkcrystal::Quality::Reference,
-            q => {
-                return Err(Failure(
-                    VkcResult::VKC_ERROR_BAD_INPUT,
-                    format!("vkc_renderer_create: quality {q}: 0 (default) or 1 (reference)"),
-                ))
-            }
+            _ => vkcrystal::Quality::Reference,
         };
         let features = if info.enabled_features.is_null() {
             vkcrystal::vk::DeviceFeatures::default()
@@ -166,6 +175,7 @@ pub unsafe extern "C" fn vkc_renderer_create(
         };
         // SAFETY: the instance is live and the entry point is its loader's (contract above).
         let instance = unsafe { vkcrystal::ash::Instance::load(&static_fn, info.instance) };
+        check_device_support(&instance, &info)?;
         // SAFETY: the device is a live device of that instance (contract above).
         let device = unsafe { vkcrystal::ash::Device::load(instance.fp_v1_0(), info.device) };
         let mode = if info.render_pass == vk::RenderPass::null() {
@@ -210,6 +220,168 @@ pub unsafe extern "C" fn vkc_renderer_create(
         unsafe { *out = boxed };
         Ok(())
     })
+}
+
+/// A format as the header spells it: `VK_FORMAT_D32_SFLOAT (126)`.
+fn format_name(format: vk::Format) -> String {
+    let name = format!("{format:?}");
+    match name.parse::<i64>() {
+        Ok(_) => format!("{} (no VkFormat)", format.as_raw()),
+        Err(_) => format!("VK_FORMAT_{name} ({})", format.as_raw()),
+    }
+}
+
+/// Whether `format` holds depth or stencil (the formats Vulkan defines with either).
+fn is_depth_stencil(format: vk::Format) -> bool {
+    matches!(
+        format,
+        vk::Format::D16_UNORM
+            | vk::Format::X8_D24_UNORM_PACK32
+            | vk::Format::D32_SFLOAT
+            | vk::Format::S8_UINT
+            | vk::Format::D16_UNORM_S8_UINT
+            | vk::Format::D24_UNORM_S8_UINT
+            | vk::Format::D32_SFLOAT_S8_UINT
+    )
+}
+
+/// The values of `info` that are wrong whatever the device (VKC_ERROR_INVALID_ARGUMENT, the
+/// field and the value named), checked before any Vulkan call.
+fn check_values(info: &VkcRendererCreateInfo) -> Result<(), Failure> {
+    let bad = |what: String| Err(invalid(format!("vkc_renderer_create: info->{what}")));
+    if info.color_format == vk::Format::UNDEFINED || is_depth_stencil(info.color_format) {
+        return bad(format!(
+            "color_format is {}: give the colour attachment's format",
+            format_name(info.color_format)
+        ));
+    }
+    let depth = info.depth_format;
+    if depth != vk::Format::UNDEFINED && (!is_depth_stencil(depth) || depth == vk::Format::S8_UINT)
+    {
+        return bad(format!(
+            "depth_format is {}: a depth format (VK_FORMAT_D16_UNORM, _X8_D24_UNORM_PACK32, \
+             _D32_SFLOAT or one with stencil) or VK_FORMAT_UNDEFINED",
+            format_name(depth)
+        ));
+    }
+    let stencil = info.stencil_format;
+    let combined = matches!(
+        depth,
+        vk::Format::D16_UNORM_S8_UINT
+            | vk::Format::D24_UNORM_S8_UINT
+            | vk::Format::D32_SFLOAT_S8_UINT
+    );
+    let stencil_ok = stencil == vk::Format::UNDEFINED
+        || (stencil == vk::Format::S8_UINT && !combined && depth == vk::Format::UNDEFINED)
+        || (combined && stencil == depth);
+    if !stencil_ok {
+        return bad(format!(
+            "stencil_format is {} with depth_format {}: VK_FORMAT_UNDEFINED, VK_FORMAT_S8_UINT \
+             without a depth format, or the depth format again where it holds stencil",
+            format_name(stencil),
+            format_name(depth)
+        ));
+    }
+    let samples = info.samples.as_raw();
+    if samples.count_ones() != 1 || samples > vk::SampleCountFlags::TYPE_64.as_raw() {
+        return bad(format!(
+            "samples is {samples}: one VkSampleCountFlagBits (VK_SAMPLE_COUNT_1_BIT to \
+             VK_SAMPLE_COUNT_64_BIT)"
+        ));
+    }
+    let compare = info.depth_compare.as_raw();
+    if !(0..=7).contains(&compare) {
+        return bad(format!(
+            "depth_compare is {compare}: a VkCompareOp (VK_COMPARE_OP_NEVER, 0, to \
+             VK_COMPARE_OP_ALWAYS, 7)"
+        ));
+    }
+    for (name, value) in [
+        ("debug_utils", info.debug_utils),
+        ("depth_write", info.depth_write),
+    ] {
+        if value > 1 {
+            return bad(format!("{name} is {value}: VK_TRUE or VK_FALSE"));
+        }
+    }
+    if info.quality > 1 {
+        return bad(format!(
+            "quality is {}: 0 (the default quality) or 1 (the reference)",
+            info.quality
+        ));
+    }
+    if info.render_pass == vk::RenderPass::null() && info.subpass != 0 {
+        return bad(format!(
+            "subpass is {} without a render_pass: 0 with dynamic rendering",
+            info.subpass
+        ));
+    }
+    Ok(())
+}
+
+/// What `info` asks that this device cannot do (VKC_ERROR_UNSUPPORTED, naming the device):
+/// formats without the features the crystal needs, a sample count the device's framebuffers
+/// do not take. Queries only; nothing is made.
+fn check_device_support(
+    instance: &vkcrystal::ash::Instance,
+    info: &VkcRendererCreateInfo,
+) -> Result<(), Failure> {
+    // SAFETY: a live physical device of the instance (vkc_renderer_create's contract).
+    let properties = unsafe { instance.get_physical_device_properties(info.physical_device) };
+    let device = properties
+        .device_name_as_c_str()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let unsupported = |what: String| {
+        Err(Failure(
+            VkcResult::VKC_ERROR_UNSUPPORTED,
+            format!("vkc_renderer_create: {device} {what}"),
+        ))
+    };
+    let features = |format| {
+        // SAFETY: as above.
+        unsafe { instance.get_physical_device_format_properties(info.physical_device, format) }
+            .optimal_tiling_features
+    };
+    let colour =
+        vk::FormatFeatureFlags::COLOR_ATTACHMENT | vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND;
+    if !features(info.color_format).contains(colour) {
+        return unsupported(format!(
+            "cannot blend into {} (info->color_format): the crystal is drawn with blending",
+            format_name(info.color_format)
+        ));
+    }
+    if info.depth_format != vk::Format::UNDEFINED
+        && !features(info.depth_format).contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
+    {
+        return unsupported(format!(
+            "cannot use {} (info->depth_format) as a depth attachment",
+            format_name(info.depth_format)
+        ));
+    }
+    let limits = properties.limits;
+    let mut counts = limits.framebuffer_color_sample_counts;
+    if info.depth_format != vk::Format::UNDEFINED {
+        counts &= limits.framebuffer_depth_sample_counts;
+    }
+    if !counts.contains(info.samples) {
+        return unsupported(format!(
+            "takes {} samples (info->samples is {})",
+            sample_counts(counts),
+            info.samples.as_raw()
+        ));
+    }
+    Ok(())
+}
+
+/// Sample counts as `1, 4`.
+fn sample_counts(counts: vk::SampleCountFlags) -> String {
+    (0..7)
+        .map(|bit| 1u32 << bit)
+        .filter(|n| counts.as_raw() & n != 0)
+        .map(|n| n.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Destroys the renderer's objects (NULL is allowed). Nothing it recorded may still be
@@ -305,7 +477,7 @@ pub unsafe extern "C" fn vkc_frame_default(frame: *mut VkcFrame) -> VkcResult {
 /// `properties` is NULL or live for `'a`.
 unsafe fn frame_of<'a>(frame: *const VkcFrame, function: &str) -> Result<Frame<'a>, Failure> {
     // SAFETY: the contract above.
-    let f = unsafe { read_options(frame, function) }?;
+    let f = unsafe { read_options(frame, function, "frame") }?;
     // SAFETY: null or live for 'a (contract above).
     let properties = unsafe { f.properties.as_ref() }
         .ok_or_else(|| invalid(format!("{function}: frame->properties is NULL")))?;
@@ -364,11 +536,11 @@ pub unsafe extern "C" fn vkc_renderer_prepare(
     frame: *const VkcFrame,
 ) -> VkcResult {
     guard(|| {
+        // SAFETY: the contract above.
+        let frame = unsafe { frame_of(frame, "vkc_renderer_prepare") }?;
         // SAFETY: null or live, not used elsewhere during the call (contract above).
         let renderer = unsafe { renderer.as_mut() }
             .ok_or_else(|| invalid("vkc_renderer_prepare: renderer is NULL"))?;
-        // SAFETY: the contract above.
-        let frame = unsafe { frame_of(frame, "vkc_renderer_prepare") }?;
         // A gem's environment file is read (and checked) by prepare, once per file, not here
         // on every frame.
         renderer.renderer.prepare(&frame)?;

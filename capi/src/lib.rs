@@ -6,7 +6,9 @@
 //!
 //! - Every call returns a [`VkcResult`]; [`vkc_last_error`] gives the message of the calling
 //!   thread's last failure, the same text the `vkcrystal` command prints.
-//! - A null or invalid argument is [`VkcResult::VKC_ERROR_INVALID_ARGUMENT`], never a crash.
+//! - A null or invalid argument is [`VkcResult::VKC_ERROR_INVALID_ARGUMENT`], never a crash;
+//!   every value is checked before any Vulkan call, and an `out` parameter is NULL after any
+//!   failure. [`VkcResult`] says which failure is which; [`vkc_result_string`] names a code.
 //! - No panic crosses the boundary: one is caught and returned as
 //!   [`VkcResult::VKC_ERROR_INTERNAL`] with its message.
 //! - Nothing the caller gave is destroyed, freed or waited on.
@@ -14,10 +16,14 @@
 //! # An ABI that can grow
 //!
 //! Option structs begin with `struct_size`, which the caller sets to `sizeof` the struct it
-//! was compiled with (the `*_default` functions do); the library reads only the fields that
-//! size holds and takes the defaults for the rest, so a field added at the end in a later
-//! release leaves old callers working. Within 0.x, a minor version may add functions, result
-//! codes and fields at the end of option structs; it never changes or removes what is there.
+//! was compiled with (the `*_default` functions do). The library takes the size of its own
+//! struct and of every earlier header version's (the fields that version had; the defaults
+//! for fields added since), so a field added at the end in a later release leaves old callers
+//! working; a larger size (a later header's) is taken when every byte past the library's
+//! fields is zero, and refused when one is set (a field it cannot honour); any other size is
+//! refused. Header 0.1 is the first: its sizes are the only ones. Within 0.x, a minor version
+//! may add functions, result codes and fields at the end of option structs; it never changes
+//! or removes what is there (the shared library's SONAME is `libvkcrystal_capi.so.0`).
 //! [`vkc_version`] gives the library's version, `VKC_VERSION` the header's.
 //!
 //! This crate's `unsafe` is the boundary itself (raw pointers from C); each block says what it
@@ -42,20 +48,31 @@ pub const VKC_VERSION_PATCH: u32 = 0;
 pub const VKC_VERSION: u32 =
     (VKC_VERSION_MAJOR << 22) | (VKC_VERSION_MINOR << 12) | VKC_VERSION_PATCH;
 
-/// What a call did. Zero is success; every failure also sets `vkc_last_error`.
+/// What a call did. Zero is success; every failure also sets `vkc_last_error`, and leaves an
+/// `out` parameter NULL. One rule sorts the failures:
+/// - VKC_ERROR_INVALID_ARGUMENT: the call itself is malformed, whatever the device and the
+///   crystal (a NULL, a struct_size, an enum or VkBool32 out of its range, a format of the
+///   wrong kind for its field, a buffer too small);
+/// - VKC_ERROR_BAD_INPUT: a property, preset or option value vkcrystal refuses on any device
+///   (out of its range, malformed TOML, an environment file that cannot be read);
+/// - VKC_ERROR_UNSUPPORTED: a valid request this device cannot do (a format without the
+///   features needed, a sample count its framebuffers do not take, a Vulkan version);
+/// - VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST, VKC_ERROR_IO: what failed at run time;
+/// - VKC_ERROR_INTERNAL: a bug in vkcrystal.
 #[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
 pub enum VkcResult {
     /// It worked.
     VKC_SUCCESS = 0,
-    /// A null pointer, a string that is not UTF-8, a buffer too small, a struct_size too
-    /// small: the call was not made.
+    /// The call is malformed (a NULL, a string that is not UTF-8, a buffer too small, a
+    /// struct_size no header version has, an enum or VkBool32 out of its range, a format of
+    /// the wrong kind): nothing was done.
     VKC_ERROR_INVALID_ARGUMENT = 1,
     /// A property, preset or option is invalid (the command line's exit code 2); the message
     /// names it.
     VKC_ERROR_BAD_INPUT = 2,
-    /// The device cannot do what was asked.
+    /// Valid, but this device cannot do it (formats, sample counts, Vulkan version).
     VKC_ERROR_UNSUPPORTED = 3,
     /// A Vulkan call failed (the message names the call and the object, and gives advice
     /// where there is some).
@@ -154,6 +171,24 @@ pub extern "C" fn vkc_version() -> u32 {
     VKC_VERSION
 }
 
+/// The name of a result code ("VKC_ERROR_BAD_INPUT"), for logs; "VKC_RESULT_UNKNOWN" for a
+/// value no version of the header defines. Never NULL; the string is static.
+#[no_mangle]
+pub extern "C" fn vkc_result_string(result: i32) -> *const c_char {
+    let name: &'static CStr = match result {
+        0 => c"VKC_SUCCESS",
+        1 => c"VKC_ERROR_INVALID_ARGUMENT",
+        2 => c"VKC_ERROR_BAD_INPUT",
+        3 => c"VKC_ERROR_UNSUPPORTED",
+        4 => c"VKC_ERROR_VULKAN",
+        5 => c"VKC_ERROR_DEVICE_LOST",
+        6 => c"VKC_ERROR_IO",
+        7 => c"VKC_ERROR_INTERNAL",
+        _ => c"VKC_RESULT_UNKNOWN",
+    };
+    name.as_ptr()
+}
+
 /// The message of the calling thread's last failed call ("" if none failed yet): valid until
 /// the thread's next vkcrystal call. Never NULL.
 #[no_mangle]
@@ -187,6 +222,8 @@ pub unsafe extern "C" fn vkc_properties_create(
         if out.is_null() {
             return Err(invalid("vkc_properties_create: out is NULL"));
         }
+        // SAFETY: checked not null; writable by the contract. NULL unless the call succeeds.
+        unsafe { *out = std::ptr::null_mut() };
         let params = if preset.is_null() {
             CrystalParams::default()
         } else {
@@ -215,6 +252,8 @@ pub unsafe extern "C" fn vkc_properties_from_toml(
         if out.is_null() {
             return Err(invalid("vkc_properties_from_toml: out is NULL"));
         }
+        // SAFETY: checked not null; writable by the contract. NULL unless the call succeeds.
+        unsafe { *out = std::ptr::null_mut() };
         // SAFETY: the contract above.
         let toml = unsafe { text(toml, "vkc_properties_from_toml: toml") }?;
         let origin = if origin.is_null() {
@@ -378,24 +417,72 @@ pub unsafe extern "C" fn vkc_headless_options_default(
     })
 }
 
-/// Reads a caller's option struct of `struct_size` bytes: the fields it holds, the defaults
-/// for the rest.
+/// An option struct of the header: its name, the function that fills its defaults, and the
+/// sizes of every header version that defined it (0.1 is the first: one size so far).
+pub(crate) trait OptionStruct: Copy + Default {
+    /// The C name.
+    const NAME: &'static str;
+    /// The `*_default` function that fills it.
+    const DEFAULTS: &'static str;
+    /// `sizeof` the struct in each header version, oldest first (the last is this library's).
+    const SIZES: &'static [usize];
+}
+
+impl OptionStruct for VkcHeadlessOptions {
+    const NAME: &'static str = "VkcHeadlessOptions";
+    const DEFAULTS: &'static str = "vkc_headless_options_default";
+    const SIZES: &'static [usize] = &[std::mem::size_of::<VkcHeadlessOptions>()];
+}
+
+/// Reads a caller's option struct, `param` of `function`, by its `struct_size`:
+/// - the size of this library's struct, or of an earlier header version's (the fields that
+///   version had; the defaults for those added since): read;
+/// - larger (a later header's struct): read, if every byte past this library's fields is zero
+///   (the later fields left unset); otherwise refused, as fields this library cannot honour;
+/// - any other size: refused (VKC_ERROR_INVALID_ARGUMENT, naming the field and both sizes).
 ///
 /// # Safety
 /// `options` is NULL or points to at least `struct_size` readable bytes (its first field).
-unsafe fn read_options<T: Copy + Default>(options: *const T, function: &str) -> Result<T, Failure> {
+pub(crate) unsafe fn read_options<T: OptionStruct>(
+    options: *const T,
+    function: &str,
+    param: &str,
+) -> Result<T, Failure> {
     if options.is_null() {
-        return Err(invalid(format!("{function}: options is NULL")));
+        return Err(invalid(format!("{function}: {param} is NULL")));
     }
     // SAFETY: every option struct begins with a u32 struct_size (contract above).
     let size = unsafe { options.cast::<u32>().read_unaligned() } as usize;
-    if size < std::mem::size_of::<u32>() {
+    let ours = std::mem::size_of::<T>();
+    let known = T::SIZES.contains(&size);
+    if !known && size < ours {
         return Err(invalid(format!(
-            "{function}: options->struct_size is {size}: set it to sizeof the struct"
+            "{function}: {param}->struct_size is {size}, but sizeof({}) is {ours} (header \
+             {VKC_VERSION_MAJOR}.{VKC_VERSION_MINOR}; earlier headers: {:?}): fill it with {}",
+            T::NAME,
+            &T::SIZES[..T::SIZES.len() - 1],
+            T::DEFAULTS
         )));
     }
+    if size > ours {
+        // SAFETY: the caller's struct holds `size` readable bytes (contract above).
+        let later =
+            unsafe { std::slice::from_raw_parts(options.cast::<u8>().add(ours), size - ours) };
+        if let Some(at) = later.iter().position(|&b| b != 0) {
+            return Err(invalid(format!(
+                "{function}: {param}->struct_size is {size}, larger than this library's \
+                 sizeof({}) ({ours}), and byte {} past it is set: a later header's field \
+                 that this library ({}.{}.{}) cannot honour",
+                T::NAME,
+                at,
+                VKC_VERSION_MAJOR,
+                VKC_VERSION_MINOR,
+                VKC_VERSION_PATCH
+            )));
+        }
+    }
     let mut out = T::default();
-    let n = size.min(std::mem::size_of::<T>());
+    let n = size.min(ours);
     // SAFETY: the caller's struct holds `size` >= n readable bytes, `out` holds size_of::<T>()
     // >= n; both are plain C data (no invariants beyond their bytes).
     unsafe {
@@ -460,7 +547,7 @@ pub unsafe extern "C" fn vkc_render_rgba8(
         let properties = unsafe { properties.as_ref() }
             .ok_or_else(|| invalid("vkc_render_rgba8: properties is NULL"))?;
         // SAFETY: the contract above.
-        let options = unsafe { read_options(options, "vkc_render_rgba8") }?;
+        let options = unsafe { read_options(options, "vkc_render_rgba8", "options") }?;
         if pixels.is_null() {
             return Err(invalid("vkc_render_rgba8: pixels is NULL"));
         }

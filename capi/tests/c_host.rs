@@ -261,6 +261,30 @@ fn pkg_config_gives_the_flags_after_install() {
         .arg(&out)
         .args(["seed", "16", "16"]));
     assert_eq!(std::fs::metadata(&out).unwrap().len(), 8 + 16 * 16 * 4);
+    // The shared library is versioned: its SONAME, which the host records, is a link to the
+    // installed file, as is the development name.
+    let dynamic = |file: &Path| {
+        let out = Command::new("readelf")
+            .arg("-d")
+            .arg(file)
+            .output()
+            .expect("readelf");
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let lib = prefix.join("lib");
+    assert!(
+        dynamic(&lib.join("libvkcrystal_capi.so.0.1.0")).contains("[libvkcrystal_capi.so.0]"),
+        "no SONAME"
+    );
+    assert!(dynamic(&host).contains("Shared library: [libvkcrystal_capi.so.0]"));
+    for link in ["libvkcrystal_capi.so.0", "libvkcrystal_capi.so"] {
+        assert!(
+            std::fs::symlink_metadata(lib.join(link))
+                .unwrap()
+                .is_symlink(),
+            "{link}"
+        );
+    }
 }
 
 #[test]

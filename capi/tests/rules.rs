@@ -1,0 +1,312 @@
+//! The header's rules, called as C calls them (through the library's own symbols): every
+//! option struct's `struct_size` at each boundary, the create info's values refused before any
+//! Vulkan call (and a Vulkan device's limits as VKC_ERROR_UNSUPPORTED), `*out` left NULL on a
+//! failure, `vkc_result_string`, and messages that name the header's parameters and fields.
+
+use std::ffi::{c_char, CStr};
+use std::sync::atomic::{AtomicBool, Ordering};
+use vkcrystal::ash::vk;
+use vkcrystal_capi::*;
+
+fn last_error() -> String {
+    // SAFETY: never NULL, NUL-terminated, valid until this thread's next call.
+    unsafe { CStr::from_ptr(vkc_last_error()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// The seed's properties.
+fn properties() -> *mut VkcProperties {
+    let mut out = std::ptr::null_mut();
+    // SAFETY: NULL preset (the defaults), a writable out.
+    let result = unsafe { vkc_properties_create(std::ptr::null(), &mut out) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    out
+}
+
+/// A struct of a later header: this library's, then fields it does not know.
+#[repr(C)]
+#[derive(Clone, Copy)]
+struct Later<T> {
+    known: T,
+    unknown: [u8; 8],
+}
+
+/// Each struct_size of VkcHeadlessOptions: smaller than every header's (refused, naming
+/// `options->struct_size`), this library's (read: the call goes on to refuse the 0 width),
+/// larger with the later fields zero (read) or set (refused).
+#[test]
+fn headless_options_struct_size_at_each_boundary() {
+    let props = properties();
+    let mut pixels = [0u8; 16];
+    let mut call = |options: *const VkcHeadlessOptions| {
+        // SAFETY: live properties, a struct of its struct_size bytes, a writable buffer.
+        let result = unsafe { vkc_render_rgba8(props, options, pixels.as_mut_ptr(), 16) };
+        (result, last_error())
+    };
+    let ours = std::mem::size_of::<VkcHeadlessOptions>() as u32;
+    let mut options = VkcHeadlessOptions {
+        width: 0,
+        ..Default::default()
+    };
+    for size in [0, 4, ours - 4, ours - 1] {
+        options.struct_size = size;
+        let (result, message) = call(&options);
+        assert_eq!(
+            result,
+            VkcResult::VKC_ERROR_INVALID_ARGUMENT,
+            "{size}: {message}"
+        );
+        assert!(
+            message.contains("options->struct_size")
+                && message.contains("vkc_headless_options_default"),
+            "{size}: {message}"
+        );
+    }
+    options.struct_size = ours;
+    let (result, message) = call(&options);
+    assert_eq!(result, VkcResult::VKC_ERROR_BAD_INPUT, "{message}");
+    assert!(
+        message.contains("0x"),
+        "read, then the width refused: {message}"
+    );
+    let mut later = Later {
+        known: VkcHeadlessOptions {
+            struct_size: ours + 8,
+            width: 0,
+            ..Default::default()
+        },
+        unknown: [0; 8],
+    };
+    let (result, message) = call(&later.known);
+    assert_eq!(
+        result,
+        VkcResult::VKC_ERROR_BAD_INPUT,
+        "zero later fields: {message}"
+    );
+    later.unknown[3] = 1;
+    let (result, message) = call(&later.known);
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT, "{message}");
+    assert!(message.contains("cannot honour"), "{message}");
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}
+
+/// Set when anything asks the stand-in loader for a Vulkan function.
+static LOADER_ASKED: AtomicBool = AtomicBool::new(false);
+
+/// A loader entry point that gives nothing: a create call refused before any Vulkan call never
+/// asks it.
+unsafe extern "system" fn no_loader(
+    _instance: vk::Instance,
+    _name: *const c_char,
+) -> vk::PFN_vkVoidFunction {
+    LOADER_ASKED.store(true, Ordering::SeqCst);
+    None
+}
+
+/// A create info with handles that are not NULL but reach no device.
+fn stand_in_info() -> VkcRendererCreateInfo {
+    VkcRendererCreateInfo {
+        instance: vk::Handle::from_raw(1),
+        physical_device: vk::Handle::from_raw(2),
+        device: vk::Handle::from_raw(3),
+        get_instance_proc_addr: Some(no_loader),
+        ..Default::default()
+    }
+}
+
+/// The create info's values that are wrong on every device, each refused before any Vulkan
+/// call (the loader is never asked) with VKC_ERROR_INVALID_ARGUMENT naming `info->FIELD` and
+/// its value; `*out` is NULL afterwards; its struct_size keeps the same rule.
+#[test]
+fn create_info_values_are_refused_before_vulkan() {
+    type Change = Box<dyn Fn(&mut VkcRendererCreateInfo)>;
+    let cases: Vec<(&str, Change)> = vec![
+        (
+            "info->color_format is VK_FORMAT_D32_SFLOAT (126)",
+            Box::new(|i| i.color_format = vk::Format::D32_SFLOAT),
+        ),
+        (
+            "info->color_format is VK_FORMAT_UNDEFINED (0)",
+            Box::new(|i| i.color_format = vk::Format::UNDEFINED),
+        ),
+        (
+            "info->depth_format is VK_FORMAT_R8G8B8A8_UNORM (37)",
+            Box::new(|i| i.depth_format = vk::Format::R8G8B8A8_UNORM),
+        ),
+        (
+            "info->stencil_format",
+            Box::new(|i| {
+                i.depth_format = vk::Format::D32_SFLOAT;
+                i.stencil_format = vk::Format::D24_UNORM_S8_UINT;
+            }),
+        ),
+        (
+            "info->samples is 3",
+            Box::new(|i| i.samples = vk::SampleCountFlags::from_raw(3)),
+        ),
+        (
+            "info->depth_compare is 12345",
+            Box::new(|i| i.depth_compare = vk::CompareOp::from_raw(12345)),
+        ),
+        ("info->depth_write is 2", Box::new(|i| i.depth_write = 2)),
+        ("info->quality is 5", Box::new(|i| i.quality = 5)),
+        ("info->struct_size is 8", Box::new(|i| i.struct_size = 8)),
+    ];
+    for (expected, change) in cases {
+        let mut info = stand_in_info();
+        change(&mut info);
+        let mut out: *mut VkcRenderer = std::ptr::NonNull::dangling().as_ptr();
+        LOADER_ASKED.store(false, Ordering::SeqCst);
+        // SAFETY: a create info of its struct_size bytes (or more); the handles are never used
+        // when the call refuses the values first, which is what this checks.
+        let result = unsafe { vkc_renderer_create(&info, &mut out) };
+        let message = last_error();
+        assert_eq!(
+            result,
+            VkcResult::VKC_ERROR_INVALID_ARGUMENT,
+            "{expected}: {message}"
+        );
+        assert!(message.contains(expected), "{expected}: {message}");
+        assert!(
+            out.is_null(),
+            "{expected}: *out is not NULL after the failure"
+        );
+        assert!(
+            !LOADER_ASKED.load(Ordering::SeqCst),
+            "{expected}: Vulkan was reached"
+        );
+    }
+}
+
+/// VkcFrame's struct_size and fields are checked as the others are, before the renderer is
+/// used.
+#[test]
+fn frame_rules_name_the_frame() {
+    let props = properties();
+    let mut frame = VkcFrame {
+        struct_size: 4,
+        properties: props,
+        ..Default::default()
+    };
+    // SAFETY: a frame of at least its struct_size bytes; the renderer is never reached.
+    let result = unsafe { vkc_renderer_prepare(std::ptr::null_mut(), &frame) };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(
+        last_error().contains("frame->struct_size is 4"),
+        "{}",
+        last_error()
+    );
+    frame.struct_size = std::mem::size_of::<VkcFrame>() as u32;
+    frame.properties = std::ptr::null();
+    // SAFETY: as above.
+    let result = unsafe { vkc_renderer_prepare(std::ptr::null_mut(), &frame) };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(
+        last_error().contains("frame->properties is NULL"),
+        "{}",
+        last_error()
+    );
+    frame.properties = props;
+    // SAFETY: as above.
+    let result = unsafe { vkc_renderer_prepare(std::ptr::null_mut(), &frame) };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(
+        last_error().contains("renderer is NULL"),
+        "{}",
+        last_error()
+    );
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}
+
+/// Every result code has its name; a value no header defines has one too.
+#[test]
+fn every_result_code_has_its_name() {
+    for (code, name) in [
+        (VkcResult::VKC_SUCCESS, "VKC_SUCCESS"),
+        (
+            VkcResult::VKC_ERROR_INVALID_ARGUMENT,
+            "VKC_ERROR_INVALID_ARGUMENT",
+        ),
+        (VkcResult::VKC_ERROR_BAD_INPUT, "VKC_ERROR_BAD_INPUT"),
+        (VkcResult::VKC_ERROR_UNSUPPORTED, "VKC_ERROR_UNSUPPORTED"),
+        (VkcResult::VKC_ERROR_VULKAN, "VKC_ERROR_VULKAN"),
+        (VkcResult::VKC_ERROR_DEVICE_LOST, "VKC_ERROR_DEVICE_LOST"),
+        (VkcResult::VKC_ERROR_IO, "VKC_ERROR_IO"),
+        (VkcResult::VKC_ERROR_INTERNAL, "VKC_ERROR_INTERNAL"),
+    ] {
+        // SAFETY: static, NUL-terminated.
+        let text = unsafe { CStr::from_ptr(vkc_result_string(code as i32)) };
+        assert_eq!(text.to_str().unwrap(), name);
+    }
+    // SAFETY: as above.
+    let unknown = unsafe { CStr::from_ptr(vkc_result_string(99)) };
+    assert_eq!(unknown.to_str().unwrap(), "VKC_RESULT_UNKNOWN");
+}
+
+/// On a real device (lavapipe, validation on: any message fails the test): what this device
+/// cannot do is VKC_ERROR_UNSUPPORTED naming the device and the field, and nothing reaches
+/// the validation layer; the defaults then make a renderer.
+#[test]
+fn what_the_device_cannot_do_is_unsupported() {
+    let ctx = vkcrystal::host::headless::Context::new(true).expect("a Vulkan device");
+    let instance = ctx.device.instance();
+    let base = VkcRendererCreateInfo {
+        instance: instance.raw().handle(),
+        physical_device: ctx.device.physical(),
+        device: ctx.device.raw().handle(),
+        get_instance_proc_addr: Some(
+            instance
+                .entry()
+                .expect("the loader's entry")
+                .static_fn()
+                .get_instance_proc_addr,
+        ),
+        ..Default::default()
+    };
+    let name = ctx.device.info().name.clone();
+    let supported = ctx.device.info().sample_counts;
+    let mut cases: Vec<(VkcRendererCreateInfo, &str)> = vec![(
+        VkcRendererCreateInfo {
+            color_format: vk::Format::R32G32B32A32_UINT,
+            ..base
+        },
+        "info->color_format",
+    )];
+    if !supported.contains(vk::SampleCountFlags::TYPE_64) {
+        cases.push((
+            VkcRendererCreateInfo {
+                samples: vk::SampleCountFlags::TYPE_64,
+                ..base
+            },
+            "info->samples is 64",
+        ));
+    }
+    for (info, field) in cases {
+        let mut out = std::ptr::null_mut();
+        // SAFETY: live handles of one device and its loader.
+        let result = unsafe { vkc_renderer_create(&info, &mut out) };
+        let message = last_error();
+        assert_eq!(
+            result,
+            VkcResult::VKC_ERROR_UNSUPPORTED,
+            "{field}: {message}"
+        );
+        assert!(
+            message.contains(field) && message.contains(&name),
+            "{field}: {message}"
+        );
+        assert!(out.is_null());
+    }
+    let mut out = std::ptr::null_mut();
+    // SAFETY: as above.
+    let result = unsafe { vkc_renderer_create(&base, &mut out) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    // SAFETY: from vkc_renderer_create; nothing was recorded.
+    unsafe { vkc_renderer_destroy(out) };
+    let messages = ctx.messages();
+    drop(ctx);
+    assert_eq!(messages.total(), 0, "validation messages");
+}
