@@ -504,6 +504,41 @@ VkcResult vkc_renderer_use_host_environment(struct VkcRenderer *renderer,
  */
 VkcResult vkc_renderer_use_own_environment(struct VkcRenderer *renderer);
 
+/**
+ * The orbit camera of `properties` (camera_distance, camera_yaw, camera_pitch, fov) as the
+ * matrices of `VKC_CAMERA_HOST`, column-major: `view` (world to view), `projection` (view to
+ * Vulkan clip space for a viewport of `aspect` = width / height, near and far planes tight
+ * around the crystal; depth 1 at the near plane with `reverse_z` = VK_TRUE) and `model` (the
+ * identity: the orbit camera's crystal is the unit sphere at the origin). A frame drawn with
+ * them is the orbit camera's; a host draws its own scene with them to stand beside it.
+ *
+ * # Safety
+ * `properties` is NULL or live; `view`, `projection` and `model` are NULL or each hold 16
+ * writable floats.
+ */
+VkcResult vkc_orbit_camera(const struct VkcProperties *properties,
+                           float aspect,
+                           VkBool32 reverse_z,
+                           float *view,
+                           float *projection,
+                           float *model);
+
+/**
+ * A right-handed perspective projection (view space looks down -Z, +Y up) into Vulkan's clip
+ * space, column-major into `out`: y down the image, depth 0 at `near` and 1 at `far` (1 and 0
+ * with `reverse_z` = VK_TRUE). `fov_y` is the vertical field of view in radians, `aspect`
+ * width / height; 0 < near < far.
+ *
+ * # Safety
+ * `out` is NULL or holds 16 writable floats.
+ */
+VkcResult vkc_perspective(float fov_y,
+                          float aspect,
+                          float near,
+                          float far,
+                          VkBool32 reverse_z,
+                          float *out);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

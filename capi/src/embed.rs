@@ -573,7 +573,23 @@ pub unsafe extern "C" fn vkc_cmd_draw(
         // SAFETY: the contract above.
         let frame = unsafe { frame_of(frame, "vkc_cmd_draw") }?;
         // SAFETY: forwarded from the contract above.
-        unsafe { renderer.renderer.cmd_draw(command_buffer, &frame) }?;
+        unsafe { renderer.renderer.cmd_draw(command_buffer, &frame) }.map_err(|e| match e {
+            // The Rust call's order rule, in the header's words.
+            vkcrystal::Error::Usage(m) if m.starts_with("CrystalRenderer::prepare") => {
+                invalid(format!(
+                    "vkc_cmd_draw: vkc_renderer_prepare was not called with a frame like this one \
+                     ({}): call it with this frame first, outside recording",
+                    m.trim_start_matches("CrystalRenderer::prepare was not called for ")
+                        .replace(
+                            "this frame's geometry, view and colour mode",
+                            "its properties' color_mode and optics"
+                        )
+                        .replace("this gem frame's shape", "this gem's shape")
+                        .replace("the mesh path at level", "tessellation")
+                ))
+            }
+            other => other.into(),
+        })?;
         Ok(())
     })
 }
@@ -665,6 +681,105 @@ pub unsafe extern "C" fn vkc_renderer_use_own_environment(renderer: *mut VkcRend
         let renderer = unsafe { renderer.as_mut() }
             .ok_or_else(|| invalid("vkc_renderer_use_own_environment: renderer is NULL"))?;
         renderer.renderer.use_own_environment();
+        Ok(())
+    })
+}
+
+/// The orbit camera of `properties` (camera_distance, camera_yaw, camera_pitch, fov) as the
+/// matrices of `VKC_CAMERA_HOST`, column-major: `view` (world to view), `projection` (view to
+/// Vulkan clip space for a viewport of `aspect` = width / height, near and far planes tight
+/// around the crystal; depth 1 at the near plane with `reverse_z` = VK_TRUE) and `model` (the
+/// identity: the orbit camera's crystal is the unit sphere at the origin). A frame drawn with
+/// them is the orbit camera's; a host draws its own scene with them to stand beside it.
+///
+/// # Safety
+/// `properties` is NULL or live; `view`, `projection` and `model` are NULL or each hold 16
+/// writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_orbit_camera(
+    properties: *const VkcProperties,
+    aspect: f32,
+    reverse_z: vk::Bool32,
+    view: *mut f32,
+    projection: *mut f32,
+    model: *mut f32,
+) -> VkcResult {
+    guard(|| {
+        // SAFETY: null or live (contract above).
+        let properties = unsafe { properties.as_ref() }
+            .ok_or_else(|| invalid("vkc_orbit_camera: properties is NULL"))?;
+        if view.is_null() || projection.is_null() || model.is_null() {
+            return Err(invalid(
+                "vkc_orbit_camera: view, projection and model must not be NULL",
+            ));
+        }
+        if !(aspect.is_finite() && aspect > 0.0) {
+            return Err(invalid(format!(
+                "vkc_orbit_camera: aspect is {aspect}: width / height, above 0"
+            )));
+        }
+        if reverse_z > 1 {
+            return Err(invalid(format!(
+                "vkc_orbit_camera: reverse_z is {reverse_z}: VK_TRUE or VK_FALSE"
+            )));
+        }
+        let params = &properties.params;
+        let orbit = vkcrystal::core::camera::OrbitCamera::from_params(params);
+        let radius = vkcrystal::core::params::crystal_radius(params);
+        for (out, matrix) in [
+            (view, orbit.view()),
+            (
+                projection,
+                orbit.projection(aspect, radius, reverse_z == vk::TRUE),
+            ),
+            (model, Mat4::IDENTITY),
+        ] {
+            // SAFETY: 16 writable floats (contract above).
+            unsafe { std::ptr::copy_nonoverlapping(matrix.to_cols_array().as_ptr(), out, 16) };
+        }
+        Ok(())
+    })
+}
+
+/// A right-handed perspective projection (view space looks down -Z, +Y up) into Vulkan's clip
+/// space, column-major into `out`: y down the image, depth 0 at `near` and 1 at `far` (1 and 0
+/// with `reverse_z` = VK_TRUE). `fov_y` is the vertical field of view in radians, `aspect`
+/// width / height; 0 < near < far.
+///
+/// # Safety
+/// `out` is NULL or holds 16 writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn vkc_perspective(
+    fov_y: f32,
+    aspect: f32,
+    near: f32,
+    far: f32,
+    reverse_z: vk::Bool32,
+    out: *mut f32,
+) -> VkcResult {
+    guard(|| {
+        if out.is_null() {
+            return Err(invalid("vkc_perspective: out is NULL"));
+        }
+        let positive = |v: f32| v.is_finite() && v > 0.0;
+        if !(positive(fov_y) && fov_y < std::f32::consts::PI && positive(aspect)) {
+            return Err(invalid(format!(
+                "vkc_perspective: fov_y {fov_y} and aspect {aspect}: 0 < fov_y < pi, aspect > 0"
+            )));
+        }
+        if !(positive(near) && far.is_finite() && far > near) {
+            return Err(invalid(format!(
+                "vkc_perspective: near {near} and far {far}: 0 < near < far"
+            )));
+        }
+        if reverse_z > 1 {
+            return Err(invalid(format!(
+                "vkc_perspective: reverse_z is {reverse_z}: VK_TRUE or VK_FALSE"
+            )));
+        }
+        let matrix = vkcrystal::perspective(fov_y, aspect, near, far, reverse_z == vk::TRUE);
+        // SAFETY: 16 writable floats (contract above).
+        unsafe { std::ptr::copy_nonoverlapping(matrix.to_cols_array().as_ptr(), out, 16) };
         Ok(())
     })
 }

@@ -551,6 +551,25 @@ pub unsafe extern "C" fn vkc_render_rgba8(
         if pixels.is_null() {
             return Err(invalid("vkc_render_rgba8: pixels is NULL"));
         }
+        if !matches!(options.samples, 1 | 4) {
+            return Err(Failure(
+                VkcResult::VKC_ERROR_BAD_INPUT,
+                format!(
+                    "vkc_render_rgba8: options->samples is {}: 1 or 4",
+                    options.samples
+                ),
+            ));
+        }
+        if !(1..=vkcrystal::host::headless::MAX_SUPERSAMPLE).contains(&options.supersample) {
+            return Err(Failure(
+                VkcResult::VKC_ERROR_BAD_INPUT,
+                format!(
+                    "vkc_render_rgba8: options->supersample is {}: 1 to {}",
+                    options.supersample,
+                    vkcrystal::host::headless::MAX_SUPERSAMPLE
+                ),
+            ));
+        }
         if options.width == 0 || options.height == 0 {
             return Err(Failure(
                 VkcResult::VKC_ERROR_BAD_INPUT,

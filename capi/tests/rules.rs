@@ -310,3 +310,109 @@ fn what_the_device_cannot_do_is_unsupported() {
     drop(ctx);
     assert_eq!(messages.total(), 0, "validation messages");
 }
+
+/// The orbit camera's matrices from C are the ones the renderer draws the orbit camera with
+/// (projection × view is its world-to-clip matrix, bit for bit), and `vkc_perspective` is the
+/// crate's `perspective`; bad values are refused naming them.
+#[test]
+fn the_orbit_camera_and_perspective_from_c() {
+    let mut props = std::ptr::null_mut();
+    // SAFETY: a NUL-terminated name, a writable out.
+    let result = unsafe { vkc_properties_create(c"amethyst".as_ptr(), &mut props) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    let params = vkcrystal::core::presets::builtin("amethyst")
+        .unwrap()
+        .params;
+    let orbit = vkcrystal::core::camera::OrbitCamera::from_params(&params);
+    let radius = vkcrystal::core::params::crystal_radius(&params);
+    for reverse_z in [false, true] {
+        let (mut view, mut projection, mut model) = ([0f32; 16], [0f32; 16], [0f32; 16]);
+        // SAFETY: live properties, three arrays of 16 floats.
+        let result = unsafe {
+            vkc_orbit_camera(
+                props,
+                1.5,
+                reverse_z as u32,
+                view.as_mut_ptr(),
+                projection.as_mut_ptr(),
+                model.as_mut_ptr(),
+            )
+        };
+        assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+        let (view, projection, model) = (
+            vkcrystal::glam::Mat4::from_cols_array(&view),
+            vkcrystal::glam::Mat4::from_cols_array(&projection),
+            vkcrystal::glam::Mat4::from_cols_array(&model),
+        );
+        assert_eq!(
+            projection * view * model,
+            orbit.view_proj_depth(1.5, radius, reverse_z)
+        );
+        assert_eq!(model, vkcrystal::glam::Mat4::IDENTITY);
+    }
+    let mut out = [0f32; 16];
+    // SAFETY: 16 floats.
+    let result = unsafe { vkc_perspective(1.0, 1.25, 0.1, 50.0, 1, out.as_mut_ptr()) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    assert_eq!(
+        vkcrystal::glam::Mat4::from_cols_array(&out),
+        vkcrystal::perspective(1.0, 1.25, 0.1, 50.0, true)
+    );
+    // SAFETY: as above.
+    let result = unsafe { vkc_perspective(1.0, 1.25, 5.0, 1.0, 0, out.as_mut_ptr()) };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(
+        last_error().contains("near 5 and far 1"),
+        "{}",
+        last_error()
+    );
+    // SAFETY: live properties; a NULL matrix is refused before any write.
+    let result = unsafe {
+        vkc_orbit_camera(
+            props,
+            0.0,
+            0,
+            out.as_mut_ptr(),
+            out.as_mut_ptr(),
+            std::ptr::null_mut(),
+        )
+    };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}
+
+/// The headless call's options, in the header's words: a sample count or a supersampling
+/// factor it does not take names `options->FIELD`.
+#[test]
+fn headless_options_values_name_their_fields() {
+    let props = properties();
+    let mut pixels = [0u8; 64];
+    for (options, expected) in [
+        (
+            VkcHeadlessOptions {
+                width: 4,
+                height: 4,
+                samples: 3,
+                ..Default::default()
+            },
+            "options->samples is 3",
+        ),
+        (
+            VkcHeadlessOptions {
+                width: 4,
+                height: 4,
+                supersample: 9,
+                ..Default::default()
+            },
+            "options->supersample is 9",
+        ),
+    ] {
+        // SAFETY: live properties, a full struct, 64 writable bytes.
+        let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
+        assert_eq!(result, VkcResult::VKC_ERROR_BAD_INPUT);
+        assert!(last_error().contains(expected), "{}", last_error());
+    }
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}

@@ -52,11 +52,20 @@ impl OrbitCamera {
     /// As [`OrbitCamera::view_proj`]; with `reverse_z` depth runs 1 (near) to 0 (far), for a
     /// `GREATER`-style depth test.
     pub fn view_proj_depth(&self, aspect: f32, radius: f32, reverse_z: bool) -> Mat4 {
-        let eye = self.position();
-        let view = Mat4::look_at_rh(eye, Vec3::ZERO, Vec3::Y);
+        self.projection(aspect, radius, reverse_z) * self.view()
+    }
+
+    /// World to view: the camera at [`OrbitCamera::position`] looking at the origin, +Y up.
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.position(), Vec3::ZERO, Vec3::Y)
+    }
+
+    /// View to clip ([`perspective`]) with the near and far planes tight around a crystal of
+    /// `radius`: [`OrbitCamera::view_proj_depth`] is this times [`OrbitCamera::view`].
+    pub fn projection(&self, aspect: f32, radius: f32, reverse_z: bool) -> Mat4 {
         let near = (self.distance - radius).max(0.01 * self.distance).max(1e-3);
         let far = self.distance + radius;
-        perspective(self.fov.to_radians(), aspect, near, far, reverse_z) * view
+        perspective(self.fov.to_radians(), aspect, near, far, reverse_z)
     }
 }
 
