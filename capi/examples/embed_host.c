@@ -201,25 +201,22 @@ int main(int argc, char **argv) {
         ++family;
     }
     free(family_props);
-    VkPhysicalDeviceFeatures supported;
-    vkGetPhysicalDeviceFeatures(physical, &supported);
-    VkPhysicalDeviceFeatures enabled;
-    memset(&enabled, 0, sizeof enabled);
-    enabled.tessellationShader = supported.tessellationShader;
-    enabled.fillModeNonSolid = supported.fillModeNonSolid;
+    /* The host's own feature (synchronization2), then what vkcrystal uses that the device
+     * offers (tessellation, wireframe; dynamicRendering and maintenance4 in the 1.3 struct). */
     VkPhysicalDeviceVulkan13Features v13 = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    v13.dynamicRendering = VK_TRUE;
     v13.synchronization2 = VK_TRUE;
+    VkPhysicalDeviceFeatures2 enabled = {.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    enabled.pNext = &v13;
+    VKC(vkc_enable_device_features(instance, physical, vkGetInstanceProcAddr, VK_TRUE, &enabled));
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queue_info = {.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queue_info.queueFamilyIndex = family;
     queue_info.queueCount = 1;
     queue_info.pQueuePriorities = &priority;
     VkDeviceCreateInfo device_info = {.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    device_info.pNext = &v13;
+    device_info.pNext = &enabled;
     device_info.queueCreateInfoCount = 1;
     device_info.pQueueCreateInfos = &queue_info;
-    device_info.pEnabledFeatures = &enabled;
     VkDevice device;
     CHECK(vkCreateDevice(physical, &device_info, NULL, &device));
     VkQueue queue;
@@ -283,7 +280,7 @@ int main(int argc, char **argv) {
     info.physical_device = physical;
     info.device = device;
     info.get_instance_proc_addr = vkGetInstanceProcAddr;
-    info.enabled_features = &enabled;
+    info.enabled_features = &enabled.features;
     info.debug_utils = VK_TRUE;
     info.color_format = color_format;
     info.depth_format = depth_format;

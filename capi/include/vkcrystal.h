@@ -4,11 +4,16 @@
  * vkcrystal-capi --test header rewrites it). Link libvkcrystal_capi.a or libvkcrystal_capi.so:
  *   cc host.c $(pkg-config --cflags --libs vkcrystal)
  *
- * Every function returns a VkcResult (0: VKC_SUCCESS); vkc_last_error() gives the calling
- * thread's last message. A NULL or invalid argument is an error, never a crash; nothing the
- * caller gave is destroyed or waited on. Option structs begin with struct_size: fill them
- * with their *_default function. Within 0.x a minor version only adds (functions, result
- * codes, fields at the end of option structs). */
+ * Every function returns a VkcResult (0: VKC_SUCCESS; VkcResult says which failure is
+ * which, vkc_result_string names it); vkc_last_error() gives the calling thread's last
+ * message, naming the function and the parameter or field. A NULL or invalid argument is an
+ * error, never a crash, checked before any Vulkan call; an out parameter is NULL after a
+ * failure; nothing the caller gave is destroyed or waited on. Option structs begin with
+ * struct_size: fill them with their *_default function; this library's size and earlier
+ * headers' are read, a later header's only with its extra fields zero, any other size is
+ * VKC_ERROR_INVALID_ARGUMENT. Within 0.x a minor version only adds (functions, result codes,
+ * fields at the end of option structs); the shared library's SONAME is
+ * libvkcrystal_capi.so.0. */
 
 #ifndef VKCRYSTAL_H
 #define VKCRYSTAL_H
@@ -538,6 +543,28 @@ VkcResult vkc_perspective(float fov_y,
                           float far,
                           VkBool32 reverse_z,
                           float *out);
+
+/**
+ * Turns on, in the host's `VkPhysicalDeviceFeatures2` chain (then chained into its
+ * `VkDeviceCreateInfo`), what vkcrystal needs and what it uses where `physical_device` offers
+ * it, leaving every other field as the host set it: `tessellationShader` (the tessellated
+ * path), `fillModeNonSolid` (the wireframe view) and `pipelineStatisticsQuery` where offered;
+ * in the chain's `VkPhysicalDeviceVulkan13Features` (which must be there),
+ * `dynamicRendering` when `dynamic_rendering` is VK_TRUE (no render pass) and `maintenance4`
+ * (every 1.3 device has it; without it a gem's draw draws validation warnings). No device
+ * extension is needed; `VK_EXT_debug_utils` on the instance, where enabled, names vkcrystal's
+ * objects. A query only: nothing is made.
+ *
+ * # Safety
+ * `instance` and `physical_device` are live and related, `get_instance_proc_addr` is the
+ * loader's for that instance; `features` is NULL or a `VkPhysicalDeviceFeatures2` whose
+ * `pNext` chain holds valid Vulkan structures (each beginning with sType and pNext).
+ */
+VkcResult vkc_enable_device_features(VkInstance instance,
+                                     VkPhysicalDevice physical_device,
+                                     PFN_vkGetInstanceProcAddr get_instance_proc_addr,
+                                     VkBool32 dynamic_rendering,
+                                     VkPhysicalDeviceFeatures2 *features);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -783,3 +783,87 @@ pub unsafe extern "C" fn vkc_perspective(
         Ok(())
     })
 }
+
+/// Turns on, in the host's `VkPhysicalDeviceFeatures2` chain (then chained into its
+/// `VkDeviceCreateInfo`), what vkcrystal needs and what it uses where `physical_device` offers
+/// it, leaving every other field as the host set it: `tessellationShader` (the tessellated
+/// path), `fillModeNonSolid` (the wireframe view) and `pipelineStatisticsQuery` where offered;
+/// in the chain's `VkPhysicalDeviceVulkan13Features` (which must be there),
+/// `dynamicRendering` when `dynamic_rendering` is VK_TRUE (no render pass) and `maintenance4`
+/// (every 1.3 device has it; without it a gem's draw draws validation warnings). No device
+/// extension is needed; `VK_EXT_debug_utils` on the instance, where enabled, names vkcrystal's
+/// objects. A query only: nothing is made.
+///
+/// # Safety
+/// `instance` and `physical_device` are live and related, `get_instance_proc_addr` is the
+/// loader's for that instance; `features` is NULL or a `VkPhysicalDeviceFeatures2` whose
+/// `pNext` chain holds valid Vulkan structures (each beginning with sType and pNext).
+#[no_mangle]
+pub unsafe extern "C" fn vkc_enable_device_features(
+    instance: vk::Instance,
+    physical_device: vk::PhysicalDevice,
+    get_instance_proc_addr: PFN_vkGetInstanceProcAddr,
+    dynamic_rendering: vk::Bool32,
+    features: *mut vk::PhysicalDeviceFeatures2<'static>,
+) -> VkcResult {
+    guard(|| {
+        let function = "vkc_enable_device_features";
+        if instance == vk::Instance::null() || physical_device == vk::PhysicalDevice::null() {
+            return Err(invalid(format!(
+                "{function}: instance and physical_device must be set"
+            )));
+        }
+        let Some(get_instance_proc_addr) = get_instance_proc_addr else {
+            return Err(invalid(format!(
+                "{function}: get_instance_proc_addr is NULL"
+            )));
+        };
+        if dynamic_rendering > 1 {
+            return Err(invalid(format!(
+                "{function}: dynamic_rendering is {dynamic_rendering}: VK_TRUE or VK_FALSE"
+            )));
+        }
+        // SAFETY: null or a valid VkPhysicalDeviceFeatures2 (contract above).
+        let features = unsafe { features.as_mut() }
+            .ok_or_else(|| invalid(format!("{function}: features is NULL")))?;
+        if features.s_type != vk::StructureType::PHYSICAL_DEVICE_FEATURES_2 {
+            return Err(invalid(format!(
+                "{function}: features->sType is {}: VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2",
+                features.s_type.as_raw()
+            )));
+        }
+        // The chain's VkPhysicalDeviceVulkan13Features.
+        let mut next = features.p_next.cast::<vk::BaseOutStructure<'static>>();
+        let mut vulkan13 = None;
+        while !next.is_null() {
+            // SAFETY: every structure of the chain begins with sType and pNext (contract).
+            let base = unsafe { &mut *next };
+            if base.s_type == vk::StructureType::PHYSICAL_DEVICE_VULKAN_1_3_FEATURES {
+                vulkan13 = Some(next.cast::<vk::PhysicalDeviceVulkan13Features<'static>>());
+                break;
+            }
+            next = base.p_next;
+        }
+        let Some(vulkan13) = vulkan13 else {
+            return Err(invalid(format!(
+                "{function}: features->pNext holds no VkPhysicalDeviceVulkan13Features: chain \
+                 one (VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES)"
+            )));
+        };
+        let static_fn = vkcrystal::ash::StaticFn {
+            get_instance_proc_addr,
+        };
+        // SAFETY: the instance is live and the entry point is its loader's (contract above).
+        let instance = unsafe { vkcrystal::ash::Instance::load(&static_fn, instance) };
+        // SAFETY: a live physical device of the instance (contract above).
+        let supported = unsafe { instance.get_physical_device_features(physical_device) };
+        features.features = vkcrystal::DeviceFeatures::enable_usable(&supported, features.features);
+        // SAFETY: found in the chain above by its sType: a VkPhysicalDeviceVulkan13Features.
+        let vulkan13 = unsafe { &mut *vulkan13 };
+        if dynamic_rendering == vk::TRUE {
+            vulkan13.dynamic_rendering = vk::TRUE;
+        }
+        vulkan13.maintenance4 = vk::TRUE;
+        Ok(())
+    })
+}

@@ -153,6 +153,32 @@ fn a_c_vulkan_host_draws_two_crystals_into_its_frame() {
             panic!("{preset}: mean FLIP {mean} (images in {})", dir.display());
         }
     }
+    // Two gems, with the features vkc_enable_device_features turned on (maintenance4 among
+    // them): no validation message, and the headless renders' pictures.
+    let gems = dir.join("gems.rgba");
+    let stderr = run(Command::new(&host)
+        .arg(&gems)
+        .arg("48")
+        .args(["glass", "diamond"]));
+    assert!(
+        !stderr.contains("[vulkan"),
+        "validation messages with gems:\n{stderr}"
+    );
+    let gem_frame = read_rgba(&gems);
+    for (i, preset) in ["glass", "diamond"].into_iter().enumerate() {
+        let params = vkcrystal::core::presets::builtin(preset).unwrap().params;
+        let options = vkcrystal::host::headless::HeadlessOptions {
+            width: 48,
+            height: 48,
+            samples: 1,
+            ..Default::default()
+        };
+        let headless = vkcrystal::host::headless::render(&params, &options, false).unwrap();
+        let part = image::imageops::crop_imm(&gem_frame, i as u32 * 48, 0, 48, 48).to_image();
+        let mean = mean_flip(&headless, &part);
+        eprintln!("{preset}: mean FLIP against the headless render {mean:.5}");
+        assert!(mean <= 0.001, "{preset}: mean FLIP {mean}");
+    }
     let linear = [0.05f32, 0.3, 0.1];
     let expected: Vec<u8> = linear
         .iter()

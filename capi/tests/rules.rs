@@ -416,3 +416,66 @@ fn headless_options_values_name_their_fields() {
     // SAFETY: from vkc_properties_create.
     unsafe { vkc_properties_destroy(props) };
 }
+
+/// `vkc_enable_device_features` turns on what the device offers of what vkcrystal uses, and
+/// dynamicRendering and maintenance4 in the chain's 1.3 struct, leaving the host's own
+/// choices; a chain without the 1.3 struct is refused, naming it.
+#[test]
+fn the_device_features_to_enable_from_c() {
+    let ctx = vkcrystal::host::headless::Context::new(false).expect("a Vulkan device");
+    let instance = ctx.device.instance();
+    let gipa = instance
+        .entry()
+        .expect("the loader's entry")
+        .static_fn()
+        .get_instance_proc_addr;
+    // SAFETY: a live physical device of the instance.
+    let supported = unsafe {
+        instance
+            .raw()
+            .get_physical_device_features(ctx.device.physical())
+    };
+    let mut vulkan13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut features = vk::PhysicalDeviceFeatures2::default();
+    features.features.robust_buffer_access = vk::TRUE;
+    features.p_next = (&mut vulkan13 as *mut vk::PhysicalDeviceVulkan13Features).cast();
+    // SAFETY: live handles of one instance; a chain of valid structures.
+    let result = unsafe {
+        vkc_enable_device_features(
+            instance.raw().handle(),
+            ctx.device.physical(),
+            Some(gipa),
+            vk::TRUE,
+            (&mut features as *mut vk::PhysicalDeviceFeatures2).cast(),
+        )
+    };
+    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    let f = features.features;
+    assert_eq!(f.tessellation_shader, supported.tessellation_shader);
+    assert_eq!(f.fill_mode_non_solid, supported.fill_mode_non_solid);
+    assert_eq!(
+        f.robust_buffer_access,
+        vk::TRUE,
+        "the host's own choice kept"
+    );
+    assert_eq!(f.sample_rate_shading, vk::FALSE, "nothing else turned on");
+    assert_eq!(vulkan13.dynamic_rendering, vk::TRUE);
+    assert_eq!(vulkan13.maintenance4, vk::TRUE);
+    let mut bare = vk::PhysicalDeviceFeatures2::default();
+    // SAFETY: as above, a chain of none.
+    let result = unsafe {
+        vkc_enable_device_features(
+            instance.raw().handle(),
+            ctx.device.physical(),
+            Some(gipa),
+            vk::FALSE,
+            (&mut bare as *mut vk::PhysicalDeviceFeatures2).cast(),
+        )
+    };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(
+        last_error().contains("VkPhysicalDeviceVulkan13Features"),
+        "{}",
+        last_error()
+    );
+}
