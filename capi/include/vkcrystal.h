@@ -30,7 +30,7 @@
 /**
  * The header's minor version.
  */
-#define VKC_VERSION_MINOR 1
+#define VKC_VERSION_MINOR 2
 
 /**
  * The header's patch version.
@@ -128,6 +128,68 @@ enum VkcCamera
 typedef enum VkcCamera VkcCamera;
 #else
 typedef uint32_t VkcCamera;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * The geometry path of a `VkcFrame`.
+ */
+enum VkcGeometry
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * Tessellated where the renderer's device has `tessellationShader` enabled, else the mesh.
+   */
+  VKC_GEOMETRY_DEVICE_BEST = 0,
+  /**
+   * Hardware tessellation (needs `tessellationShader`).
+   */
+  VKC_GEOMETRY_TESSELLATED = 1,
+  /**
+   * A subdivided icosphere displaced in the vertex shader.
+   */
+  VKC_GEOMETRY_MESH = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum VkcGeometry VkcGeometry;
+#else
+typedef uint32_t VkcGeometry;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * What a `VkcFrame` shows.
+ */
+enum VkcView
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The lit crystal.
+   */
+  VKC_VIEW_SHADED = 0,
+  /**
+   * The report's Figure 2a: the noise on the undisplaced sphere.
+   */
+  VKC_VIEW_NOISE = 1,
+  /**
+   * The facet normals as colours.
+   */
+  VKC_VIEW_NORMALS = 2,
+  /**
+   * The triangles as lines (needs `fillModeNonSolid`).
+   */
+  VKC_VIEW_WIREFRAME = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum VkcView VkcView;
+#else
+typedef uint32_t VkcView;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -298,6 +360,14 @@ typedef struct VkcFrame {
    * stays behind the crystal.
    */
   VkBool32 background;
+  /**
+   * A VkcGeometry (as uint32_t): which geometry path draws the crystal (header 0.2).
+   */
+  uint32_t geometry;
+  /**
+   * A VkcView (as uint32_t): what is shown (header 0.2).
+   */
+  uint32_t view_mode;
 } VkcFrame;
 
 #ifdef __cplusplus

@@ -94,7 +94,11 @@ impl OptionStruct for VkcRendererCreateInfo {
 impl OptionStruct for VkcFrame {
     const NAME: &'static str = "VkcFrame";
     const DEFAULTS: &'static str = "vkc_frame_default";
-    const SIZES: &'static [usize] = &[std::mem::size_of::<VkcFrame>()];
+    // Header 0.1's (up to `background`), then 0.2's (`geometry` and `view_mode` added).
+    const SIZES: &'static [usize] = &[
+        std::mem::offset_of!(VkcFrame, geometry),
+        std::mem::size_of::<VkcFrame>(),
+    ];
 }
 
 /// A crystal renderer on the host's device, opaque.
@@ -436,6 +440,38 @@ pub struct VkcFrame {
     /// VK_TRUE: the sky gradient first, over the whole area; VK_FALSE: what the host drew
     /// stays behind the crystal.
     pub background: vk::Bool32,
+    /// A VkcGeometry (as uint32_t): which geometry path draws the crystal (header 0.2).
+    pub geometry: u32,
+    /// A VkcView (as uint32_t): what is shown (header 0.2).
+    pub view_mode: u32,
+}
+
+/// The geometry path of a `VkcFrame`.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+pub enum VkcGeometry {
+    /// Tessellated where the renderer's device has `tessellationShader` enabled, else the mesh.
+    VKC_GEOMETRY_DEVICE_BEST = 0,
+    /// Hardware tessellation (needs `tessellationShader`).
+    VKC_GEOMETRY_TESSELLATED = 1,
+    /// A subdivided icosphere displaced in the vertex shader.
+    VKC_GEOMETRY_MESH = 2,
+}
+
+/// What a `VkcFrame` shows.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+pub enum VkcView {
+    /// The lit crystal.
+    VKC_VIEW_SHADED = 0,
+    /// The report's Figure 2a: the noise on the undisplaced sphere.
+    VKC_VIEW_NOISE = 1,
+    /// The facet normals as colours.
+    VKC_VIEW_NORMALS = 2,
+    /// The triangles as lines (needs `fillModeNonSolid`).
+    VKC_VIEW_WIREFRAME = 3,
 }
 
 impl Default for VkcFrame {
@@ -450,6 +486,8 @@ impl Default for VkcFrame {
             projection: identity,
             model: identity,
             background: vk::TRUE,
+            geometry: VkcGeometry::VKC_GEOMETRY_DEVICE_BEST as u32,
+            view_mode: VkcView::VKC_VIEW_SHADED as u32,
         }
     }
 }
@@ -516,10 +554,41 @@ unsafe fn frame_of<'a>(frame: *const VkcFrame, function: &str) -> Result<Frame<'
             ))
         }
     };
+    let geometry = match f.geometry {
+        0 => None,
+        1 => Some(vkcrystal::Geometry::Tessellated),
+        2 => Some(vkcrystal::Geometry::Mesh),
+        g => {
+            return Err(invalid(format!(
+                "{function}: frame->geometry is {g}: VKC_GEOMETRY_DEVICE_BEST (0), \
+                 _TESSELLATED (1) or _MESH (2)"
+            )))
+        }
+    };
+    let view = match f.view_mode {
+        0 => vkcrystal::View::Shaded,
+        1 => vkcrystal::View::Noise,
+        2 => vkcrystal::View::Normals,
+        3 => vkcrystal::View::Wireframe,
+        v => {
+            return Err(invalid(format!(
+                "{function}: frame->view_mode is {v}: VKC_VIEW_SHADED (0), _NOISE (1), \
+                 _NORMALS (2) or _WIREFRAME (3)"
+            )))
+        }
+    };
+    if f.background > 1 {
+        return Err(invalid(format!(
+            "{function}: frame->background is {}: VK_TRUE or VK_FALSE",
+            f.background
+        )));
+    }
     Ok(Frame {
         camera,
         background: f.background == vk::TRUE,
         area: f.area,
+        geometry,
+        view,
         ..Frame::new(&properties.params, f.area.extent)
     })
 }

@@ -21,7 +21,8 @@
 //! for fields added since), so a field added at the end in a later release leaves old callers
 //! working; a larger size (a later header's) is taken when every byte past the library's
 //! fields is zero, and refused when one is set (a field it cannot honour); any other size is
-//! refused. Header 0.1 is the first: its sizes are the only ones. Within 0.x, a minor version
+//! refused (header 0.2 added `geometry` and `view_mode` to `VkcFrame`: a 0.1 caller's frame
+//! still draws, with the default geometry and view). Within 0.x, a minor version
 //! may add functions, result codes and fields at the end of option structs; it never changes
 //! or removes what is there (the shared library's SONAME is `libvkcrystal_capi.so.0`).
 //! [`vkc_version`] gives the library's version, `VKC_VERSION` the header's.
@@ -41,7 +42,7 @@ use vkcrystal::host::headless::HeadlessOptions;
 /// The header's major version.
 pub const VKC_VERSION_MAJOR: u32 = 0;
 /// The header's minor version.
-pub const VKC_VERSION_MINOR: u32 = 1;
+pub const VKC_VERSION_MINOR: u32 = 2;
 /// The header's patch version.
 pub const VKC_VERSION_PATCH: u32 = 0;
 /// The header's version as `vkc_version` encodes it: major << 22 | minor << 12 | patch.

@@ -299,7 +299,7 @@ fn pkg_config_gives_the_flags_after_install() {
     };
     let lib = prefix.join("lib");
     assert!(
-        dynamic(&lib.join("libvkcrystal_capi.so.0.1.0")).contains("[libvkcrystal_capi.so.0]"),
+        dynamic(&lib.join("libvkcrystal_capi.so.0.2.0")).contains("[libvkcrystal_capi.so.0]"),
         "no SONAME"
     );
     assert!(dynamic(&host).contains("Shared library: [libvkcrystal_capi.so.0]"));

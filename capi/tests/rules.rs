@@ -479,3 +479,112 @@ fn the_device_features_to_enable_from_c() {
         last_error()
     );
 }
+
+/// A frame of header 0.1's size (before `geometry` and `view_mode`) is read with their
+/// defaults; a size between the two headers' is refused; values outside the enums are refused
+/// naming the field; on a renderer made without `tessellationShader` or `fillModeNonSolid`,
+/// the tessellated path and the wireframe view are VKC_ERROR_UNSUPPORTED, the mesh path and
+/// every other view prepare.
+#[test]
+fn frame_geometry_and_view_from_c() {
+    let props = properties();
+    let prepare = |renderer: *mut VkcRenderer, frame: &VkcFrame| {
+        // SAFETY: NULL or a live renderer; a frame of at least its struct_size bytes.
+        let result = unsafe { vkc_renderer_prepare(renderer, frame) };
+        (result, last_error())
+    };
+    let old = std::mem::offset_of!(VkcFrame, geometry) as u32;
+    let frame = VkcFrame {
+        struct_size: old,
+        properties: props,
+        geometry: 7,
+        ..Default::default()
+    };
+    // Read as 0.1's: the 7 past its size is never seen; the NULL renderer is what fails.
+    let (result, message) = prepare(std::ptr::null_mut(), &frame);
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(message.contains("renderer is NULL"), "{message}");
+    let (_, message) = prepare(
+        std::ptr::null_mut(),
+        &VkcFrame {
+            struct_size: old + 4,
+            ..frame
+        },
+    );
+    assert!(message.contains("frame->struct_size is"), "{message}");
+    let full = VkcFrame {
+        struct_size: std::mem::size_of::<VkcFrame>() as u32,
+        ..frame
+    };
+    let (_, message) = prepare(std::ptr::null_mut(), &full);
+    assert!(message.contains("frame->geometry is 7"), "{message}");
+    let (_, message) = prepare(
+        std::ptr::null_mut(),
+        &VkcFrame {
+            geometry: 0,
+            view_mode: 9,
+            ..full
+        },
+    );
+    assert!(message.contains("frame->view_mode is 9"), "{message}");
+
+    let ctx = vkcrystal::host::headless::Context::new(true).expect("a Vulkan device");
+    let instance = ctx.device.instance();
+    let info = VkcRendererCreateInfo {
+        instance: instance.raw().handle(),
+        physical_device: ctx.device.physical(),
+        device: ctx.device.raw().handle(),
+        get_instance_proc_addr: Some(instance.entry().unwrap().static_fn().get_instance_proc_addr),
+        // NULL: none of the optional features.
+        enabled_features: std::ptr::null(),
+        ..Default::default()
+    };
+    let mut renderer = std::ptr::null_mut();
+    // SAFETY: live handles of one device and its loader.
+    let result = unsafe { vkc_renderer_create(&info, &mut renderer) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    let frame = |geometry: VkcGeometry, view: VkcView| VkcFrame {
+        properties: props,
+        area: vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: vk::Extent2D {
+                width: 16,
+                height: 16,
+            },
+        },
+        geometry: geometry as u32,
+        view_mode: view as u32,
+        ..Default::default()
+    };
+    use VkcGeometry::*;
+    use VkcView::*;
+    for (geometry, view, expected) in [
+        (
+            VKC_GEOMETRY_TESSELLATED,
+            VKC_VIEW_SHADED,
+            VkcResult::VKC_ERROR_UNSUPPORTED,
+        ),
+        (
+            VKC_GEOMETRY_MESH,
+            VKC_VIEW_WIREFRAME,
+            VkcResult::VKC_ERROR_UNSUPPORTED,
+        ),
+        (VKC_GEOMETRY_MESH, VKC_VIEW_SHADED, VkcResult::VKC_SUCCESS),
+        (
+            VKC_GEOMETRY_DEVICE_BEST,
+            VKC_VIEW_NOISE,
+            VkcResult::VKC_SUCCESS,
+        ),
+        (VKC_GEOMETRY_MESH, VKC_VIEW_NORMALS, VkcResult::VKC_SUCCESS),
+    ] {
+        let (result, message) = prepare(renderer, &frame(geometry, view));
+        assert_eq!(result, expected, "{geometry:?} {view:?}: {message}");
+    }
+    // SAFETY: from vkc_renderer_create; nothing was recorded.
+    unsafe { vkc_renderer_destroy(renderer) };
+    let messages = ctx.messages();
+    drop(ctx);
+    assert_eq!(messages.total(), 0, "validation messages");
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}
