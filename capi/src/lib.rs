@@ -549,9 +549,6 @@ pub unsafe extern "C" fn vkc_render_rgba8(
             .ok_or_else(|| invalid("vkc_render_rgba8: properties is NULL"))?;
         // SAFETY: the contract above.
         let options = unsafe { read_options(options, "vkc_render_rgba8", "options") }?;
-        if pixels.is_null() {
-            return Err(invalid("vkc_render_rgba8: pixels is NULL"));
-        }
         if !matches!(options.samples, 1 | 4) {
             return Err(Failure(
                 VkcResult::VKC_ERROR_BAD_INPUT,
@@ -579,6 +576,9 @@ pub unsafe extern "C" fn vkc_render_rgba8(
                     options.width, options.height
                 ),
             ));
+        }
+        if pixels.is_null() {
+            return Err(invalid("vkc_render_rgba8: pixels is NULL"));
         }
         let needed = options.width as usize * options.height as usize * 4;
         if pixels_size < needed {

@@ -253,6 +253,51 @@ fn a_c_host_renders_what_the_rust_crate_renders() {
     assert!(mean <= 0.001, "mean FLIP {mean}");
 }
 
+/// The C++ host (`examples/host.cpp`, through the RAII header `vkcrystal.hpp`), compiled as
+/// C++17 with `-Wall -Wextra -Werror -pedantic` against the static library: its rule checks
+/// pass, no validation message comes, and its image is byte for byte the C host's.
+#[test]
+fn a_cpp_host_through_the_raii_header_renders_what_the_c_host_renders() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("capi-cpp");
+    std::fs::create_dir_all(&dir).unwrap();
+    let lib = profile_dir().join("deps/libvkcrystal_capi.a");
+    let host_cpp = dir.join("host_cpp");
+    run(Command::new("c++")
+        .args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .arg(format!("-I{CRATE}/include"))
+        .arg(Path::new(CRATE).join("examples/host.cpp"))
+        .arg(&lib)
+        .args(SYSTEM_LIBS)
+        .arg("-o")
+        .arg(&host_cpp));
+    let args = ["emerald", "64", "48", "displacement=0.4"];
+    let from_cpp = dir.join("cpp.rgba");
+    let stderr = run(Command::new(&host_cpp).arg(&from_cpp).args(args));
+    assert!(
+        !stderr.contains("[vulkan"),
+        "validation messages:\n{stderr}"
+    );
+    let host = compile_host(&dir, "host", &[]);
+    let from_c = dir.join("c.rgba");
+    run(Command::new(&host).arg(&from_c).args(args));
+    assert!(
+        std::fs::read(&from_cpp).unwrap() == std::fs::read(&from_c).unwrap(),
+        "the C++ host's image is not the C host's"
+    );
+    // A failure reaches C++ as vkc::Error with the code's name and the message.
+    let out = Command::new(&host_cpp)
+        .arg(dir.join("x.rgba"))
+        .args(["seed", "0", "8"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("VKC_ERROR_BAD_INPUT") && stderr.contains("0x8"),
+        "{stderr}"
+    );
+}
+
 /// `capi/install.sh` into a prefix, then the README's link line: `cc host.c $(pkg-config
 /// --cflags --libs vkcrystal)` builds a host that runs (against the shared library).
 #[test]
