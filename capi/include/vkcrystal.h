@@ -370,6 +370,13 @@ typedef struct VkcFrame {
   uint32_t view_mode;
 } VkcFrame;
 
+/**
+ * A host's log function: `level` 1 error, 2 warning, 3 information, 4 debug; `message` is
+ * UTF-8 and lives for the call; `user` is what `vkc_set_log_callback` was given. It may be
+ * called from any thread that calls vkcrystal, and must not call vkcrystal itself.
+ */
+typedef void (*VkcLogCallback)(uint32_t level, const char *message, void *user);
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -635,6 +642,19 @@ VkcResult vkc_enable_device_features(VkInstance instance,
                                      PFN_vkGetInstanceProcAddr get_instance_proc_addr,
                                      VkBool32 dynamic_rendering,
                                      VkPhysicalDeviceFeatures2 *features);
+
+/**
+ * Hands vkcrystal's log records of `max_level` (1 errors ... 4 debug) and above to
+ * `callback` from now on (NULL: to nobody, as before the first call). Validation messages of
+ * `vkc_render_rgba8`'s own device still go to standard error. The process's one Rust logger
+ * is installed the first time: where another is installed already (a Rust host's),
+ * VKC_ERROR_UNSUPPORTED.
+ *
+ * # Safety
+ * `callback` is NULL or a function that may be called from any thread with `user` until the
+ * next `vkc_set_log_callback`, and does not call vkcrystal.
+ */
+VkcResult vkc_set_log_callback(VkcLogCallback callback, uint32_t max_level, void *user);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -577,6 +577,12 @@ unsafe fn frame_of<'a>(frame: *const VkcFrame, function: &str) -> Result<Frame<'
             )))
         }
     };
+    if f.area.extent.width == 0 || f.area.extent.height == 0 {
+        return Err(invalid(format!(
+            "{function}: frame->area.extent is {}x{}: each side at least 1 pixel",
+            f.area.extent.width, f.area.extent.height
+        )));
+    }
     if f.background > 1 {
         return Err(invalid(format!(
             "{function}: frame->background is {}: VK_TRUE or VK_FALSE",

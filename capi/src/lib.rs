@@ -34,7 +34,9 @@ use std::cell::RefCell;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 mod embed;
+mod logging;
 pub use embed::*;
+pub use logging::*;
 
 use vkcrystal::core::params::CrystalParams;
 use vkcrystal::host::headless::HeadlessOptions;

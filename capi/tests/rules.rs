@@ -180,6 +180,15 @@ fn create_info_values_are_refused_before_vulkan() {
     }
 }
 
+/// A frame's area: 16 x 16 pixels at the origin.
+const AREA: vk::Rect2D = vk::Rect2D {
+    offset: vk::Offset2D { x: 0, y: 0 },
+    extent: vk::Extent2D {
+        width: 16,
+        height: 16,
+    },
+};
+
 /// VkcFrame's struct_size and fields are checked as the others are, before the renderer is
 /// used.
 #[test]
@@ -188,6 +197,7 @@ fn frame_rules_name_the_frame() {
     let mut frame = VkcFrame {
         struct_size: 4,
         properties: props,
+        area: AREA,
         ..Default::default()
     };
     // SAFETY: a frame of at least its struct_size bytes; the renderer is never reached.
@@ -497,6 +507,7 @@ fn frame_geometry_and_view_from_c() {
     let frame = VkcFrame {
         struct_size: old,
         properties: props,
+        area: AREA,
         geometry: 7,
         ..Default::default()
     };
@@ -527,6 +538,15 @@ fn frame_geometry_and_view_from_c() {
         },
     );
     assert!(message.contains("frame->view_mode is 9"), "{message}");
+    let (_, message) = prepare(
+        std::ptr::null_mut(),
+        &VkcFrame {
+            geometry: 0,
+            area: vk::Rect2D::default(),
+            ..full
+        },
+    );
+    assert!(message.contains("frame->area.extent is 0x0"), "{message}");
 
     let ctx = vkcrystal::host::headless::Context::new(true).expect("a Vulkan device");
     let instance = ctx.device.instance();
@@ -585,6 +605,61 @@ fn frame_geometry_and_view_from_c() {
     let messages = ctx.messages();
     drop(ctx);
     assert_eq!(messages.total(), 0, "validation messages");
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}
+
+/// Messages received by [`collect`].
+static LOGGED: std::sync::Mutex<Vec<(u32, String)>> = std::sync::Mutex::new(Vec::new());
+
+unsafe extern "C" fn collect(level: u32, message: *const c_char, user: *mut std::ffi::c_void) {
+    assert_eq!(user as usize, 42, "the user pointer comes back");
+    // SAFETY: NUL-terminated for the call.
+    let text = unsafe { CStr::from_ptr(message) }
+        .to_string_lossy()
+        .into_owned();
+    LOGGED.lock().unwrap().push((level, text));
+}
+
+/// vkcrystal's log records reach the host's function at the levels it asked for, with its
+/// user pointer; NULL stops them; a level outside 1 to 4 is refused.
+#[test]
+fn log_records_reach_the_hosts_function() {
+    let user = 42usize as *mut std::ffi::c_void;
+    // SAFETY: a function callable from any thread that does not call vkcrystal.
+    let result = unsafe { vkc_set_log_callback(Some(collect), 3, user) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    // A device's choice is logged at the information level.
+    let props = properties();
+    let options = VkcHeadlessOptions {
+        width: 4,
+        height: 4,
+        ..Default::default()
+    };
+    let mut pixels = [0u8; 64];
+    // SAFETY: live properties, a full struct, 64 writable bytes.
+    let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    let logged = LOGGED.lock().unwrap().clone();
+    assert!(
+        logged
+            .iter()
+            .any(|(level, m)| *level == 3 && m.contains("using Vulkan device")),
+        "{logged:?}"
+    );
+    assert!(logged.iter().all(|(level, _)| *level <= 3), "{logged:?}");
+    // SAFETY: NULL: nobody.
+    let result = unsafe { vkc_set_log_callback(None, 4, std::ptr::null_mut()) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    LOGGED.lock().unwrap().clear();
+    // SAFETY: as above.
+    let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    assert!(LOGGED.lock().unwrap().is_empty());
+    // SAFETY: as above.
+    let result = unsafe { vkc_set_log_callback(Some(collect), 9, user) };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(last_error().contains("max_level is 9"));
     // SAFETY: from vkc_properties_create.
     unsafe { vkc_properties_destroy(props) };
 }
