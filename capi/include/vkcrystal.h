@@ -402,6 +402,10 @@ const char *vkc_last_error(void);
  * New properties from a built-in preset's name ("seed", "diamond", ...) or a preset file's
  * path; NULL for `seed`'s. Free them with `vkc_properties_destroy`.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (out is NULL, preset not UTF-8),
+ * VKC_ERROR_BAD_INPUT (no such preset, a preset file that cannot be read or is
+ * malformed).
+ *
  * # Safety
  * `preset` is NULL or a NUL-terminated string; `out` points to writable storage for a
  * pointer.
@@ -411,6 +415,9 @@ VkcResult vkc_properties_create(const char *preset, struct VkcProperties **out);
 /**
  * New properties from a preset's TOML text (what a preset file holds), applied over
  * `seed`'s values; errors name `origin` (for example the file it came from; NULL: "TOML").
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, not UTF-8),
+ * VKC_ERROR_BAD_INPUT (malformed TOML, a value out of its range).
  *
  * # Safety
  * `toml` and `origin` (if not NULL) are NUL-terminated strings; `out` points to writable
@@ -425,6 +432,9 @@ VkcResult vkc_properties_from_toml(const char *toml,
  * KEY=VALUE` (for example "displacement", "0.3"; "base_color", "#ff8040"). On failure the
  * properties are unchanged.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, not UTF-8),
+ * VKC_ERROR_BAD_INPUT (an unknown key, a value it does not take).
+ *
  * # Safety
  * `properties` is NULL or from `vkc_properties_create` / `vkc_properties_from_toml` and
  * not destroyed; `key` and `value` are NUL-terminated strings.
@@ -435,6 +445,9 @@ VkcResult vkc_properties_set(struct VkcProperties *properties, const char *key, 
  * Writes one property's value as `--set` takes it, NUL-terminated, into `buffer` of
  * `capacity` bytes; `length` (if not NULL) gets the text's length without the NUL, also when
  * the buffer is too small (VKC_ERROR_INVALID_ARGUMENT; call again with length + 1 bytes).
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, the buffer too small:
+ * *length says what it needs), VKC_ERROR_BAD_INPUT (an unknown key).
  *
  * # Safety
  * `properties` is NULL or live (see `vkc_properties_set`); `key` is a NUL-terminated
@@ -459,6 +472,8 @@ void vkc_properties_destroy(struct VkcProperties *properties);
  * Fills `options` with the defaults (1024 x 1024, 4 samples, no supersampling, the sky
  * behind, no validation) and its struct_size.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (options is NULL).
+ *
  * # Safety
  * `options` is NULL or points to a writable VkcHeadlessOptions.
  */
@@ -469,6 +484,12 @@ VkcResult vkc_headless_options_default(struct VkcHeadlessOptions *options);
  * destroyed within the call) into `pixels`: width x height RGBA8 in sRGB, rows top to
  * bottom, `pixels_size` >= width * height * 4 bytes. The image is the one `vkcrystal
  * render` writes for the same properties and options.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, options->struct_size,
+ * the buffer too small), VKC_ERROR_BAD_INPUT (a property or option value),
+ * VKC_ERROR_UNSUPPORTED, VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST, VKC_ERROR_IO (an environment
+ * file), VKC_ERROR_INTERNAL (validation messages with options->validation, leaked
+ * memory).
  *
  * # Safety
  * `properties` is NULL or live (see `vkc_properties_set`); `options` is NULL or points to
@@ -484,6 +505,8 @@ VkcResult vkc_render_rgba8(const struct VkcProperties *properties,
  * Fills `info` with the defaults (dynamic rendering into R8G8B8A8_SRGB, one sample, no depth,
  * LESS_OR_EQUAL with writes, the default quality) and its struct_size.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (info is NULL).
+ *
  * # Safety
  * `info` is NULL or points to a writable VkcRendererCreateInfo.
  */
@@ -493,6 +516,11 @@ VkcResult vkc_renderer_create_info_default(struct VkcRendererCreateInfo *info);
  * Makes a renderer on the host's device: pipeline layouts, shader modules and a small vertex
  * buffer (its own gpu-allocator on the device); the crystal's pipelines follow in
  * `vkc_renderer_prepare`. Nothing of the host's is destroyed, submitted to or waited on.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, info->struct_size,
+ * a field of the wrong kind or out of its range), VKC_ERROR_UNSUPPORTED (a format
+ * without the features needed, a sample count the device does not take, a
+ * device below Vulkan 1.3), VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST, VKC_ERROR_INTERNAL.
  *
  * # Safety
  * `info` points to a VkcRendererCreateInfo of at least `info->struct_size` bytes whose
@@ -516,6 +544,8 @@ void vkc_renderer_destroy(struct VkcRenderer *renderer);
  * Fills `frame` with the defaults (no properties, an empty area, the orbit camera, identity
  * matrices, the sky behind) and its struct_size.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (frame is NULL).
+ *
  * # Safety
  * `frame` is NULL or points to a writable VkcFrame.
  */
@@ -524,6 +554,12 @@ VkcResult vkc_frame_default(struct VkcFrame *frame);
 /**
  * Makes what `frame` needs (pipelines, the mesh path's sphere, a gem's environment) the first
  * time it is needed. Call it outside recording; it records, submits and waits for nothing.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, frame->struct_size,
+ * a field out of its range), VKC_ERROR_BAD_INPUT (the properties: a gem's
+ * environment file), VKC_ERROR_UNSUPPORTED (a geometry, view, tessellation
+ * level or area the device cannot draw), VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST,
+ * VKC_ERROR_INTERNAL.
  *
  * # Safety
  * `renderer` is NULL or live; `frame` is NULL or a VkcFrame (see `vkc_frame_default`) whose
@@ -535,6 +571,10 @@ VkcResult vkc_renderer_prepare(struct VkcRenderer *renderer, const struct VkcFra
  * Records the frame into the host's command buffer (after `vkc_renderer_prepare` with the
  * same kind of frame): the sky if asked, then the crystal, with labels where debug utils are
  * on.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, frame->struct_size,
+ * a field out of its range, no vkc_renderer_prepare for a frame like
+ * this), VKC_ERROR_UNSUPPORTED (as vkc_renderer_prepare), VKC_ERROR_INTERNAL.
  *
  * # Safety
  * `renderer` is NULL or live; `command_buffer` is a command buffer of the renderer's device
@@ -550,6 +590,9 @@ VkcResult vkc_cmd_draw(const struct VkcRenderer *renderer,
  * Frees the mesh path's spheres of every level but the one `frame` draws at (NULL frame:
  * all of them), and environments and gem ray trees no longer in use.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (renderer is NULL, a frame as
+ * for vkc_renderer_prepare), VKC_ERROR_INTERNAL.
+ *
  * # Safety
  * `renderer` is NULL or live; nothing it recorded at another level, or with another
  * environment, is pending execution; `frame` is NULL or as for `vkc_renderer_prepare`.
@@ -564,6 +607,9 @@ VkcResult vkc_renderer_release_unused(struct VkcRenderer *renderer, const struct
  * `addressModeU = VK_SAMPLER_ADDRESS_MODE_REPEAT` and `addressModeV =
  * VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE` filter it as vkcrystal filters its own maps). Call
  * `vkc_renderer_prepare` before drawing a gem with it.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL or VK_NULL_HANDLE),
+ * VKC_ERROR_VULKAN, VKC_ERROR_INTERNAL.
  *
  * # Safety
  * `renderer` is NULL or live; `view` is a 2D view of an image of the renderer's device made
@@ -581,6 +627,8 @@ VkcResult vkc_renderer_use_host_environment(struct VkcRenderer *renderer,
  * Ends a host's environment image: the next `vkc_renderer_prepare` of a gem frame loads the
  * frame's `environment` property again.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (renderer is NULL).
+ *
  * # Safety
  * `renderer` is NULL or live.
  */
@@ -593,6 +641,9 @@ VkcResult vkc_renderer_use_own_environment(struct VkcRenderer *renderer);
  * around the crystal; depth 1 at the near plane with `reverse_z` = VK_TRUE) and `model` (the
  * identity: the orbit camera's crystal is the unit sphere at the origin). A frame drawn with
  * them is the orbit camera's; a host draws its own scene with them to stand beside it.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, aspect not above 0,
+ * reverse_z not a VkBool32).
  *
  * # Safety
  * `properties` is NULL or live; `view`, `projection` and `model` are NULL or each hold 16
@@ -610,6 +661,9 @@ VkcResult vkc_orbit_camera(const struct VkcProperties *properties,
  * space, column-major into `out`: y down the image, depth 0 at `near` and 1 at `far` (1 and 0
  * with `reverse_z` = VK_TRUE). `fov_y` is the vertical field of view in radians, `aspect`
  * width / height; 0 < near < far.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (out is NULL, a value out of its
+ * range).
  *
  * # Safety
  * `out` is NULL or holds 16 writable floats.
@@ -632,6 +686,9 @@ VkcResult vkc_perspective(float fov_y,
  * extension is needed; `VK_EXT_debug_utils` on the instance, where enabled, names vkcrystal's
  * objects. A query only: nothing is made.
  *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, features->sType,
+ * no VkPhysicalDeviceVulkan13Features in the chain).
+ *
  * # Safety
  * `instance` and `physical_device` are live and related, `get_instance_proc_addr` is the
  * loader's for that instance; `features` is NULL or a `VkPhysicalDeviceFeatures2` whose
@@ -649,6 +706,9 @@ VkcResult vkc_enable_device_features(VkInstance instance,
  * `vkc_render_rgba8`'s own device still go to standard error. The process's one Rust logger
  * is installed the first time: where another is installed already (a Rust host's),
  * VKC_ERROR_UNSUPPORTED.
+ *
+ * Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (max_level out of 1 to 4),
+ * VKC_ERROR_UNSUPPORTED (the process has a Rust logger of its own).
  *
  * # Safety
  * `callback` is NULL or a function that may be called from any thread with `user` until the

@@ -112,6 +112,8 @@ pub struct VkcRenderer {
 /// Fills `info` with the defaults (dynamic rendering into R8G8B8A8_SRGB, one sample, no depth,
 /// LESS_OR_EQUAL with writes, the default quality) and its struct_size.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (info is NULL).
+///
 /// # Safety
 /// `info` is NULL or points to a writable VkcRendererCreateInfo.
 #[no_mangle]
@@ -130,6 +132,11 @@ pub unsafe extern "C" fn vkc_renderer_create_info_default(
 /// Makes a renderer on the host's device: pipeline layouts, shader modules and a small vertex
 /// buffer (its own gpu-allocator on the device); the crystal's pipelines follow in
 /// `vkc_renderer_prepare`. Nothing of the host's is destroyed, submitted to or waited on.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, info->struct_size,
+/// a field of the wrong kind or out of its range), VKC_ERROR_UNSUPPORTED (a format
+/// without the features needed, a sample count the device does not take, a
+/// device below Vulkan 1.3), VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST, VKC_ERROR_INTERNAL.
 ///
 /// # Safety
 /// `info` points to a VkcRendererCreateInfo of at least `info->struct_size` bytes whose
@@ -495,6 +502,8 @@ impl Default for VkcFrame {
 /// Fills `frame` with the defaults (no properties, an empty area, the orbit camera, identity
 /// matrices, the sky behind) and its struct_size.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (frame is NULL).
+///
 /// # Safety
 /// `frame` is NULL or points to a writable VkcFrame.
 #[no_mangle]
@@ -599,8 +608,68 @@ unsafe fn frame_of<'a>(frame: *const VkcFrame, function: &str) -> Result<Frame<'
     })
 }
 
+/// What `frame` asks that the renderer's device cannot do, in the header's words
+/// (VKC_ERROR_UNSUPPORTED; the Rust checks behind them speak of Rust types).
+fn check_frame_on_device(
+    renderer: &CrystalRenderer,
+    frame: &Frame<'_>,
+    function: &str,
+) -> Result<(), Failure> {
+    let unsupported = |what: String| {
+        Err(Failure(
+            VkcResult::VKC_ERROR_UNSUPPORTED,
+            format!("{function}: {what}"),
+        ))
+    };
+    let info = renderer.device_info();
+    let geometry = renderer.geometry(frame);
+    if geometry == vkcrystal::Geometry::Tessellated && !info.tessellation {
+        return unsupported(
+            "frame->geometry is VKC_GEOMETRY_TESSELLATED, but the renderer's device has no \
+             tessellationShader enabled (info->enabled_features): use VKC_GEOMETRY_MESH, or \
+             VKC_GEOMETRY_DEVICE_BEST"
+                .into(),
+        );
+    }
+    let max = renderer.max_level(geometry);
+    if frame.params.tessellation > max {
+        return unsupported(format!(
+            "the properties' tessellation {} is above this device's {max} \
+             (maxTessellationGenerationLevel)",
+            frame.params.tessellation
+        ));
+    }
+    if frame.view == vkcrystal::View::Wireframe && !info.fill_mode_non_solid {
+        return unsupported(
+            "frame->view_mode is VKC_VIEW_WIREFRAME, but the renderer's device has no \
+             fillModeNonSolid enabled (info->enabled_features)"
+                .into(),
+        );
+    }
+    let (w, h) = (frame.area.extent.width, frame.area.extent.height);
+    if w > info.max_viewport[0] || h > info.max_viewport[1] {
+        return unsupported(format!(
+            "frame->area.extent {w}x{h} is above this device's {}x{} (maxViewportDimensions)",
+            info.max_viewport[0], info.max_viewport[1]
+        ));
+    }
+    if frame.area.offset.x < 0 || frame.area.offset.y < 0 {
+        return Err(invalid(format!(
+            "{function}: frame->area.offset is ({}, {}): not negative",
+            frame.area.offset.x, frame.area.offset.y
+        )));
+    }
+    Ok(())
+}
+
 /// Makes what `frame` needs (pipelines, the mesh path's sphere, a gem's environment) the first
 /// time it is needed. Call it outside recording; it records, submits and waits for nothing.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, frame->struct_size,
+/// a field out of its range), VKC_ERROR_BAD_INPUT (the properties: a gem's
+/// environment file), VKC_ERROR_UNSUPPORTED (a geometry, view, tessellation
+/// level or area the device cannot draw), VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST,
+/// VKC_ERROR_INTERNAL.
 ///
 /// # Safety
 /// `renderer` is NULL or live; `frame` is NULL or a VkcFrame (see `vkc_frame_default`) whose
@@ -616,6 +685,7 @@ pub unsafe extern "C" fn vkc_renderer_prepare(
         // SAFETY: null or live, not used elsewhere during the call (contract above).
         let renderer = unsafe { renderer.as_mut() }
             .ok_or_else(|| invalid("vkc_renderer_prepare: renderer is NULL"))?;
+        check_frame_on_device(&renderer.renderer, &frame, "vkc_renderer_prepare")?;
         // A gem's environment file is read (and checked) by prepare, once per file, not here
         // on every frame.
         renderer.renderer.prepare(&frame)?;
@@ -626,6 +696,10 @@ pub unsafe extern "C" fn vkc_renderer_prepare(
 /// Records the frame into the host's command buffer (after `vkc_renderer_prepare` with the
 /// same kind of frame): the sky if asked, then the crystal, with labels where debug utils are
 /// on.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, frame->struct_size,
+/// a field out of its range, no vkc_renderer_prepare for a frame like
+/// this), VKC_ERROR_UNSUPPORTED (as vkc_renderer_prepare), VKC_ERROR_INTERNAL.
 ///
 /// # Safety
 /// `renderer` is NULL or live; `command_buffer` is a command buffer of the renderer's device
@@ -647,6 +721,7 @@ pub unsafe extern "C" fn vkc_cmd_draw(
         }
         // SAFETY: the contract above.
         let frame = unsafe { frame_of(frame, "vkc_cmd_draw") }?;
+        check_frame_on_device(&renderer.renderer, &frame, "vkc_cmd_draw")?;
         // SAFETY: forwarded from the contract above.
         unsafe { renderer.renderer.cmd_draw(command_buffer, &frame) }.map_err(|e| match e {
             // The Rust call's order rule, in the header's words.
@@ -671,6 +746,9 @@ pub unsafe extern "C" fn vkc_cmd_draw(
 
 /// Frees the mesh path's spheres of every level but the one `frame` draws at (NULL frame:
 /// all of them), and environments and gem ray trees no longer in use.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (renderer is NULL, a frame as
+/// for vkc_renderer_prepare), VKC_ERROR_INTERNAL.
 ///
 /// # Safety
 /// `renderer` is NULL or live; nothing it recorded at another level, or with another
@@ -707,6 +785,9 @@ pub unsafe extern "C" fn vkc_renderer_release_unused(
 /// `addressModeU = VK_SAMPLER_ADDRESS_MODE_REPEAT` and `addressModeV =
 /// VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE` filter it as vkcrystal filters its own maps). Call
 /// `vkc_renderer_prepare` before drawing a gem with it.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL or VK_NULL_HANDLE),
+/// VKC_ERROR_VULKAN, VKC_ERROR_INTERNAL.
 ///
 /// # Safety
 /// `renderer` is NULL or live; `view` is a 2D view of an image of the renderer's device made
@@ -747,6 +828,8 @@ pub unsafe extern "C" fn vkc_renderer_use_host_environment(
 /// Ends a host's environment image: the next `vkc_renderer_prepare` of a gem frame loads the
 /// frame's `environment` property again.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (renderer is NULL).
+///
 /// # Safety
 /// `renderer` is NULL or live.
 #[no_mangle]
@@ -766,6 +849,9 @@ pub unsafe extern "C" fn vkc_renderer_use_own_environment(renderer: *mut VkcRend
 /// around the crystal; depth 1 at the near plane with `reverse_z` = VK_TRUE) and `model` (the
 /// identity: the orbit camera's crystal is the unit sphere at the origin). A frame drawn with
 /// them is the orbit camera's; a host draws its own scene with them to stand beside it.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, aspect not above 0,
+/// reverse_z not a VkBool32).
 ///
 /// # Safety
 /// `properties` is NULL or live; `view`, `projection` and `model` are NULL or each hold 16
@@ -821,6 +907,9 @@ pub unsafe extern "C" fn vkc_orbit_camera(
 /// with `reverse_z` = VK_TRUE). `fov_y` is the vertical field of view in radians, `aspect`
 /// width / height; 0 < near < far.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (out is NULL, a value out of its
+/// range).
+///
 /// # Safety
 /// `out` is NULL or holds 16 writable floats.
 #[no_mangle]
@@ -868,6 +957,9 @@ pub unsafe extern "C" fn vkc_perspective(
 /// (every 1.3 device has it; without it a gem's draw draws validation warnings). No device
 /// extension is needed; `VK_EXT_debug_utils` on the instance, where enabled, names vkcrystal's
 /// objects. A query only: nothing is made.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, features->sType,
+/// no VkPhysicalDeviceVulkan13Features in the chain).
 ///
 /// # Safety
 /// `instance` and `physical_device` are live and related, `get_instance_proc_addr` is the

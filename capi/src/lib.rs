@@ -213,6 +213,10 @@ fn make_properties(params: CrystalParams, out: *mut *mut VkcProperties) {
 /// New properties from a built-in preset's name ("seed", "diamond", ...) or a preset file's
 /// path; NULL for `seed`'s. Free them with `vkc_properties_destroy`.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (out is NULL, preset not UTF-8),
+/// VKC_ERROR_BAD_INPUT (no such preset, a preset file that cannot be read or is
+/// malformed).
+///
 /// # Safety
 /// `preset` is NULL or a NUL-terminated string; `out` points to writable storage for a
 /// pointer.
@@ -241,6 +245,9 @@ pub unsafe extern "C" fn vkc_properties_create(
 
 /// New properties from a preset's TOML text (what a preset file holds), applied over
 /// `seed`'s values; errors name `origin` (for example the file it came from; NULL: "TOML").
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, not UTF-8),
+/// VKC_ERROR_BAD_INPUT (malformed TOML, a value out of its range).
 ///
 /// # Safety
 /// `toml` and `origin` (if not NULL) are NUL-terminated strings; `out` points to writable
@@ -276,6 +283,9 @@ pub unsafe extern "C" fn vkc_properties_from_toml(
 /// KEY=VALUE` (for example "displacement", "0.3"; "base_color", "#ff8040"). On failure the
 /// properties are unchanged.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, not UTF-8),
+/// VKC_ERROR_BAD_INPUT (an unknown key, a value it does not take).
+///
 /// # Safety
 /// `properties` is NULL or from `vkc_properties_create` / `vkc_properties_from_toml` and
 /// not destroyed; `key` and `value` are NUL-terminated strings.
@@ -308,6 +318,9 @@ pub unsafe extern "C" fn vkc_properties_set(
 /// Writes one property's value as `--set` takes it, NUL-terminated, into `buffer` of
 /// `capacity` bytes; `length` (if not NULL) gets the text's length without the NUL, also when
 /// the buffer is too small (VKC_ERROR_INVALID_ARGUMENT; call again with length + 1 bytes).
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, the buffer too small:
+/// *length says what it needs), VKC_ERROR_BAD_INPUT (an unknown key).
 ///
 /// # Safety
 /// `properties` is NULL or live (see `vkc_properties_set`); `key` is a NUL-terminated
@@ -404,6 +417,8 @@ impl Default for VkcHeadlessOptions {
 
 /// Fills `options` with the defaults (1024 x 1024, 4 samples, no supersampling, the sky
 /// behind, no validation) and its struct_size.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (options is NULL).
 ///
 /// # Safety
 /// `options` is NULL or points to a writable VkcHeadlessOptions.
@@ -533,6 +548,12 @@ fn render_checked(
 /// destroyed within the call) into `pixels`: width x height RGBA8 in sRGB, rows top to
 /// bottom, `pixels_size` >= width * height * 4 bytes. The image is the one `vkcrystal
 /// render` writes for the same properties and options.
+///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (a NULL, options->struct_size,
+/// the buffer too small), VKC_ERROR_BAD_INPUT (a property or option value),
+/// VKC_ERROR_UNSUPPORTED, VKC_ERROR_VULKAN, VKC_ERROR_DEVICE_LOST, VKC_ERROR_IO (an environment
+/// file), VKC_ERROR_INTERNAL (validation messages with options->validation, leaked
+/// memory).
 ///
 /// # Safety
 /// `properties` is NULL or live (see `vkc_properties_set`); `options` is NULL or points to

@@ -64,6 +64,9 @@ impl log::Log for ToHost {
 /// is installed the first time: where another is installed already (a Rust host's),
 /// VKC_ERROR_UNSUPPORTED.
 ///
+/// Returns VKC_SUCCESS or VKC_ERROR_INVALID_ARGUMENT (max_level out of 1 to 4),
+/// VKC_ERROR_UNSUPPORTED (the process has a Rust logger of its own).
+///
 /// # Safety
 /// `callback` is NULL or a function that may be called from any thread with `user` until the
 /// next `vkc_set_log_callback`, and does not call vkcrystal.

@@ -599,7 +599,30 @@ fn frame_geometry_and_view_from_c() {
     ] {
         let (result, message) = prepare(renderer, &frame(geometry, view));
         assert_eq!(result, expected, "{geometry:?} {view:?}: {message}");
+        // The header's words, not the Rust crate's.
+        if expected != VkcResult::VKC_SUCCESS {
+            assert!(
+                message.contains("frame->") && !message.contains("Frame::"),
+                "{message}"
+            );
+        }
     }
+    // A tessellation level above the device's: unsupported here, named as the property.
+    let high = properties();
+    // SAFETY: live properties, NUL-terminated strings.
+    let result = unsafe { vkc_properties_set(high, c"tessellation".as_ptr(), c"255".as_ptr()) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    let (result, message) = prepare(
+        renderer,
+        &VkcFrame {
+            properties: high,
+            ..frame(VKC_GEOMETRY_MESH, VKC_VIEW_SHADED)
+        },
+    );
+    assert_eq!(result, VkcResult::VKC_ERROR_UNSUPPORTED, "{message}");
+    assert!(message.contains("tessellation 255"), "{message}");
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(high) };
     // SAFETY: from vkc_renderer_create; nothing was recorded.
     unsafe { vkc_renderer_destroy(renderer) };
     let messages = ctx.messages();
