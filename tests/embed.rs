@@ -936,3 +936,112 @@ fn a_host_environment_image_lights_a_gem_as_vkcrystals_own_map_does() {
     host.destroy_image(image);
     assert_eq!(host.messages(), 0, "validation messages (printed above)");
 }
+
+/// A host's own allocator, as a C host backs `VkcAllocatorCallbacks` or VMA would: one
+/// `vkAllocateMemory` per object, host-visible blocks mapped whole; it counts what it gave and
+/// what came back.
+struct DedicatedMemory {
+    device: ash::Device,
+    types: vk::PhysicalDeviceMemoryProperties,
+    made: std::sync::atomic::AtomicUsize,
+    freed: std::sync::atomic::AtomicUsize,
+}
+
+impl vkcrystal::vk::HostMemory for DedicatedMemory {
+    fn allocate(
+        &self,
+        _name: &str,
+        requirements: &vk::MemoryRequirements,
+        host_visible: bool,
+        _linear: bool,
+    ) -> Result<vkcrystal::vk::HostBlock, String> {
+        let wanted = if host_visible {
+            vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT
+        } else {
+            vk::MemoryPropertyFlags::DEVICE_LOCAL
+        };
+        let index = (0..self.types.memory_type_count)
+            .find(|&i| {
+                requirements.memory_type_bits & (1 << i) != 0
+                    && self.types.memory_types[i as usize]
+                        .property_flags
+                        .contains(wanted)
+            })
+            .ok_or("no memory type")?;
+        let info = vk::MemoryAllocateInfo::default()
+            .allocation_size(requirements.size)
+            .memory_type_index(index);
+        // SAFETY: a valid allocate info on the host's live device.
+        let memory =
+            unsafe { self.device.allocate_memory(&info, None) }.map_err(|e| e.to_string())?;
+        let mapped = if host_visible {
+            // SAFETY: host-visible memory just allocated, mapped once, whole.
+            unsafe {
+                self.device
+                    .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+            }
+            .map_err(|e| e.to_string())?
+            .cast()
+        } else {
+            std::ptr::null_mut()
+        };
+        self.made.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        Ok(vkcrystal::vk::HostBlock {
+            memory,
+            offset: 0,
+            size: requirements.size,
+            mapped,
+            handle: vk::Handle::as_raw(memory),
+        })
+    }
+
+    fn free(&self, block: &vkcrystal::vk::HostBlock) {
+        // SAFETY: a block this allocator gave, freed once, its object gone.
+        unsafe { self.device.free_memory(block.memory, None) };
+        self.freed.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// With the host's own allocator (`AllocatorChoice::Host`) the report's crystal and a gem
+/// (its environment image and ray tree too) draw the headless pictures, every block asked for
+/// comes back when the renderer goes, and no validation message comes.
+#[test]
+fn the_hosts_own_allocator_gives_the_same_pictures() {
+    let host = host();
+    // SAFETY: the host's live physical device.
+    let types = unsafe {
+        host.instance
+            .get_physical_device_memory_properties(host.physical)
+    };
+    let memory = std::sync::Arc::new(DedicatedMemory {
+        device: host.device.clone(),
+        types,
+        made: Default::default(),
+        freed: Default::default(),
+    });
+    let size = extent(96, 96);
+    for preset in ["amethyst", "glass"] {
+        let params = vkcrystal::core::presets::builtin(preset).unwrap().params;
+        let expected = headless(&params, size.width, size.height);
+        let mut scene = Scene {
+            size,
+            options: RendererOptions::new(single(
+                vk::Format::R8G8B8A8_SRGB,
+                vk::Format::D32_SFLOAT,
+            )),
+            frames: vec![Frame::new(&params, size)],
+            floor: None,
+            clear: [0.0, 0.0, 0.0, 1.0],
+        };
+        let picture = host_render(&host, AllocatorChoice::Host(memory.clone()), &mut scene);
+        assert_same(
+            &format!("host allocator {preset}"),
+            &expected,
+            &picture,
+            0.001,
+        );
+    }
+    let made = memory.made.load(std::sync::atomic::Ordering::SeqCst);
+    assert!(made > 0, "the host's allocator was never asked");
+    assert_eq!(made, memory.freed.load(std::sync::atomic::Ordering::SeqCst));
+}

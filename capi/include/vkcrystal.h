@@ -239,6 +239,63 @@ typedef struct VkcHeadlessOptions {
 } VkcHeadlessOptions;
 
 /**
+ * One block of a host's memory, as `VkcAllocatorCallbacks::allocate` fills it.
+ */
+typedef struct VkcMemoryBlock {
+  /**
+   * The memory object.
+   */
+  VkDeviceMemory memory;
+  /**
+   * Where the object's memory starts in it: a multiple of the requirements' alignment.
+   */
+  VkDeviceSize offset;
+  /**
+   * Its size: at least the requirements' size.
+   */
+  VkDeviceSize size;
+  /**
+   * Host-visible blocks: the mapped first byte (host-coherent); others NULL.
+   */
+  void *mapped;
+  /**
+   * The host's own handle for the block (a VmaAllocation, an index, ...), given back to
+   * `free`.
+   */
+  uint64_t handle;
+} VkcMemoryBlock;
+
+/**
+ * A host's memory allocator as a table of functions (which a host can back with VMA:
+ * vmaAllocateMemory with the requirements, vmaGetAllocationInfo for the block). They may be
+ * called from any thread that calls vkcrystal with the renderer, and must not call vkcrystal.
+ */
+typedef struct VkcAllocatorCallbacks {
+  /**
+   * sizeof(VkcAllocatorCallbacks) as the caller was compiled.
+   */
+  uint32_t struct_size;
+  /**
+   * Given back to both functions.
+   */
+  void *user;
+  /**
+   * Memory for one buffer or image with `requirements`: host-visible, host-coherent and
+   * mapped where `host_visible` is VK_TRUE, else device-local; `linear` VK_FALSE for an
+   * optimally tiled image. Fills `*block` and returns VK_SUCCESS, or a VkResult error.
+   */
+  VkResult (*allocate)(void *user,
+                       const VkMemoryRequirements *requirements,
+                       VkBool32 host_visible,
+                       VkBool32 linear,
+                       struct VkcMemoryBlock *block);
+  /**
+   * Frees a block `allocate` gave, once, when its object is gone.
+   */
+  void (*free)(void *user, const struct VkcMemoryBlock *block);
+} VkcAllocatorCallbacks;
+
+/**
  * What `vkc_renderer_create` makes a renderer for. Fill with
  * `vkc_renderer_create_info_default`, then set the handles and formats.
  */
@@ -318,6 +375,12 @@ typedef struct VkcRendererCreateInfo {
    * 0: the default quality; 1: the reference (the original's approach, slower).
    */
   uint32_t quality;
+  /**
+   * The host's allocator, which every buffer and image of the renderer takes its memory
+   * from (copied at creation); NULL: a gpu-allocator of vkcrystal's own on the device
+   * (header 0.2).
+   */
+  const struct VkcAllocatorCallbacks *allocator;
 } VkcRendererCreateInfo;
 
 /**
@@ -526,7 +589,9 @@ VkcResult vkc_renderer_create_info_default(struct VkcRendererCreateInfo *info);
  * `info` points to a VkcRendererCreateInfo of at least `info->struct_size` bytes whose
  * handles are live and related as its fields say (a device of the physical device, of the
  * instance, made with Vulkan 1.3), `get_instance_proc_addr` is the loader's for that instance,
- * and they outlive the renderer; `out` points to writable storage for a pointer.
+ * and they outlive the renderer; `info->allocator` is NULL or a VkcAllocatorCallbacks of its
+ * struct_size whose functions keep its contract until the renderer is destroyed; `out` points
+ * to writable storage for a pointer.
  */
 VkcResult vkc_renderer_create(const struct VkcRendererCreateInfo *info, struct VkcRenderer **out);
 

@@ -59,6 +59,137 @@ pub struct VkcRendererCreateInfo {
     pub depth_write: vk::Bool32,
     /// 0: the default quality; 1: the reference (the original's approach, slower).
     pub quality: u32,
+    /// The host's allocator, which every buffer and image of the renderer takes its memory
+    /// from (copied at creation); NULL: a gpu-allocator of vkcrystal's own on the device
+    /// (header 0.2).
+    pub allocator: *const VkcAllocatorCallbacks,
+}
+
+/// One block of a host's memory, as `VkcAllocatorCallbacks::allocate` fills it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkcMemoryBlock {
+    /// The memory object.
+    pub memory: vk::DeviceMemory,
+    /// Where the object's memory starts in it: a multiple of the requirements' alignment.
+    pub offset: vk::DeviceSize,
+    /// Its size: at least the requirements' size.
+    pub size: vk::DeviceSize,
+    /// Host-visible blocks: the mapped first byte (host-coherent); others NULL.
+    pub mapped: *mut std::ffi::c_void,
+    /// The host's own handle for the block (a VmaAllocation, an index, ...), given back to
+    /// `free`.
+    pub handle: u64,
+}
+
+/// A host's memory allocator as a table of functions (which a host can back with VMA:
+/// vmaAllocateMemory with the requirements, vmaGetAllocationInfo for the block). They may be
+/// called from any thread that calls vkcrystal with the renderer, and must not call vkcrystal.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct VkcAllocatorCallbacks {
+    /// sizeof(VkcAllocatorCallbacks) as the caller was compiled.
+    pub struct_size: u32,
+    /// Given back to both functions.
+    pub user: *mut std::ffi::c_void,
+    /// Memory for one buffer or image with `requirements`: host-visible, host-coherent and
+    /// mapped where `host_visible` is VK_TRUE, else device-local; `linear` VK_FALSE for an
+    /// optimally tiled image. Fills `*block` and returns VK_SUCCESS, or a VkResult error.
+    pub allocate: Option<
+        unsafe extern "C" fn(
+            user: *mut std::ffi::c_void,
+            requirements: *const vk::MemoryRequirements,
+            host_visible: vk::Bool32,
+            linear: vk::Bool32,
+            block: *mut VkcMemoryBlock,
+        ) -> vk::Result,
+    >,
+    /// Frees a block `allocate` gave, once, when its object is gone.
+    pub free:
+        Option<unsafe extern "C" fn(user: *mut std::ffi::c_void, block: *const VkcMemoryBlock)>,
+}
+
+impl Default for VkcAllocatorCallbacks {
+    fn default() -> Self {
+        Self {
+            struct_size: std::mem::size_of::<Self>() as u32,
+            user: std::ptr::null_mut(),
+            allocate: None,
+            free: None,
+        }
+    }
+}
+
+impl OptionStruct for VkcAllocatorCallbacks {
+    const NAME: &'static str = "VkcAllocatorCallbacks";
+    const DEFAULTS: &'static str = "sizeof(VkcAllocatorCallbacks)";
+    const SIZES: &'static [usize] = &[std::mem::size_of::<VkcAllocatorCallbacks>()];
+}
+
+/// A host's callback table as vkcrystal's memory source.
+struct CallbackMemory {
+    callbacks: VkcAllocatorCallbacks,
+}
+
+// SAFETY: the host promises that its functions may be called from any thread with its user
+// pointer (VkcAllocatorCallbacks' contract); the table itself is plain data.
+unsafe impl Send for CallbackMemory {}
+// SAFETY: as above.
+unsafe impl Sync for CallbackMemory {}
+
+impl vkcrystal::vk::HostMemory for CallbackMemory {
+    fn allocate(
+        &self,
+        _name: &str,
+        requirements: &vk::MemoryRequirements,
+        host_visible: bool,
+        linear: bool,
+    ) -> Result<vkcrystal::vk::HostBlock, String> {
+        let allocate = self.callbacks.allocate.expect("checked at creation");
+        let mut block = VkcMemoryBlock {
+            memory: vk::DeviceMemory::null(),
+            offset: 0,
+            size: 0,
+            mapped: std::ptr::null_mut(),
+            handle: 0,
+        };
+        // SAFETY: the host's function with its user pointer, a valid requirements struct and a
+        // writable block (the table's contract).
+        let result = unsafe {
+            allocate(
+                self.callbacks.user,
+                requirements,
+                host_visible.into(),
+                linear.into(),
+                &mut block,
+            )
+        };
+        if result != vk::Result::SUCCESS {
+            return Err(format!(
+                "VkcAllocatorCallbacks::allocate returned {result:?}"
+            ));
+        }
+        Ok(vkcrystal::vk::HostBlock {
+            memory: block.memory,
+            offset: block.offset,
+            size: block.size,
+            mapped: block.mapped.cast(),
+            handle: block.handle,
+        })
+    }
+
+    fn free(&self, block: &vkcrystal::vk::HostBlock) {
+        let free = self.callbacks.free.expect("checked at creation");
+        let block = VkcMemoryBlock {
+            memory: block.memory,
+            offset: block.offset,
+            size: block.size,
+            mapped: block.mapped.cast(),
+            handle: block.handle,
+        };
+        // SAFETY: the host's function with its user pointer and a block it gave.
+        unsafe { free(self.callbacks.user, &block) };
+    }
 }
 
 impl Default for VkcRendererCreateInfo {
@@ -81,6 +212,7 @@ impl Default for VkcRendererCreateInfo {
             depth_compare: vk::CompareOp::LESS_OR_EQUAL,
             depth_write: vk::TRUE,
             quality: 0,
+            allocator: std::ptr::null(),
         }
     }
 }
@@ -88,7 +220,11 @@ impl Default for VkcRendererCreateInfo {
 impl OptionStruct for VkcRendererCreateInfo {
     const NAME: &'static str = "VkcRendererCreateInfo";
     const DEFAULTS: &'static str = "vkc_renderer_create_info_default";
-    const SIZES: &'static [usize] = &[std::mem::size_of::<VkcRendererCreateInfo>()];
+    // Header 0.1's (up to `quality`), then 0.2's (`allocator` added).
+    const SIZES: &'static [usize] = &[
+        std::mem::offset_of!(VkcRendererCreateInfo, allocator),
+        std::mem::size_of::<VkcRendererCreateInfo>(),
+    ];
 }
 
 impl OptionStruct for VkcFrame {
@@ -142,7 +278,9 @@ pub unsafe extern "C" fn vkc_renderer_create_info_default(
 /// `info` points to a VkcRendererCreateInfo of at least `info->struct_size` bytes whose
 /// handles are live and related as its fields say (a device of the physical device, of the
 /// instance, made with Vulkan 1.3), `get_instance_proc_addr` is the loader's for that instance,
-/// and they outlive the renderer; `out` points to writable storage for a pointer.
+/// and they outlive the renderer; `info->allocator` is NULL or a VkcAllocatorCallbacks of its
+/// struct_size whose functions keep its contract until the renderer is destroyed; `out` points
+/// to writable storage for a pointer.
 #[no_mangle]
 pub unsafe extern "C" fn vkc_renderer_create(
     info: *const VkcRendererCreateInfo,
@@ -157,6 +295,19 @@ pub unsafe extern "C" fn vkc_renderer_create(
         // SAFETY: the contract above.
         let info = unsafe { read_options(info, "vkc_renderer_create", "info") }?;
         check_values(&info)?;
+        let host_allocator = if info.allocator.is_null() {
+            None
+        } else {
+            // SAFETY: not NULL; a VkcAllocatorCallbacks of its struct_size (the contract).
+            let callbacks =
+                unsafe { read_options(info.allocator, "vkc_renderer_create", "info->allocator") }?;
+            if callbacks.allocate.is_none() || callbacks.free.is_none() {
+                return Err(invalid(
+                    "vkc_renderer_create: info->allocator->allocate and ->free must both be set",
+                ));
+            }
+            Some(callbacks)
+        };
         if info.instance == vk::Instance::null()
             || info.physical_device == vk::PhysicalDevice::null()
             || info.device == vk::Device::null()
@@ -218,10 +369,15 @@ pub unsafe extern "C" fn vkc_renderer_create(
             debug_utils: info.debug_utils == vk::TRUE,
             pipeline_cache: info.pipeline_cache,
         };
+        let allocator = match host_allocator {
+            Some(callbacks) => {
+                vkcrystal::AllocatorChoice::Host(std::sync::Arc::new(CallbackMemory { callbacks }))
+            }
+            None => vkcrystal::AllocatorChoice::Own,
+        };
         // SAFETY: the host's objects are live, related and outlive the renderer (contract
-        // above); vkcrystal's own allocator is used.
-        let renderer =
-            unsafe { CrystalRenderer::new(&host, vkcrystal::AllocatorChoice::Own, &options) }?;
+        // above); the memory comes from the host's table or from vkcrystal's own allocator.
+        let renderer = unsafe { CrystalRenderer::new(&host, allocator, &options) }?;
         let boxed = Box::into_raw(Box::new(VkcRenderer {
             renderer,
             _device: device,

@@ -21,8 +21,8 @@
 //! for fields added since), so a field added at the end in a later release leaves old callers
 //! working; a larger size (a later header's) is taken when every byte past the library's
 //! fields is zero, and refused when one is set (a field it cannot honour); any other size is
-//! refused (header 0.2 added `geometry` and `view_mode` to `VkcFrame`: a 0.1 caller's frame
-//! still draws, with the default geometry and view). Within 0.x, a minor version
+//! refused (header 0.2 added `geometry` and `view_mode` to `VkcFrame` and `allocator` to
+//! `VkcRendererCreateInfo`: a 0.1 caller's structs still work, with those fields' defaults). Within 0.x, a minor version
 //! may add functions, result codes and fields at the end of option structs; it never changes
 //! or removes what is there (the shared library's SONAME is `libvkcrystal_capi.so.0`).
 //! [`vkc_version`] gives the library's version, `VKC_VERSION` the header's.

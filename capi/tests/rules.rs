@@ -686,3 +686,167 @@ fn log_records_reach_the_hosts_function() {
     // SAFETY: from vkc_properties_create.
     unsafe { vkc_properties_destroy(props) };
 }
+
+/// The host's allocator for `rules`' renderer: one vkAllocateMemory a block, counted.
+struct TableAllocator {
+    device: vkcrystal::ash::Device,
+    types: vk::PhysicalDeviceMemoryProperties,
+    made: std::sync::atomic::AtomicUsize,
+    freed: std::sync::atomic::AtomicUsize,
+}
+
+unsafe extern "C" fn table_allocate(
+    user: *mut std::ffi::c_void,
+    requirements: *const vk::MemoryRequirements,
+    host_visible: vk::Bool32,
+    _linear: vk::Bool32,
+    block: *mut VkcMemoryBlock,
+) -> vk::Result {
+    // SAFETY: the TableAllocator the test gave as `user`; a valid requirements struct.
+    let (table, requirements) = unsafe { (&*(user as *const TableAllocator), &*requirements) };
+    let wanted = if host_visible == vk::TRUE {
+        vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT
+    } else {
+        vk::MemoryPropertyFlags::DEVICE_LOCAL
+    };
+    let Some(index) = (0..table.types.memory_type_count).find(|&i| {
+        requirements.memory_type_bits & (1 << i) != 0
+            && table.types.memory_types[i as usize]
+                .property_flags
+                .contains(wanted)
+    }) else {
+        return vk::Result::ERROR_FEATURE_NOT_PRESENT;
+    };
+    let info = vk::MemoryAllocateInfo::default()
+        .allocation_size(requirements.size)
+        .memory_type_index(index);
+    // SAFETY: a valid allocate info on a live device.
+    let memory = match unsafe { table.device.allocate_memory(&info, None) } {
+        Ok(m) => m,
+        Err(e) => return e,
+    };
+    let mapped = if host_visible == vk::TRUE {
+        // SAFETY: host-visible memory just allocated, mapped once, whole.
+        match unsafe {
+            table
+                .device
+                .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+        } {
+            Ok(p) => p,
+            Err(e) => return e,
+        }
+    } else {
+        std::ptr::null_mut()
+    };
+    table.made.fetch_add(1, Ordering::SeqCst);
+    // SAFETY: a writable block (the table's contract).
+    unsafe {
+        *block = VkcMemoryBlock {
+            memory,
+            offset: 0,
+            size: requirements.size,
+            mapped,
+            handle: vk::Handle::as_raw(memory),
+        }
+    };
+    vk::Result::SUCCESS
+}
+
+unsafe extern "C" fn table_free(user: *mut std::ffi::c_void, block: *const VkcMemoryBlock) {
+    // SAFETY: as above; a block `table_allocate` gave.
+    let (table, block) = unsafe { (&*(user as *const TableAllocator), &*block) };
+    // SAFETY: freed once, its object gone.
+    unsafe { table.device.free_memory(block.memory, None) };
+    table.freed.fetch_add(1, Ordering::SeqCst);
+}
+
+/// `info->allocator`: every block of a renderer (the report's crystal and a gem, its
+/// environment image and ray tree) comes from the host's table and goes back to it when the
+/// renderer is destroyed, under validation; a table without its functions is refused.
+#[test]
+fn the_hosts_allocator_from_c() {
+    let ctx = vkcrystal::host::headless::Context::new(true).expect("a Vulkan device");
+    let instance = ctx.device.instance();
+    // SAFETY: a live physical device of the instance.
+    let types = unsafe {
+        instance
+            .raw()
+            .get_physical_device_memory_properties(ctx.device.physical())
+    };
+    let table = TableAllocator {
+        device: ctx.device.raw().clone(),
+        types,
+        made: Default::default(),
+        freed: Default::default(),
+    };
+    let callbacks = VkcAllocatorCallbacks {
+        user: (&table as *const TableAllocator).cast_mut().cast(),
+        allocate: Some(table_allocate),
+        free: Some(table_free),
+        ..Default::default()
+    };
+    let info = VkcRendererCreateInfo {
+        instance: instance.raw().handle(),
+        physical_device: ctx.device.physical(),
+        device: ctx.device.raw().handle(),
+        get_instance_proc_addr: Some(instance.entry().unwrap().static_fn().get_instance_proc_addr),
+        allocator: &callbacks,
+        ..Default::default()
+    };
+    let mut renderer = std::ptr::null_mut();
+    // SAFETY: live handles of one device and its loader; a table that keeps its contract.
+    let result = unsafe { vkc_renderer_create(&info, &mut renderer) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    for preset in [c"amethyst", c"glass"] {
+        let mut props = std::ptr::null_mut();
+        // SAFETY: a NUL-terminated name, a writable out.
+        assert_eq!(
+            unsafe { vkc_properties_create(preset.as_ptr(), &mut props) },
+            VkcResult::VKC_SUCCESS
+        );
+        let frame = VkcFrame {
+            properties: props,
+            area: AREA,
+            ..Default::default()
+        };
+        // SAFETY: a live renderer and frame.
+        let result = unsafe { vkc_renderer_prepare(renderer, &frame) };
+        assert_eq!(
+            result,
+            VkcResult::VKC_SUCCESS,
+            "{preset:?}: {}",
+            last_error()
+        );
+        // SAFETY: from vkc_properties_create.
+        unsafe { vkc_properties_destroy(props) };
+    }
+    let made = table.made.load(Ordering::SeqCst);
+    assert!(made >= 3, "the table gave {made} blocks");
+    // SAFETY: from vkc_renderer_create; nothing was recorded.
+    unsafe { vkc_renderer_destroy(renderer) };
+    assert_eq!(
+        table.freed.load(Ordering::SeqCst),
+        made,
+        "blocks not given back"
+    );
+    let without_free = VkcAllocatorCallbacks {
+        free: None,
+        ..callbacks
+    };
+    let mut out = std::ptr::null_mut();
+    // SAFETY: as above; refused before anything is made.
+    let result = unsafe {
+        vkc_renderer_create(
+            &VkcRendererCreateInfo {
+                allocator: &without_free,
+                ..info
+            },
+            &mut out,
+        )
+    };
+    assert_eq!(result, VkcResult::VKC_ERROR_INVALID_ARGUMENT);
+    assert!(last_error().contains("info->allocator"), "{}", last_error());
+    let messages = ctx.messages();
+    drop(ctx);
+    assert_eq!(messages.total(), 0, "validation messages");
+}

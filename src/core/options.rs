@@ -301,6 +301,9 @@ pub enum AllocatorChoice {
     /// The host's gpu-allocator (made for the same device). vkcrystal locks it only while
     /// creating or freeing a buffer.
     Shared(Arc<Mutex<gpu_allocator::vulkan::Allocator>>),
+    /// The host's own allocator (VMA, a C callback table, ...), asked for the memory of every
+    /// buffer and image vkcrystal makes, and told when each is freed.
+    Host(Arc<dyn crate::vk::HostMemory>),
 }
 
 impl std::fmt::Debug for AllocatorChoice {
@@ -308,6 +311,7 @@ impl std::fmt::Debug for AllocatorChoice {
         f.write_str(match self {
             AllocatorChoice::Own => "Own",
             AllocatorChoice::Shared(_) => "Shared",
+            AllocatorChoice::Host(_) => "Host",
         })
     }
 }

@@ -1,4 +1,5 @@
-//! Buffers and images with memory from gpu-allocator, and the account of that memory.
+//! Buffers and images with memory from gpu-allocator or a host's own allocator
+//! ([`HostMemory`]), and the account of that memory.
 //!
 //! Every allocation vkcrystal makes goes through `allocate` and `free` here, which keep the
 //! device's [`GpuMemory`] ledger (each live allocation by name and size, the peak, the count
@@ -18,6 +19,71 @@ use std::sync::{Arc, Mutex};
 
 /// What every allocation of vkcrystal's is called in the allocator: this, then the object.
 pub const ALLOCATION_PREFIX: &str = "vkcrystal: ";
+
+/// A host's own memory allocator (VMA, a C callback table, ...), which vkcrystal asks for the
+/// memory of every buffer and image it makes on the host's device instead of a gpu-allocator.
+/// Both calls may come from any thread.
+pub trait HostMemory: Send + Sync {
+    /// Memory for an object named `name` with `requirements`: host-visible, host-coherent and
+    /// mapped where `host_visible` (the block's `mapped` then points at its first byte), else
+    /// device-local. `linear` says whether the object is a buffer or a linear image (false: an
+    /// optimally tiled image), for allocators that keep the two apart (bufferImageGranularity).
+    fn allocate(
+        &self,
+        name: &str,
+        requirements: &vk::MemoryRequirements,
+        host_visible: bool,
+        linear: bool,
+    ) -> Result<HostBlock, String>;
+    /// Frees a block `allocate` gave (once, when its object is gone).
+    fn free(&self, block: &HostBlock);
+}
+
+/// Memory a [`HostMemory`] gave: `size` bytes of `memory` from `offset`, mapped at `mapped`
+/// (null where not host-visible); `handle` is the host's own (what it needs to free it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HostBlock {
+    /// The memory object.
+    pub memory: vk::DeviceMemory,
+    /// Where the object's memory starts in it (a multiple of the requirements' alignment).
+    pub offset: u64,
+    /// How many bytes (at least the requirements' size).
+    pub size: u64,
+    /// The mapped first byte, or null.
+    pub mapped: *mut u8,
+    /// The host's handle for the block.
+    pub handle: u64,
+}
+
+// SAFETY: a HostBlock is plain data; the memory it maps is used only by the one buffer bound
+// to it, whose access `&`/`&mut` already orders.
+unsafe impl Send for HostBlock {}
+// SAFETY: as above.
+unsafe impl Sync for HostBlock {}
+
+/// An object's memory: from a gpu-allocator (vkcrystal's own or a host's) or a host's
+/// allocator.
+enum Memory {
+    Gpu(Allocation),
+    Host(HostBlock),
+}
+
+impl Memory {
+    /// The memory handle and the offset the object is bound at.
+    fn binding(&self) -> (vk::DeviceMemory, u64) {
+        match self {
+            // SAFETY: the memory handle is only bound to the object, never freed here.
+            Memory::Gpu(a) => (unsafe { a.memory() }, a.offset()),
+            Memory::Host(b) => (b.memory, b.offset),
+        }
+    }
+
+    /// The ledger's key: the memory block and the offset.
+    fn key(&self) -> (u64, u64) {
+        let (memory, offset) = self.binding();
+        (memory.as_raw(), offset)
+    }
+}
 
 /// vkcrystal's GPU memory on one device, as it allocates and frees it: shared by the device
 /// and whoever asks ([`Device::gpu_memory`]), so that it can be read after the device is
@@ -129,49 +195,87 @@ impl GpuMemory {
     }
 }
 
-/// The ledger's key of a live allocation: its memory block and offset.
-fn key(allocation: &Allocation) -> (u64, u64) {
-    // SAFETY: the handle is read as a number only, never used.
-    (unsafe { allocation.memory() }.as_raw(), allocation.offset())
-}
-
 fn allocate(
     device: &Device,
     name: &str,
     requirements: vk::MemoryRequirements,
     location: MemoryLocation,
     linear: bool,
-) -> VkResult<Allocation> {
+) -> VkResult<Memory> {
     fault::point("vkAllocateMemory", name)?;
     if location != MemoryLocation::GpuOnly {
         // gpu-allocator maps host-visible blocks when it allocates them.
         fault::point("vkMapMemory", name)?;
     }
-    let allocation = device
-        .allocator()
-        .lock()
-        .expect("allocator lock")
-        .allocate(&AllocationCreateDesc {
-            name: &format!("{ALLOCATION_PREFIX}{name}"),
-            requirements,
-            location,
-            linear,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        })
-        .map_err(|source| VkError::Allocation {
-            what: name.to_string(),
-            source,
-        })?;
-    device
-        .gpu_memory()
-        .add(key(&allocation), name, allocation.size());
-    Ok(allocation)
+    let memory = match device.host_memory() {
+        Some(host) => {
+            let host_visible = location != MemoryLocation::GpuOnly;
+            let failed = |why: String| VkError::Allocation {
+                what: name.to_string(),
+                source: gpu_allocator::AllocationError::Internal(format!(
+                    "the host's allocator: {why}"
+                )),
+            };
+            let block = host
+                .allocate(name, &requirements, host_visible, linear)
+                .map_err(failed)?;
+            let fits = block.memory != vk::DeviceMemory::null()
+                && block.size >= requirements.size
+                && block.offset % requirements.alignment.max(1) == 0
+                && (!host_visible || !block.mapped.is_null());
+            if !fits {
+                host.free(&block);
+                return Err(failed(format!(
+                    "it gave {block:?} for {} bytes aligned to {}{}",
+                    requirements.size,
+                    requirements.alignment,
+                    if host_visible { ", mapped" } else { "" }
+                )));
+            }
+            Memory::Host(block)
+        }
+        None => Memory::Gpu(
+            device
+                .allocator()
+                .lock()
+                .expect("allocator lock")
+                .allocate(&AllocationCreateDesc {
+                    name: &format!("{ALLOCATION_PREFIX}{name}"),
+                    requirements,
+                    location,
+                    linear,
+                    allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+                })
+                .map_err(|source| VkError::Allocation {
+                    what: name.to_string(),
+                    source,
+                })?,
+        ),
+    };
+    let size = match &memory {
+        Memory::Gpu(a) => a.size(),
+        Memory::Host(b) => b.size,
+    };
+    device.gpu_memory().add(memory.key(), name, size);
+    Ok(memory)
 }
 
-fn free(device: &Device, allocation: Option<Allocation>) {
-    if let (Some(allocation), Ok(mut allocator)) = (allocation, device.allocator().lock()) {
-        device.gpu_memory().remove(key(&allocation));
-        let _ = allocator.free(allocation);
+fn free(device: &Device, memory: Option<Memory>) {
+    let Some(memory) = memory else {
+        return;
+    };
+    device.gpu_memory().remove(memory.key());
+    match memory {
+        Memory::Gpu(allocation) => {
+            if let Ok(mut allocator) = device.allocator().lock() {
+                let _ = allocator.free(allocation);
+            }
+        }
+        Memory::Host(block) => {
+            if let Some(host) = device.host_memory() {
+                host.free(&block);
+            }
+        }
     }
 }
 
@@ -179,7 +283,7 @@ fn free(device: &Device, allocation: Option<Allocation>) {
 pub struct Buffer {
     device: Arc<Device>,
     raw: vk::Buffer,
-    allocation: Option<Allocation>,
+    allocation: Option<Memory>,
     size: u64,
 }
 
@@ -210,8 +314,7 @@ impl Buffer {
                 return Err(e);
             }
         };
-        // SAFETY: the memory handle is only bound to this object, never freed here.
-        let memory = (unsafe { allocation.memory() }, allocation.offset());
+        let memory = allocation.binding();
         let buffer = Self {
             device: device.clone(),
             raw,
@@ -257,23 +360,33 @@ impl Buffer {
 
     /// The mapped bytes of a host-visible buffer.
     pub fn mapped(&self) -> &[u8] {
-        let slice = self
-            .allocation
-            .as_ref()
-            .and_then(|a| a.mapped_slice())
-            .expect("buffer is host visible");
-        &slice[..self.size as usize]
+        match self.allocation.as_ref() {
+            Some(Memory::Gpu(a)) => {
+                &a.mapped_slice().expect("buffer is host visible")[..self.size as usize]
+            }
+            Some(Memory::Host(b)) if !b.mapped.is_null() => {
+                // SAFETY: the host mapped at least `b.size >= self.size` bytes there for this
+                // buffer alone (checked in `allocate`); they live until the block is freed in
+                // Drop.
+                unsafe { std::slice::from_raw_parts(b.mapped, self.size as usize) }
+            }
+            _ => panic!("buffer is host visible"),
+        }
     }
 
     /// The mapped bytes of a host-visible buffer, writable.
     pub fn mapped_mut(&mut self) -> &mut [u8] {
         let size = self.size as usize;
-        let slice = self
-            .allocation
-            .as_mut()
-            .and_then(|a| a.mapped_slice_mut())
-            .expect("buffer is host visible");
-        &mut slice[..size]
+        match self.allocation.as_mut() {
+            Some(Memory::Gpu(a)) => {
+                &mut a.mapped_slice_mut().expect("buffer is host visible")[..size]
+            }
+            Some(Memory::Host(b)) if !b.mapped.is_null() => {
+                // SAFETY: as in `mapped`, and `&mut self` makes this the only access.
+                unsafe { std::slice::from_raw_parts_mut(b.mapped, size) }
+            }
+            _ => panic!("buffer is host visible"),
+        }
     }
 }
 
@@ -309,7 +422,7 @@ pub struct Image {
     device: Arc<Device>,
     raw: vk::Image,
     view: vk::ImageView,
-    allocation: Option<Allocation>,
+    allocation: Option<Memory>,
     desc: ImageDesc,
 }
 
@@ -353,8 +466,7 @@ impl Image {
             allocation: None,
             desc,
         };
-        // SAFETY: the memory handle is only bound to this object, never freed here.
-        let memory = (unsafe { allocation.memory() }, allocation.offset());
+        let memory = allocation.binding();
         image.allocation = Some(allocation);
         call("vkBindImageMemory", name, || {
             // SAFETY: the allocation satisfies the image's requirements and outlives the

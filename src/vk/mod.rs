@@ -60,7 +60,7 @@ pub use cache::default_cache_path;
 pub use debug::{MessageCounts, EXPECTED_MESSAGES};
 pub use device::{Device, DeviceFeatures, DeviceInfo, DEFAULT_WAIT_TIMEOUT};
 pub use instance::{Instance, InstanceOptions};
-pub use memory::{GpuMemory, MemoryReport, ALLOCATION_PREFIX};
+pub use memory::{GpuMemory, HostBlock, HostMemory, MemoryReport, ALLOCATION_PREFIX};
 #[cfg(feature = "capture")]
 pub use renderdoc::{CaptureError, RenderDoc, INSTALL_ADVICE};
 

@@ -153,9 +153,10 @@ impl CrystalRenderer {
         allocator: AllocatorChoice,
         options: &RendererOptions,
     ) -> Result<Self, Error> {
-        let allocator = match allocator {
-            AllocatorChoice::Own => None,
-            AllocatorChoice::Shared(a) => Some(a),
+        let (allocator, host_memory) = match allocator {
+            AllocatorChoice::Own => (None, None),
+            AllocatorChoice::Shared(a) => (Some(a), None),
+            AllocatorChoice::Host(h) => (None, Some(h)),
         };
         // SAFETY: forwarded from the caller's contract.
         let device = unsafe {
@@ -164,6 +165,7 @@ impl CrystalRenderer {
                 host.physical,
                 host.device,
                 allocator,
+                host_memory,
                 host.features,
                 host.debug_utils,
                 host.pipeline_cache,

@@ -10,7 +10,7 @@
 //! - `ledger`: vkcrystal's allocations on the device, and what teardown finds still allocated.
 
 use super::instance::Instance;
-use super::memory::GpuMemory;
+use super::memory::{GpuMemory, HostMemory};
 use super::{call, fault, VkError, VkResult};
 use ash::vk;
 use choice::EXTENSIONS_FOR_1_3;
@@ -43,6 +43,9 @@ pub struct Device {
     /// The allocator is a host's, shared: only its allocations named
     /// [`ALLOCATION_PREFIX`] are vkcrystal's.
     shared_allocator: bool,
+    /// A host's own allocator, which every buffer and image takes its memory from instead
+    /// (`allocator` is then None).
+    host_memory: Option<Arc<dyn HostMemory>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
     info: DeviceInfo,
     /// vkcrystal created the device (and destroys it).
@@ -174,6 +177,7 @@ impl Device {
             info,
             owned: true,
             shared_allocator: false,
+            host_memory: None,
             pipeline_cache,
             owns_cache: true,
             pipeline_cache_path: cache_file,
@@ -203,15 +207,17 @@ impl Device {
         physical: vk::PhysicalDevice,
         raw: &ash::Device,
         allocator: Option<Arc<Mutex<Allocator>>>,
+        host_memory: Option<Arc<dyn HostMemory>>,
         features: DeviceFeatures,
         debug_utils: bool,
         pipeline_cache: vk::PipelineCache,
     ) -> VkResult<Arc<Self>> {
         let shared_allocator = allocator.is_some();
-        let allocator = match allocator {
-            Some(a) => a,
+        let allocator = match (allocator, &host_memory) {
+            (_, Some(_)) => None,
+            (Some(a), None) => Some(a),
             // SAFETY: forwarded from the caller's contract.
-            None => unsafe { new_allocator(instance, physical, raw)? },
+            (None, None) => Some(unsafe { new_allocator(instance, physical, raw)? }),
         };
         Ok(Arc::new(Self {
             raw: raw.clone(),
@@ -220,11 +226,12 @@ impl Device {
             physical,
             queue: vk::Queue::null(),
             queue_family: 0,
-            allocator: Some(allocator),
+            allocator,
             debug_utils: debug_utils.then(|| ash::ext::debug_utils::Device::new(instance, raw)),
             info: describe(instance, physical, None, features),
             owned: false,
             shared_allocator,
+            host_memory,
             pipeline_cache,
             owns_cache: false,
             pipeline_cache_path: None,
@@ -236,7 +243,14 @@ impl Device {
         }))
     }
 
-    /// The allocator every buffer and image takes its memory from.
+    /// The host's own allocator, where the host gave one: every buffer and image takes its
+    /// memory from it.
+    pub(crate) fn host_memory(&self) -> Option<&Arc<dyn HostMemory>> {
+        self.host_memory.as_ref()
+    }
+
+    /// The allocator every buffer and image takes its memory from (unless
+    /// [`Device::host_memory`]).
     pub(crate) fn allocator(&self) -> &Mutex<Allocator> {
         self.allocator
             .as_ref()
@@ -347,9 +361,14 @@ impl Drop for Device {
         // Nothing made from this device is alive, so nothing of vkcrystal's may be left in
         // the allocator: what is, leaked (counted with the validation messages, so that every
         // test that fails on one fails on this too).
-        if let Some(allocator) = &self.allocator {
-            let left = self.left_in_allocator(allocator);
-            if !left.is_empty() {
+        let left = match (&self.allocator, &self.host_memory) {
+            (Some(allocator), _) => self.left_in_allocator(allocator),
+            // A host's allocator keeps no report vkcrystal can read: the ledger is the account.
+            (None, Some(_)) => self.memory.report().live,
+            (None, None) => Vec::new(),
+        };
+        if !left.is_empty() {
+            {
                 let bytes: u64 = left.iter().map(|(_, b)| b).sum();
                 log::error!(
                     "GPU memory leaked: {} allocations ({bytes} bytes) still allocated when the \
