@@ -518,6 +518,34 @@ fn render_checked(
 ) -> Result<Vec<u8>, Failure> {
     use vkcrystal::host::headless::{Context, HeadlessRenderer};
     let ctx = Context::new(validation)?;
+    // What this device cannot draw, in the header's words (before the Rust checks, which
+    // speak of its own types): the image size and the tessellation level.
+    let info = ctx.device.info();
+    let unsupported = |what: String| {
+        Err(Failure(
+            VkcResult::VKC_ERROR_UNSUPPORTED,
+            format!("vkc_render_rgba8: {} {what}", info.name),
+        ))
+    };
+    let side = info.max_image_dimension_2d;
+    if options.width > side || options.height > side {
+        return unsupported(format!(
+            "renders images up to {side}x{side} (maxImageDimension2D); options->width and \
+             ->height ask {}x{}",
+            options.width, options.height
+        ));
+    }
+    let level = match info.max_tessellation_level {
+        0 => vkcrystal::core::renderer::MESH_MAX_LEVEL,
+        l => l,
+    };
+    if params.tessellation > level {
+        return unsupported(format!(
+            "draws tessellation up to {level} (maxTessellationGenerationLevel); the properties \
+             ask {}",
+            params.tessellation
+        ));
+    }
     let messages = ctx.messages();
     let memory = ctx.device.gpu_memory();
     let image = HeadlessRenderer::new(&ctx.device, options)

@@ -850,3 +850,29 @@ fn the_hosts_allocator_from_c() {
     drop(ctx);
     assert_eq!(messages.total(), 0, "validation messages");
 }
+
+/// The headless call on a device that cannot do what the properties or options ask:
+/// VKC_ERROR_UNSUPPORTED naming the device's limit, as the renderer's calls do.
+#[test]
+fn the_headless_call_names_the_devices_limits() {
+    let props = properties();
+    // SAFETY: live properties, NUL-terminated strings.
+    let result = unsafe { vkc_properties_set(props, c"tessellation".as_ptr(), c"255".as_ptr()) };
+    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    let options = VkcHeadlessOptions {
+        width: 4,
+        height: 4,
+        ..Default::default()
+    };
+    let mut pixels = [0u8; 64];
+    // SAFETY: live properties, a full struct, 64 writable bytes.
+    let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
+    assert_eq!(result, VkcResult::VKC_ERROR_UNSUPPORTED, "{}", last_error());
+    assert!(
+        last_error().contains("maxTessellationGenerationLevel"),
+        "{}",
+        last_error()
+    );
+    // SAFETY: from vkc_properties_create.
+    unsafe { vkc_properties_destroy(props) };
+}
