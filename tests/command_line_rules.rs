@@ -740,7 +740,7 @@ fn a_single_image_goes_to_standard_output_with_dash() {
 }
 
 /// Nothing given is dropped in silence: a property the crystal's optics does not read, given
-/// with `--set`, is warned about on stderr, naming it; one it reads is not.
+/// with `--set` (or a batch's grid), is warned about on stderr, naming it; one it reads is not.
 #[test]
 fn a_property_the_optics_ignores_is_warned_about() {
     let dir = scratch("ignored");
@@ -772,5 +772,15 @@ fn a_property_the_optics_ignores_is_warned_about() {
             ),
             None => assert!(!stderr.contains("warning"), "{args:?}: {stderr}"),
         }
+    }
+    for (grid, warned) in [("ior=1.5,1.6", true), ("displacement=0.3,0.4", false)] {
+        let out = Command::new(BIN)
+            .args(["batch", "--dry-run", "--grid", grid, "-o", "b/{index}.png"])
+            .current_dir(&dir)
+            .output()
+            .expect("run vkcrystal");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{grid}: {stderr}");
+        assert_eq!(stderr.contains("warning"), warned, "{grid}: {stderr}");
     }
 }

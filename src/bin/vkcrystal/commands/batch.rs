@@ -40,6 +40,25 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
         .collect::<Result<Vec<_>, _>>()?;
     let all = batch::plan(&base, batch::combine(file_jobs, &axes)?, &output)?;
     let total = all.len();
+    // A key of the jobs or the grid that no job's optics reads is said, not dropped in silence.
+    let mut keys: Vec<&str> = all
+        .iter()
+        .flat_map(|j| j.settings.iter().map(|(k, _)| k.as_str()))
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    for key in keys {
+        let ignored = all
+            .iter()
+            .filter(|j| j.settings.iter().any(|(k, _)| k == key))
+            .all(|j| vkcrystal::core::properties::ignored_under(key, j.params.optics));
+        if ignored {
+            eprintln!(
+                "vkcrystal: warning: {key} (from the jobs or the grid) has no effect with the \
+                 jobs' optics; it is ignored"
+            );
+        }
+    }
     let shard = batch::shard_from(shard.as_deref(), shard_count, |v| std::env::var(v).ok())?;
     let mine: Vec<_> = all
         .into_iter()
