@@ -105,6 +105,7 @@ impl HeadlessRenderer {
     /// Records one frame with extra commands around the draw (the benchmark's queries and
     /// labels), submits and waits: whole, whatever `options.pieces` says, so that the commands
     /// around it are in its one command buffer.
+    #[cfg(feature = "bench")]
     pub(crate) fn render_with(
         &mut self,
         params: &CrystalParams,
