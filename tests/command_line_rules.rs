@@ -16,6 +16,27 @@ fn scratch(name: &str) -> PathBuf {
     common::scratch_dir("command-line-rules", name)
 }
 
+/// Runs `args` in `dir` where no Vulkan driver can be found (and on X display `display`, or
+/// none): what it says comes before any Vulkan work.
+fn without_vulkan<S: AsRef<std::ffi::OsStr>>(
+    args: &[S],
+    dir: &Path,
+    display: Option<&str>,
+) -> Output {
+    let mut command = Command::new(BIN);
+    command
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "0")
+        .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
+        .env_remove("WAYLAND_DISPLAY");
+    match display {
+        Some(d) => command.env("DISPLAY", d),
+        None => command.env_remove("DISPLAY"),
+    };
+    command.output().expect("run vkcrystal")
+}
+
 /// Runs `args` in `dir` with standard output's reader gone before the first write.
 fn with_reader_gone(args: &[&str], dir: &Path) -> Output {
     let mut child = Command::new(BIN)
@@ -226,15 +247,7 @@ fn every_file_option_refuses_a_missing_unreadable_or_malformed_file() {
                     ]),
                     _ => args.extend([option.to_string(), file.clone()]),
                 }
-                let out = Command::new(BIN)
-                    .args(&args)
-                    .current_dir(&dir)
-                    .env("RUST_BACKTRACE", "0")
-                    .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
-                    .env_remove("DISPLAY")
-                    .env_remove("WAYLAND_DISPLAY")
-                    .output()
-                    .expect("run vkcrystal");
+                let out = without_vulkan(&args, &dir, None);
                 let stderr = String::from_utf8_lossy(&out.stderr);
                 if out.status.code() != Some(2)
                     || !stderr.contains(option)
@@ -413,14 +426,7 @@ fn every_man_page_offers_only_what_its_command_takes() {
         for flag in flags {
             let mut args = subcommand.clone();
             args.extend([flag.clone(), "--no-such-flag-anywhere".to_string()]);
-            let out = Command::new(BIN)
-                .args(&args)
-                .env("RUST_BACKTRACE", "0")
-                .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
-                .env_remove("DISPLAY")
-                .env_remove("WAYLAND_DISPLAY")
-                .output()
-                .expect("run vkcrystal");
+            let out = without_vulkan(&args, &dir, None);
             let stderr = String::from_utf8_lossy(&out.stderr);
             if stderr.contains(&format!("unexpected argument '{flag}'")) {
                 failures.push(format!("{file}: {args:?} refused: {stderr}"));
@@ -668,15 +674,7 @@ fn every_writing_subcommand_makes_its_missing_folders() {
                 },
             )
             .collect();
-        let blocked: Vec<&str> = blocked.iter().map(String::as_str).collect();
-        let out = Command::new(BIN)
-            .args(&blocked)
-            .current_dir(&dir)
-            .env("RUST_BACKTRACE", "0")
-            .env("VK_DRIVER_FILES", dir.join("no-driver.json"))
-            .env("DISPLAY", &x.display)
-            .output()
-            .expect("run vkcrystal");
+        let out = without_vulkan(&blocked, &dir, Some(&x.display));
         let stderr = String::from_utf8_lossy(&out.stderr);
         if out.status.code() != Some(2) || !stderr.contains("file/") {
             failures.push(format!("{blocked:?}: {:?}: {stderr}", out.status.code()));

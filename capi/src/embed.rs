@@ -126,6 +126,18 @@ impl OptionStruct for VkcAllocatorCallbacks {
     const SIZES: &'static [usize] = &[std::mem::size_of::<VkcAllocatorCallbacks>()];
 }
 
+impl From<vkcrystal::vk::HostBlock> for VkcMemoryBlock {
+    fn from(b: vkcrystal::vk::HostBlock) -> Self {
+        Self {
+            memory: b.memory,
+            offset: b.offset,
+            size: b.size,
+            mapped: b.mapped.cast(),
+            handle: b.handle,
+        }
+    }
+}
+
 /// A host's callback table as vkcrystal's memory source.
 struct CallbackMemory {
     callbacks: VkcAllocatorCallbacks,
@@ -146,13 +158,13 @@ impl vkcrystal::vk::HostMemory for CallbackMemory {
         linear: bool,
     ) -> Result<vkcrystal::vk::HostBlock, String> {
         let allocate = self.callbacks.allocate.expect("checked at creation");
-        let mut block = VkcMemoryBlock {
+        let mut block = VkcMemoryBlock::from(vkcrystal::vk::HostBlock {
             memory: vk::DeviceMemory::null(),
             offset: 0,
             size: 0,
             mapped: std::ptr::null_mut(),
             handle: 0,
-        };
+        });
         // SAFETY: the host's function with its user pointer, a valid requirements struct and a
         // writable block (the table's contract).
         let result = unsafe {
@@ -180,13 +192,7 @@ impl vkcrystal::vk::HostMemory for CallbackMemory {
 
     fn free(&self, block: &vkcrystal::vk::HostBlock) {
         let free = self.callbacks.free.expect("checked at creation");
-        let block = VkcMemoryBlock {
-            memory: block.memory,
-            offset: block.offset,
-            size: block.size,
-            mapped: block.mapped.cast(),
-            handle: block.handle,
-        };
+        let block = VkcMemoryBlock::from(*block);
         // SAFETY: the host's function with its user pointer and a block it gave.
         unsafe { free(self.callbacks.user, &block) };
     }

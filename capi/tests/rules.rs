@@ -24,6 +24,36 @@ fn properties() -> *mut VkcProperties {
     out
 }
 
+/// A create info for the device of `ctx` (its handles and its loader), the rest the defaults.
+fn info_on(ctx: &vkcrystal::host::headless::Context) -> VkcRendererCreateInfo {
+    let instance = ctx.device.instance();
+    VkcRendererCreateInfo {
+        instance: instance.raw().handle(),
+        physical_device: ctx.device.physical(),
+        device: ctx.device.raw().handle(),
+        get_instance_proc_addr: Some(
+            instance
+                .entry()
+                .expect("the loader's entry")
+                .static_fn()
+                .get_instance_proc_addr,
+        ),
+        ..Default::default()
+    }
+}
+
+/// `vkc_render_rgba8` of `props` at 4 x 4 with the default options.
+fn render_tiny(props: *const VkcProperties) -> VkcResult {
+    let options = VkcHeadlessOptions {
+        width: 4,
+        height: 4,
+        ..Default::default()
+    };
+    let mut pixels = [0u8; 64];
+    // SAFETY: live properties, a full struct, 64 writable bytes.
+    unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) }
+}
+
 /// A struct of a later header: this library's, then fields it does not know.
 #[repr(C)]
 #[derive(Clone, Copy)]
@@ -262,20 +292,7 @@ fn every_result_code_has_its_name() {
 #[test]
 fn what_the_device_cannot_do_is_unsupported() {
     let ctx = vkcrystal::host::headless::Context::new(true).expect("a Vulkan device");
-    let instance = ctx.device.instance();
-    let base = VkcRendererCreateInfo {
-        instance: instance.raw().handle(),
-        physical_device: ctx.device.physical(),
-        device: ctx.device.raw().handle(),
-        get_instance_proc_addr: Some(
-            instance
-                .entry()
-                .expect("the loader's entry")
-                .static_fn()
-                .get_instance_proc_addr,
-        ),
-        ..Default::default()
-    };
+    let base = info_on(&ctx);
     let name = ctx.device.info().name.clone();
     let supported = ctx.device.info().sample_counts;
     let mut cases: Vec<(VkcRendererCreateInfo, &str)> = vec![(
@@ -549,16 +566,8 @@ fn frame_geometry_and_view_from_c() {
     assert!(message.contains("frame->area.extent is 0x0"), "{message}");
 
     let ctx = vkcrystal::host::headless::Context::new(true).expect("a Vulkan device");
-    let instance = ctx.device.instance();
-    let info = VkcRendererCreateInfo {
-        instance: instance.raw().handle(),
-        physical_device: ctx.device.physical(),
-        device: ctx.device.raw().handle(),
-        get_instance_proc_addr: Some(instance.entry().unwrap().static_fn().get_instance_proc_addr),
-        // NULL: none of the optional features.
-        enabled_features: std::ptr::null(),
-        ..Default::default()
-    };
+    // enabled_features NULL: none of the optional features.
+    let info = info_on(&ctx);
     let mut renderer = std::ptr::null_mut();
     // SAFETY: live handles of one device and its loader.
     let result = unsafe { vkc_renderer_create(&info, &mut renderer) };
@@ -654,15 +663,12 @@ fn log_records_reach_the_hosts_function() {
     assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
     // A device's choice is logged at the information level.
     let props = properties();
-    let options = VkcHeadlessOptions {
-        width: 4,
-        height: 4,
-        ..Default::default()
-    };
-    let mut pixels = [0u8; 64];
-    // SAFETY: live properties, a full struct, 64 writable bytes.
-    let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
-    assert_eq!(result, VkcResult::VKC_SUCCESS, "{}", last_error());
+    assert_eq!(
+        render_tiny(props),
+        VkcResult::VKC_SUCCESS,
+        "{}",
+        last_error()
+    );
     let logged = LOGGED.lock().unwrap().clone();
     assert!(
         logged
@@ -675,9 +681,7 @@ fn log_records_reach_the_hosts_function() {
     let result = unsafe { vkc_set_log_callback(None, 4, std::ptr::null_mut()) };
     assert_eq!(result, VkcResult::VKC_SUCCESS);
     LOGGED.lock().unwrap().clear();
-    // SAFETY: as above.
-    let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
-    assert_eq!(result, VkcResult::VKC_SUCCESS);
+    assert_eq!(render_tiny(props), VkcResult::VKC_SUCCESS);
     assert!(LOGGED.lock().unwrap().is_empty());
     // SAFETY: as above.
     let result = unsafe { vkc_set_log_callback(Some(collect), 9, user) };
@@ -786,12 +790,8 @@ fn the_hosts_allocator_from_c() {
         ..Default::default()
     };
     let info = VkcRendererCreateInfo {
-        instance: instance.raw().handle(),
-        physical_device: ctx.device.physical(),
-        device: ctx.device.raw().handle(),
-        get_instance_proc_addr: Some(instance.entry().unwrap().static_fn().get_instance_proc_addr),
         allocator: &callbacks,
-        ..Default::default()
+        ..info_on(&ctx)
     };
     let mut renderer = std::ptr::null_mut();
     // SAFETY: live handles of one device and its loader; a table that keeps its contract.
@@ -859,14 +859,7 @@ fn the_headless_call_names_the_devices_limits() {
     // SAFETY: live properties, NUL-terminated strings.
     let result = unsafe { vkc_properties_set(props, c"tessellation".as_ptr(), c"255".as_ptr()) };
     assert_eq!(result, VkcResult::VKC_SUCCESS);
-    let options = VkcHeadlessOptions {
-        width: 4,
-        height: 4,
-        ..Default::default()
-    };
-    let mut pixels = [0u8; 64];
-    // SAFETY: live properties, a full struct, 64 writable bytes.
-    let result = unsafe { vkc_render_rgba8(props, &options, pixels.as_mut_ptr(), 64) };
+    let result = render_tiny(props);
     assert_eq!(result, VkcResult::VKC_ERROR_UNSUPPORTED, "{}", last_error());
     assert!(
         last_error().contains("maxTessellationGenerationLevel"),

@@ -358,6 +358,19 @@ pub fn output_of(
     Ok(PathBuf::from(out))
 }
 
+/// Checks that the jobs' outputs can be written, as `render`'s is, and makes their folders:
+/// the first output of each folder in full (a folder's test is a temporary file made in it),
+/// so a batch of many images in few folders costs a few checks.
+pub fn check_outputs<'a>(jobs: impl IntoIterator<Item = &'a Job>) -> Result<(), Error> {
+    let mut seen = std::collections::HashSet::new();
+    for job in jobs {
+        if seen.insert(job.output.parent().map(Path::to_path_buf)) {
+            output::check_output_path(&job.output)?;
+        }
+    }
+    Ok(())
+}
+
 /// Makes the jobs: each setting applied over `base` and checked, each output filled in; two
 /// jobs may not write one file. All of it before any Vulkan work.
 pub fn plan(base: &CrystalParams, sets: Vec<Settings>, pattern: &str) -> Result<Vec<Job>, Error> {
@@ -481,10 +494,8 @@ pub fn run_with(
     if todo.is_empty() {
         return Ok(report);
     }
-    // Every output checked like `render`'s (its folders made) before any rendering.
-    for job in &todo {
-        output::check_output_path(&job.output)?;
-    }
+    // Before any rendering (the command line checks before its device, too).
+    check_outputs(todo.iter().copied())?;
     let start = std::time::Instant::now();
     let mut renderer = HeadlessRenderer::new(device, &options)?;
     let encoders = encoders.max(1);

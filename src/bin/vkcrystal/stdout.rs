@@ -4,7 +4,8 @@
 //! as it would have. Any other failure to write (a full disk behind `>`) is an error that names
 //! standard output.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use vkcrystal::Error;
 
@@ -28,6 +29,21 @@ pub fn write(bytes: &[u8]) -> Result<(), Error> {
             source,
         }),
     }
+}
+
+/// Whether `-o` is `-` (the one file goes to standard output); refused where standard output is
+/// a terminal, with `example` (`crystal.png`) in the advice.
+pub fn is_dash(output: &Path, example: &str) -> Result<bool, Error> {
+    if output.as_os_str() != "-" {
+        return Ok(false);
+    }
+    if std::io::stdout().is_terminal() {
+        return Err(Error::Input(format!(
+            "-o -: standard output is a terminal; send it to a file or a program \
+             (-o - > {example}) or give a file name"
+        )));
+    }
+    Ok(true)
 }
 
 /// Prints the formatted text and a newline on standard output (see [`write`]).

@@ -118,9 +118,7 @@ pub fn run(args: BatchArgs, validation: bool) -> Result<(), Error> {
     // goes away ends only the printing).
     let mut printed = Ok(());
     // Every output can be written (its folders made) before any Vulkan work.
-    for job in &mine {
-        vkcrystal::host::output::check_output_path(&job.output)?;
-    }
+    batch::check_outputs(&mine)?;
     let report = with_context(validation, |ctx| {
         let mut options = options_of(&look, Some(&ctx.device));
         options.transparent_background = format.transparent_background;

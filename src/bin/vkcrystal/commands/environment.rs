@@ -14,14 +14,7 @@ pub fn run(args: EnvironmentArgs) -> Result<(), Error> {
         width,
     } = args;
     // `-o -`: Radiance HDR on standard output, unless that is a terminal.
-    let to_stdout = path.as_os_str() == "-";
-    if to_stdout && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        return Err(Error::Input(
-            "-o -: standard output is a terminal; send it to a file or a program \
-             (-o - > studio.hdr) or give a file name"
-                .into(),
-        ));
-    }
+    let to_stdout = crate::stdout::is_dash(&path, "studio.hdr")?;
     let extension = match to_stdout {
         true => "hdr".to_string(),
         false => output::extension_of(&path),

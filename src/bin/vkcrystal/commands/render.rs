@@ -35,14 +35,7 @@ pub fn run(args: RenderArgs, validation: bool) -> Result<(), Error> {
     // exists.
     let params = params_of(&look.style)?;
     // `-o -`: the image as PNG on standard output, unless that is a terminal.
-    let to_stdout = output.as_os_str() == "-";
-    if to_stdout && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        return Err(Error::Input(
-            "-o -: standard output is a terminal; send it to a file or a program \
-             (-o - > crystal.png, -o - | display) or give a file name"
-                .into(),
-        ));
-    }
+    let to_stdout = crate::stdout::is_dash(&output, "crystal.png")?;
     let spec = format.spec(if to_stdout {
         std::path::Path::new("-.png")
     } else {

@@ -21,14 +21,7 @@ pub fn run(args: TurntableArgs, validation: bool) -> Result<(), Error> {
     let params = params_of(&look.style)?;
     // `-o -`: the animated GIF on standard output (made in a temporary folder, then copied),
     // unless that is a terminal.
-    let to_stdout = output.as_os_str() == "-";
-    if to_stdout && std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        return Err(Error::Input(
-            "-o -: standard output is a terminal; send it to a file or a program \
-             (-o - > turntable.gif) or give a file name"
-                .into(),
-        ));
-    }
+    let to_stdout = crate::stdout::is_dash(&output, "turntable.gif")?;
     let scratch = match to_stdout {
         true => Some(tempfile::tempdir().map_err(|e| Error::Io {
             path: std::env::temp_dir().display().to_string(),
