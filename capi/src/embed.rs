@@ -783,37 +783,37 @@ fn check_frame_on_device(
             format!("{function}: {what}"),
         ))
     };
-    let info = renderer.device_info();
-    let geometry = renderer.geometry(frame);
-    if geometry == vkcrystal::Geometry::Tessellated && !info.tessellation {
-        return unsupported(
-            "frame->geometry is VKC_GEOMETRY_TESSELLATED, but the renderer's device has no \
-             tessellationShader enabled (info->enabled_features): use VKC_GEOMETRY_MESH, or \
-             VKC_GEOMETRY_DEVICE_BEST"
-                .into(),
-        );
-    }
-    let max = renderer.max_level(geometry);
-    if frame.params.tessellation > max {
-        return unsupported(format!(
-            "the properties' tessellation {} is above this device's {max} \
-             (maxTessellationGenerationLevel)",
-            frame.params.tessellation
-        ));
-    }
-    if frame.view == vkcrystal::View::Wireframe && !info.fill_mode_non_solid {
-        return unsupported(
-            "frame->view_mode is VKC_VIEW_WIREFRAME, but the renderer's device has no \
-             fillModeNonSolid enabled (info->enabled_features)"
-                .into(),
-        );
-    }
-    let (w, h) = (frame.area.extent.width, frame.area.extent.height);
-    if w > info.max_viewport[0] || h > info.max_viewport[1] {
-        return unsupported(format!(
-            "frame->area.extent {w}x{h} is above this device's {}x{} (maxViewportDimensions)",
-            info.max_viewport[0], info.max_viewport[1]
-        ));
+    use vkcrystal::core::renderer::DeviceLimit;
+    match renderer.device_limit(frame) {
+        Some(DeviceLimit::NoTessellation) => {
+            return unsupported(
+                "frame->geometry is VKC_GEOMETRY_TESSELLATED, but the renderer's device has no \
+                 tessellationShader enabled (info->enabled_features): use VKC_GEOMETRY_MESH, or \
+                 VKC_GEOMETRY_DEVICE_BEST"
+                    .into(),
+            )
+        }
+        Some(DeviceLimit::Level { level, max }) => {
+            return unsupported(format!(
+                "the properties' tessellation {level} is above this device's {max} \
+                 (maxTessellationGenerationLevel)"
+            ))
+        }
+        Some(DeviceLimit::NoWireframe) => {
+            return unsupported(
+                "frame->view_mode is VKC_VIEW_WIREFRAME, but the renderer's device has no \
+                 fillModeNonSolid enabled (info->enabled_features)"
+                    .into(),
+            )
+        }
+        Some(DeviceLimit::Area { width, height, max }) => {
+            return unsupported(format!(
+                "frame->area.extent {width}x{height} is above this device's {}x{} \
+                 (maxViewportDimensions)",
+                max[0], max[1]
+            ))
+        }
+        None => {}
     }
     if frame.area.offset.x < 0 || frame.area.offset.y < 0 {
         return Err(invalid(format!(

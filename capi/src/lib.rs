@@ -535,10 +535,12 @@ fn render_checked(
             options.width, options.height
         ));
     }
-    let level = match info.max_tessellation_level {
-        0 => vkcrystal::core::renderer::MESH_MAX_LEVEL,
-        l => l,
+    // The geometry the headless renderer draws: the device's best.
+    let geometry = match info.tessellation {
+        true => vkcrystal::Geometry::Tessellated,
+        false => vkcrystal::Geometry::Mesh,
     };
+    let level = vkcrystal::core::renderer::max_level_on(info, geometry);
     if params.tessellation > level {
         return unsupported(format!(
             "draws tessellation up to {level} (maxTessellationGenerationLevel); the properties \

@@ -6,7 +6,8 @@
 //! made). Its allocations are named `vkcrystal: <object>` in the allocator, so a host that
 //! shares its gpu-allocator can tell them apart in the allocator's own report; when the device
 //! goes, that report (not the ledger) is checked for what is still allocated (see
-//! `Device`'s `Drop`).
+//! `Device`'s `Drop`). A host's own allocator keeps no report vkcrystal can read: there the
+//! ledger is the account.
 
 use super::device::Device;
 use super::{call, fault, VkError, VkResult};

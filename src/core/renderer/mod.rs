@@ -131,6 +131,43 @@ pub struct CrystalRenderer {
 /// (the minimum `maxTessellationGenerationLevel` the specification guarantees).
 pub const MESH_MAX_LEVEL: u32 = 64;
 
+/// What a device cannot draw of a frame ([`CrystalRenderer::device_limit`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DeviceLimit {
+    /// The tessellated path, on a device without tessellation shaders enabled.
+    NoTessellation,
+    /// A tessellation level above the device's highest for the frame's geometry.
+    Level {
+        /// The properties' level.
+        level: u32,
+        /// The device's highest.
+        max: u32,
+    },
+    /// The wireframe view, without `fillModeNonSolid`.
+    NoWireframe,
+    /// An area larger than `maxViewportDimensions`.
+    Area {
+        /// The area's width.
+        width: u32,
+        /// The area's height.
+        height: u32,
+        /// `maxViewportDimensions`.
+        max: [u32; 2],
+    },
+}
+
+/// The highest tessellation level `geometry` allows on the device `info` describes
+/// ([`CrystalRenderer::max_level`], for callers that hold no renderer yet).
+pub fn max_level_on(info: &crate::vk::DeviceInfo, geometry: Geometry) -> u32 {
+    match geometry {
+        Geometry::Tessellated => info.max_tessellation_level,
+        Geometry::Mesh => match info.max_tessellation_level {
+            0 => MESH_MAX_LEVEL,
+            l => l,
+        },
+    }
+}
+
 impl CrystalRenderer {
     /// Makes a renderer on the host's device, for the host's attachments and render mode.
     ///
@@ -366,13 +403,7 @@ impl CrystalRenderer {
     }
     /// The highest tessellation level `geometry` allows on this device.
     pub fn max_level(&self, geometry: Geometry) -> u32 {
-        match geometry {
-            Geometry::Tessellated => self.device.info().max_tessellation_level,
-            Geometry::Mesh => match self.device.info().max_tessellation_level {
-                0 => MESH_MAX_LEVEL,
-                l => l,
-            },
-        }
+        max_level_on(self.device.info(), geometry)
     }
     /// The geometry path `frame` draws: its own, or where it names none the device's best
     /// ([`Geometry::for_device`]).
@@ -384,41 +415,76 @@ impl CrystalRenderer {
             })
         })
     }
-    /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
-    /// view, area.
-    pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
+    /// What of `frame` this device cannot draw, first found: the geometry path, the
+    /// tessellation level, the view, the area's size (each caller says it in its own terms;
+    /// [`CrystalRenderer::check`] in the crate's).
+    pub fn device_limit(&self, frame: &Frame<'_>) -> Option<DeviceLimit> {
         let geometry = self.geometry(frame);
         if geometry == Geometry::Tessellated && self.modules.tessellation.is_none() {
-            return Err(Error::Unsupported(
-                "Frame::geometry is Geometry::Tessellated, but this device has no tessellation \
-                 shaders (DeviceFeatures::tessellation is false): draw Geometry::Mesh, or leave \
-                 Frame::geometry None for the device's best (on the command line: --geometry \
-                 mesh)"
-                    .into(),
-            ));
+            return Some(DeviceLimit::NoTessellation);
         }
         let max = self.max_level(geometry);
         if frame.params.tessellation > max {
-            return Err(Error::Input(format!(
-                "tessellation = {} is above this device's limit of {max} \
-                 (maxTessellationGenerationLevel)",
-                frame.params.tessellation
-            )));
+            return Some(DeviceLimit::Level {
+                level: frame.params.tessellation,
+                max,
+            });
         }
-        if frame.view == View::Wireframe && !self.device.info().fill_mode_non_solid {
-            return Err(Error::Unsupported(
-                "the wireframe view needs the fillModeNonSolid feature, which this device lacks"
-                    .into(),
-            ));
+        let info = self.device.info();
+        if frame.view == View::Wireframe && !info.fill_mode_non_solid {
+            return Some(DeviceLimit::NoWireframe);
         }
+        let (w, h) = (frame.area.extent.width, frame.area.extent.height);
+        if w > info.max_viewport[0] || h > info.max_viewport[1] {
+            return Some(DeviceLimit::Area {
+                width: w,
+                height: h,
+                max: info.max_viewport,
+            });
+        }
+        None
+    }
+
+    /// Checks that the frame can be drawn on this device: geometry path, tessellation level,
+    /// view, area.
+    pub fn check(&self, frame: &Frame<'_>) -> Result<(), Error> {
         let info = self.device.info();
         let a = frame.area;
         let (w, h) = (a.extent.width, a.extent.height);
-        if w == 0 || h == 0 || w > info.max_viewport[0] || h > info.max_viewport[1] {
-            return Err(Error::Input(format!(
+        let area = || {
+            Err(Error::Input(format!(
                 "the frame's area {w}x{h} must be 1 to {}x{} pixels (maxViewportDimensions)",
                 info.max_viewport[0], info.max_viewport[1]
-            )));
+            )))
+        };
+        match self.device_limit(frame) {
+            Some(DeviceLimit::NoTessellation) => {
+                return Err(Error::Unsupported(
+                    "Frame::geometry is Geometry::Tessellated, but this device has no \
+                     tessellation shaders (DeviceFeatures::tessellation is false): draw \
+                     Geometry::Mesh, or leave Frame::geometry None for the device's best (on the \
+                     command line: --geometry mesh)"
+                        .into(),
+                ))
+            }
+            Some(DeviceLimit::Level { level, max }) => {
+                return Err(Error::Input(format!(
+                    "tessellation = {level} is above this device's limit of {max} \
+                     (maxTessellationGenerationLevel)"
+                )))
+            }
+            Some(DeviceLimit::NoWireframe) => {
+                return Err(Error::Unsupported(
+                    "the wireframe view needs the fillModeNonSolid feature, which this device \
+                     lacks"
+                        .into(),
+                ))
+            }
+            Some(DeviceLimit::Area { .. }) => return area(),
+            None => {}
+        }
+        if w == 0 || h == 0 {
+            return area();
         }
         if a.offset.x < 0
             || a.offset.y < 0
