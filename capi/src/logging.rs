@@ -30,22 +30,23 @@ fn level_of(level: log::Level) -> u32 {
     }
 }
 
-impl log::Log for ToHost {
-    fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
+impl ToHost {
+    /// The callback and its user pointer, where a record of `metadata` is for it.
+    fn taker(metadata: &log::Metadata<'_>) -> Option<(LogFn, usize)> {
         let ours = metadata.target().starts_with("vkcrystal")
             || metadata.target().starts_with("gpu_allocator");
-        ours && CALLBACK
-            .read()
-            .ok()
-            .and_then(|c| *c)
-            .is_some_and(|(_, _, max)| level_of(metadata.level()) <= max)
+        let (callback, user, max) = CALLBACK.read().ok().and_then(|c| *c)?;
+        (ours && level_of(metadata.level()) <= max).then_some((callback, user))
+    }
+}
+
+impl log::Log for ToHost {
+    fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
+        Self::taker(metadata).is_some()
     }
 
     fn log(&self, record: &log::Record<'_>) {
-        if !self.enabled(record.metadata()) {
-            return;
-        }
-        let Some((callback, user, _)) = CALLBACK.read().ok().and_then(|c| *c) else {
+        let Some((callback, user)) = Self::taker(record.metadata()) else {
             return;
         };
         let text = format!("{}", record.args()).replace('\0', " ");
@@ -82,11 +83,9 @@ pub unsafe extern "C" fn vkc_set_log_callback(
                 "vkc_set_log_callback: max_level is {max_level}: 1 (errors) to 4 (debug)"
             )));
         }
-        let installed = log::set_logger(&TO_HOST).is_ok()
-            || std::ptr::eq(
-                log::logger() as *const dyn log::Log as *const (),
-                &TO_HOST as *const ToHost as *const (),
-            );
+        // The process's one logger: ours since an earlier call, or now.
+        static INSTALLED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        let installed = *INSTALLED.get_or_init(|| log::set_logger(&TO_HOST).is_ok());
         if !installed {
             return Err(Failure(
                 VkcResult::VKC_ERROR_UNSUPPORTED,
