@@ -535,12 +535,7 @@ fn render_checked(
             options.width, options.height
         ));
     }
-    // The geometry the headless renderer draws: the device's best.
-    let geometry = match info.tessellation {
-        true => vkcrystal::Geometry::Tessellated,
-        false => vkcrystal::Geometry::Mesh,
-    };
-    let level = vkcrystal::core::renderer::max_level_on(info, geometry);
+    let level = vkcrystal::core::renderer::best_max_level(info);
     if params.tessellation > level {
         return unsupported(format!(
             "draws tessellation up to {level} (maxTessellationGenerationLevel); the properties \

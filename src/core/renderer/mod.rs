@@ -156,6 +156,16 @@ pub enum DeviceLimit {
     },
 }
 
+/// The highest tessellation level the device `info` describes allows for its best geometry
+/// ([`Geometry::for_device`]): what a frame that names no geometry may ask.
+pub fn best_max_level(info: &crate::vk::DeviceInfo) -> u32 {
+    let features = crate::vk::DeviceFeatures {
+        tessellation: info.tessellation,
+        ..Default::default()
+    };
+    max_level_on(info, Geometry::for_device(&features))
+}
+
 /// The highest tessellation level `geometry` allows on the device `info` describes
 /// ([`CrystalRenderer::max_level`], for callers that hold no renderer yet).
 pub fn max_level_on(info: &crate::vk::DeviceInfo, geometry: Geometry) -> u32 {

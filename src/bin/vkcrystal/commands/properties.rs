@@ -12,7 +12,8 @@ pub fn run(args: PropertiesArgs) -> Result<(), Error> {
 /// The limits a device puts on properties, narrower than their types'.
 #[derive(Clone, Copy, Default)]
 struct DeviceLimits {
-    /// `maxTessellationGenerationLevel`: the highest `tessellation` the device draws.
+    /// The highest `tessellation` the device draws at its best geometry
+    /// (`maxTessellationGenerationLevel`, or the mesh path's limit without tessellation).
     tessellation: Option<u32>,
 }
 
@@ -21,7 +22,7 @@ struct DeviceLimits {
 fn device_limits() -> DeviceLimits {
     match vkcrystal::host::headless::Context::new(false) {
         Ok(ctx) => DeviceLimits {
-            tessellation: Some(ctx.device.info().max_tessellation_level),
+            tessellation: Some(vkcrystal::core::renderer::best_max_level(ctx.device.info())),
         },
         Err(e) => {
             log::info!("properties: no device, the types' limits only: {e}");
